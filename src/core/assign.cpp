@@ -12,7 +12,9 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
   const size_t n = m.faces.size();
   // Adjacency with shared boundary length (metres), summed over edges.
   std::vector<std::unordered_map<int32_t, double>> adj(n);
+  size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+    if ((++seen & 4095) == 0) m.poll();
     int32_t a = e->face()->data().info, b = e->twin()->face()->data().info;
     if (a < 0 || b < 0 || a == b) continue;
     XY p = m.to_global(e->source()->point()), q = m.to_global(e->target()->point());

@@ -51,6 +51,12 @@ int guarded(ppc_ctx* c, F&& f) noexcept {
     return PPC_EINPUT;
   } catch (const ppc::Cancelled&) {
     return PPC_ECANCEL;
+  } catch (const ppc::MemoryLimit& e) {
+    try {
+      c->error = e.what();
+    } catch (...) {
+    }
+    return PPC_EMEMLIMIT;
   } catch (const std::bad_alloc&) {
     return PPC_ENOMEM;
   } catch (const std::exception& e) {
@@ -92,6 +98,8 @@ void ppc_ctx_set_callbacks(ppc_ctx* ctx, ppc_interrupt_fn interrupted, ppc_progr
   } catch (...) {
   }
 }
+
+void ppc_ctx_set_memory_limit(ppc_ctx* ctx, int64_t bytes) { ctx->model.set_memory_limit(bytes); }
 
 const char* ppc_ctx_error(const ppc_ctx* ctx) { return ctx->error.c_str(); }
 const char* ppc_ctx_hint(const ppc_ctx* ctx) { return ctx->hint.c_str(); }

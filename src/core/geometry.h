@@ -40,4 +40,17 @@ class Cancelled : public std::runtime_error {
   Cancelled() : std::runtime_error("canceled") {}
 };
 
+// The memory the backend allocated since the context was created passed the
+// configured ceiling (Model::max_memory).
+class MemoryLimit : public std::runtime_error {
+ public:
+  MemoryLimit(const std::string& msg, int64_t used, int64_t limit)
+      : std::runtime_error(msg), used_(used), limit_(limit) {}
+  int64_t used() const { return used_; }
+  int64_t limit() const { return limit_; }
+
+ private:
+  int64_t used_, limit_;
+};
+
 }  // namespace ppc

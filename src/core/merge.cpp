@@ -38,7 +38,9 @@ MergeResult merge(Model& m) {
     return std::make_pair(std::make_pair(CGAL::to_double(a.x()), CGAL::to_double(a.y())),
                           std::make_pair(CGAL::to_double(b.x()), CGAL::to_double(b.y())));
   };
+  size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+    if ((++seen & 4095) == 0) m.poll();
     int32_t a = e->face()->data().info, b = e->twin()->face()->data().info;
     if (a >= 0 && b >= 0 && code_of(a) == code_of(b)) {
       ++res.edges_removed;
@@ -66,11 +68,12 @@ MergeResult merge(Model& m) {
   }
   res.map_q = n ? q_sum / double(n) : 0;
   Arrangement regions;
-  CGAL::insert(regions, kept.begin(), kept.end());
+  m.insert_polled(regions, kept.begin(), kept.end());
   std::vector<Segment>().swap(kept);
   m.poll();
   for (auto f = regions.faces_begin(); f != regions.faces_end(); ++f) {
     if (f->is_unbounded()) continue;
+    m.poll();
     int32_t fi = -1;
     auto walk = [&](Arrangement::Ccb_halfedge_const_circulator first) {
       auto c = first;

@@ -9,12 +9,17 @@
 #pragma once
 
 #include <CGAL/Arr_extended_dcel.h>
+#include <CGAL/Surface_sweep_2.h>
+#include <CGAL/Surface_sweep_2/Arr_construction_ss_visitor.h>
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
 #include <chrono>
 #include <cstdint>
+#include <exception>
+#include <iterator>
+#include <type_traits>
 #include <functional>
 #include <map>
 #include <string>
@@ -109,12 +114,29 @@ class Model {
   std::function<bool()> interrupted;                 // true: stop now
   std::function<void(const std::string&)> progress;  // one line per phase
 
+  // ---- memory ceiling ----
+  // Bytes by which the process's private resident memory (RssAnon; under
+  // ASan the sanitizer's allocation count) may grow beyond what it was when
+  // the limit was set; 0: no limit. Checked by poll() at most every 10 ms;
+  // past the limit poll() throws MemoryLimit.
+  void set_memory_limit(int64_t bytes);
+  int64_t memory_limit() const { return max_memory_; }
+  // Bytes allocated now beyond the baseline (0 when the platform cannot say).
+  int64_t memory_used() const;
+
+  // Every long loop calls this: throws Cancelled when the caller asks to
+  // stop, MemoryLimit past the ceiling.
   void poll() const {
     if (interrupted && interrupted()) throw Cancelled();
+    if (max_memory_ > 0) check_memory();
+    auto now = std::chrono::steady_clock::now();
+    if (now - last_poll_ > max_poll_gap_) max_poll_gap_ = now - last_poll_;
+    last_poll_ = now;
   }
-  void note(const std::string& msg) const {
-    if (progress) progress(msg);
-  }
+  // The end of a phase ("M1 load: ..."): records the longest stretch without
+  // a poll in it as the stat max_poll_gap_<phase> (seconds; how long a
+  // cancel can wait), then sends the line to the progress callback.
+  void note(const std::string& msg);
   void stat(const std::string& name, double v) { stats.emplace_back(name, v); }
   // " in 1.23 s" or "" when timings are not reported
   std::string secs(double s) const;
@@ -134,11 +156,85 @@ class Model {
   // Area in square metres of a bounded face (outer boundary minus holes).
   double face_area(Arrangement::Face_const_handle f) const;
 
+  // CGAL::insert(a, first, last) (one sweep), polling every 256 sweep
+  // events, so that a long sweep stops promptly on cancel or the memory
+  // ceiling (see detail::PollingVisitor).
+  template <class It>
+  void insert_polled(Arrangement& a, It first, It last) const;
+
   void add_anomaly(std::string kind, std::string parcel_id, int32_t face, std::vector<uint8_t> wkb,
                    std::string detail = {}) {
     anomalies.push_back({std::move(kind), std::move(parcel_id), face, std::move(wkb), std::move(detail)});
   }
+
+ private:
+  void check_memory() const;
+  int64_t max_memory_ = 0;
+  int64_t memory_base_ = 0;
+  mutable std::chrono::steady_clock::time_point next_memory_check_{};
+  mutable std::chrono::steady_clock::time_point last_poll_ = std::chrono::steady_clock::now();
+  mutable std::chrono::steady_clock::duration max_poll_gap_{};
 };
+
+// The construction sweep of CGAL::insert into an empty arrangement, with a
+// visitor that polls the model every 256 sweep events. A cancel or the memory
+// ceiling inside the sweep stops it through the sweep's own stop_sweep(), so
+// that CGAL frees its events and subcurves normally (an exception thrown
+// through the sweep would leak them); the exception is rethrown afterwards
+// and the half-built arrangement is only ever destroyed, never used.
+namespace detail {
+
+template <class Helper>
+class PollingVisitor : public CGAL::Arr_construction_ss_visitor<Helper, PollingVisitor<Helper>> {
+  using Base = CGAL::Arr_construction_ss_visitor<Helper, PollingVisitor<Helper>>;
+
+ public:
+  PollingVisitor(typename Base::Arrangement_2* arr, const Model& m) : Base(arr), m_(m) {}
+
+  bool after_handle_event(typename Base::Event* event, typename Base::Status_line_iterator iter, bool flag) {
+    bool release = Base::after_handle_event(event, iter, flag);
+    if (!error && (++n_ & 255) == 0) {
+      try {
+        m_.poll();
+      } catch (...) {
+        error = std::current_exception();
+        this->surface_sweep()->stop_sweep();
+      }
+    }
+    return release;
+  }
+
+  std::exception_ptr error;
+
+ private:
+  const Model& m_;
+  size_t n_ = 0;
+};
+
+}  // namespace detail
+
+template <class It>
+void Model::insert_polled(Arrangement& a, It first, It last) const {
+  static_assert(std::is_same<typename std::iterator_traits<It>::value_type, Traits::X_monotone_curve_2>::value,
+                "insert_polled takes segments (x-monotone curves)");
+  if (!a.is_empty()) {  // not the construction sweep: plain insertion
+    poll();
+    CGAL::insert(a, first, last);
+    poll();
+    return;
+  }
+  using Arr = Arrangement::Base;  // Arrangement_on_surface_2
+  using Alloc = typename Arr::Allocator;
+  using Event = CGAL::Arr_construction_event<Traits, Arr, Alloc>;
+  using Curve = CGAL::Arr_construction_subcurve<Traits, Event, Alloc>;
+  using Helper = typename Arr::Topology_traits::template Construction_helper<Event, Curve>;
+  using Visitor = detail::PollingVisitor<Helper>;
+  static_assert(std::is_same<typename Visitor::Geometry_traits_2, Traits>::value, "sweep traits differ");
+  Visitor visitor(&a, *this);
+  CGAL::Ss2::Surface_sweep_2<Visitor> sweep(a.geometry_traits(), &visitor);
+  sweep.sweep(first, last);
+  if (visitor.error) std::rethrow_exception(visitor.error);
+}
 
 // Wall-clock seconds since construction.
 class Stopwatch {

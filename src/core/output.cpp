@@ -18,7 +18,9 @@ void assign_face_ids(Model& m) {
   static const std::string none;
   std::vector<Key> keys;
   keys.reserve(m.faces.size());
+  size_t seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+    if ((++seen & 1023) == 0) m.poll();
     int32_t fi = f->data().info;
     if (fi < 0) continue;
     const FaceInfo& info = m.faces[fi];
@@ -48,7 +50,9 @@ void freeze_source_ids(Model& m) {
 std::vector<FaceRow> face_rows(const Model& m) {
   std::vector<FaceRow> rows(m.faces.size());
   WkbWriter w(m.srid);
+  size_t seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+    if ((++seen & 1023) == 0) m.poll();
     int32_t fi = f->data().info;
     if (fi < 0) continue;
     const FaceInfo& info = m.faces[fi];
@@ -83,6 +87,7 @@ std::vector<EdgeRow> edge_rows(const Model& m) {
   WkbWriter w(m.srid);
   auto id = [&](Arrangement::Face_const_handle f) { return f->data().info >= 0 ? m.faces[f->data().info].id : 0; };
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+    if ((rows.size() & 4095) == 0) m.poll();
     EdgeRow r;
     Arrangement::Halfedge_const_handle h = e;
     // Direction: from the lexicographically smaller end, so that the

@@ -24,7 +24,8 @@ enum {
   PPC_EINPUT = 1,    /* bad user input: message + hint */
   PPC_ECANCEL = 2,   /* the interrupt callback asked to stop */
   PPC_ENOMEM = 3,    /* out of memory */
-  PPC_EINTERNAL = 4  /* a bug or a library failure: message */
+  PPC_EINTERNAL = 4, /* a bug or a library failure: message */
+  PPC_EMEMLIMIT = 5  /* the memory ceiling was passed: message */
 };
 
 typedef int (*ppc_interrupt_fn)(void *arg);
@@ -34,6 +35,9 @@ typedef void (*ppc_progress_fn)(void *arg, const char *line);
 ppc_ctx *ppc_ctx_new(double snap, int report_timings);
 void ppc_ctx_free(ppc_ctx *ctx);
 void ppc_ctx_set_callbacks(ppc_ctx *ctx, ppc_interrupt_fn interrupted, ppc_progress_fn progress, void *arg);
+/* The memory ceiling: bytes the process may allocate beyond what it had at
+ * this call (0: no limit); checked while the steps run, at most every 10 ms. */
+void ppc_ctx_set_memory_limit(ppc_ctx *ctx, int64_t bytes);
 const char *ppc_ctx_error(const ppc_ctx *ctx);
 const char *ppc_ctx_hint(const ppc_ctx *ctx);
 int32_t ppc_ctx_srid(const ppc_ctx *ctx);

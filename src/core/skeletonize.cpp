@@ -525,19 +525,29 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   };
   auto approx = [](const Point& p) { return XY{CGAL::to_double(p.x()), CGAL::to_double(p.y())}; };
   // directed old boundary halfedges by (approximate) endpoints; exact check on use
-  std::unordered_multimap<std::pair<XY, XY>, Arrangement::Halfedge_handle, KeyHash, KeyEq> old_half;
+  // (the exact end points and the old face, so that the old arrangement can
+  // be cleared before the sweep: the new one is built in its place, and the
+  // two never exist at once)
+  struct OldHalf {
+    Point source, target;
+    int32_t face;
+  };
+  std::unordered_multimap<std::pair<XY, XY>, OldHalf, KeyHash, KeyEq> old_half;
   std::vector<Segment> curves;
   curves.reserve(m.arr.number_of_edges() + segs.size());
   old_half.reserve(2 * m.arr.number_of_edges());
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+    if ((curves.size() & 4095) == 0) m.poll();
     curves.emplace_back(e->source()->point(), e->target()->point());
-    old_half.emplace(std::make_pair(approx(e->source()->point()), approx(e->target()->point())), e);
-    old_half.emplace(std::make_pair(approx(e->target()->point()), approx(e->source()->point())), e->twin());
+    const Point &a = e->source()->point(), &b = e->target()->point();
+    old_half.emplace(std::make_pair(approx(a), approx(b)), OldHalf{a, b, e->face()->data().info});
+    old_half.emplace(std::make_pair(approx(b), approx(a)), OldHalf{b, a, e->twin()->face()->data().info});
   }
   // skeleton segments (both directions) -> the face they belong to
   std::unordered_map<std::pair<XY, XY>, int32_t, KeyHash, KeyEq> skel_face;
   auto point_of = [&](const End& e) { return e.vertex >= 0 ? verts[e.vertex]->point() : Point(e.p.x, e.p.y); };
   for (size_t i = 0; i < segs.size(); ++i) {
+    if ((i & 4095) == 0) m.poll();
     Point a = point_of(segs[i].a), b = point_of(segs[i].b);
     if (a == b) continue;
     curves.emplace_back(a, b);
@@ -545,21 +555,23 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
     skel_face[{approx(b), approx(a)}] = segs_face[i];
   }
   m.poll();
-  Arrangement fresh;
-  CGAL::insert(fresh, curves.begin(), curves.end());
+  m.arr.clear();
+  m.poll();
+  Arrangement& fresh = m.arr;
+  m.insert_polled(fresh, curves.begin(), curves.end());
   std::vector<Segment>().swap(curves);
   m.poll();
 
-  auto old_of = [&](Arrangement::Halfedge_handle h) -> Arrangement::Halfedge_handle {
+  auto old_of = [&](Arrangement::Halfedge_handle h) -> const OldHalf* {
     auto range = old_half.equal_range({approx(h->source()->point()), approx(h->target()->point())});
     for (auto it = range.first; it != range.second; ++it)
-      if (it->second->source()->point() == h->source()->point() && it->second->target()->point() == h->target()->point())
-        return it->second;
-    return Arrangement::Halfedge_handle();
+      if (it->second.source == h->source()->point() && it->second.target == h->target()->point()) return &it->second;
+    return nullptr;
   };
-  size_t boundary_splits = 0;
+  size_t boundary_splits = 0, seen = 0;
   for (auto e = fresh.edges_begin(); e != fresh.edges_end(); ++e) {
-    bool boundary = old_of(e) != Arrangement::Halfedge_handle();
+    if ((++seen & 4095) == 0) m.poll();
+    bool boundary = old_of(e) != nullptr;
     if (!boundary && !skel_face.count({approx(e->source()->point()), approx(e->target()->point())})) {
       // a piece of a boundary edge that a skeleton segment touched inside
       boundary = true;
@@ -571,6 +583,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   std::vector<bool> reused(m.faces.size(), false);
   size_t lost = 0;
   for (auto f = fresh.faces_begin(); f != fresh.faces_end(); ++f) {
+    if ((++seen & 1023) == 0) m.poll();
     if (f->is_unbounded()) {
       f->data().info = -1;
       continue;
@@ -581,9 +594,9 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
       do {
         Arrangement::Halfedge_handle h = c;
         if (h->data().kind == EdgeKind::Boundary) {
-          auto o = old_of(h);
-          if (o != Arrangement::Halfedge_handle() && o->face()->data().info >= 0) {
-            src = o->face()->data().info;
+          const OldHalf* o = old_of(h);
+          if (o && o->face >= 0) {
+            src = o->face;
             return;
           }
         } else {
@@ -611,13 +624,13 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
       m.faces.push_back(m.faces[src]);
     }
   }
-  m.arr.clear();
-  m.arr.assign(fresh);
+  m.poll();
   if (lost)
     m.add_anomaly("face_without_source", {}, -1, {}, std::to_string(lost) + " faces could not be traced back");
   // Skeleton pieces that split nothing (stubs) are removed.
   size_t stubs = 0;
   for (;;) {
+    m.poll();
     std::vector<Arrangement::Halfedge_handle> dangling;
     for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e)
       if (e->data().kind != EdgeKind::Boundary && e->face() == e->twin()->face()) dangling.push_back(e);

@@ -4,6 +4,8 @@
  */
 #include "ppc_pg.h"
 
+#include <limits.h>
+
 #include "catalog/pg_type.h"
 #include "miscadmin.h"
 #include "utils/array.h"
@@ -14,6 +16,7 @@
 PG_MODULE_MAGIC;
 
 bool ppc_report_timings = true;
+static int ppc_max_memory_kb = 4 * 1024 * 1024; /* 4 GB */
 
 PGDLLEXPORT void _PG_init(void);
 
@@ -21,6 +24,12 @@ void _PG_init(void) {
   DefineCustomBoolVariable("ppc.report_timings", "Progress notices of ppc carry elapsed seconds.",
                            "Turn off for reproducible output, e.g. in regression tests.", &ppc_report_timings, true,
                            PGC_USERSET, 0, NULL, NULL, NULL);
+  DefineCustomIntVariable("ppc.max_memory", "Memory one ppc call may allocate before it stops with an ERROR.",
+                          "The growth of the backend's private resident memory (RssAnon: CGAL, GMP and palloc "
+                          "together) since the call started, checked every 10 ms; 0 means no limit. A build "
+                          "needs roughly 15 kB per parcel.",
+                          &ppc_max_memory_kb, 4 * 1024 * 1024, 0, INT_MAX, PGC_USERSET, GUC_UNIT_KB, NULL, NULL,
+                          NULL);
   MarkGUCPrefixReserved("ppc");
 }
 
@@ -32,10 +41,16 @@ static int ppc_interrupted(void *arg) {
 }
 
 /* Called from inside C++ frames: an error while sending the NOTICE is
- * caught here and dropped, it never unwinds through C++. */
+ * caught here and dropped, it never unwinds through C++. Interrupts are
+ * held meanwhile: errfinish() runs CHECK_FOR_INTERRUPTS() after a NOTICE,
+ * which would turn a pending cancel or statement timeout into an ERROR that
+ * we then drop, losing the cancel; held, the flag stays set and the core's
+ * next poll sees it. */
 static void ppc_progress(void *arg, const char *line) {
   MemoryContext old = CurrentMemoryContext;
+  uint32 holdoff = InterruptHoldoffCount;
   (void)arg;
+  HOLD_INTERRUPTS();
   PG_TRY();
   {
     ereport(NOTICE, (errmsg("ppc: %s", line)));
@@ -46,6 +61,7 @@ static void ppc_progress(void *arg, const char *line) {
     FlushErrorState();
   }
   PG_END_TRY();
+  InterruptHoldoffCount = holdoff;
 }
 
 static void ppc_handle_reset(void *arg) {
@@ -64,6 +80,7 @@ PpcHandle *ppc_handle_new(double snap) {
   h->cb.arg = h;
   MemoryContextRegisterResetCallback(CurrentMemoryContext, &h->cb);
   ppc_ctx_set_callbacks(h->ctx, ppc_interrupted, ppc_progress, NULL);
+  ppc_ctx_set_memory_limit(h->ctx, (int64_t)ppc_max_memory_kb * 1024);
   return h;
 }
 
@@ -81,6 +98,12 @@ void ppc_fail(PpcHandle *h, int status, const char *context) {
     case PPC_ENOMEM:
       ereport(ERROR, (errcode(ERRCODE_OUT_OF_MEMORY), errmsg("ppc: out of memory"),
                       errhint("Build the map per partition (e.g. per cadastral municipality).")));
+      break;
+    case PPC_EMEMLIMIT:
+      ereport(ERROR, (errcode(ERRCODE_OUT_OF_MEMORY), errmsg("ppc: %s", msg),
+                      errdetail("The ceiling is ppc.max_memory = %d MB.", ppc_max_memory_kb / 1024),
+                      errhint("Raise ppc.max_memory (SET ppc.max_memory = '8GB'), or build the map per partition "
+                              "(e.g. per cadastral municipality).")));
       break;
     case PPC_EINPUT:
       ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),

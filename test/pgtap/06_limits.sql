@@ -1,0 +1,47 @@
+-- The memory ceiling (ppc.max_memory) and atomicity: a build stopped by the
+-- ceiling is a clear ERROR (53200 with a hint), the backend goes on, the
+-- old map under the same name is untouched and a new name leaves no rows.
+-- (Cancel and statement_timeout cannot be caught inside a pgTAP
+-- transaction: test/reliability/cancel.sh tests them.)
+BEGIN;
+SET LOCAL ppc.report_timings = off;
+SET LOCAL client_min_messages = warning;
+SELECT plan(16);
+
+LOAD 'ppc';
+SELECT is(current_setting('ppc.max_memory'), '4GB', 'the default ceiling is 4 GB');
+
+-- a map to keep
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'lim keep')$$, 'a map is built');
+CREATE TEMP TABLE lim_before AS
+  SELECT region_id, postcode, md5(ST_AsEWKB(geom)) AS h FROM ppc.map_region WHERE map = 'lim keep';
+
+SET LOCAL ppc.max_memory = '1MB';
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim new')$$, '53200', NULL,
+                 'build_map past the ceiling: ERROR 53200');
+SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'lim new'), 0::bigint, 'no ppc.map row of the failed build');
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'lim new'), 0::bigint, 'no faces of the failed build');
+SELECT is((SELECT count(*) FROM ppc.map_edge WHERE map = 'lim new'), 0::bigint, 'no edges of the failed build');
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'lim new'), 0::bigint, 'no regions of the failed build');
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim keep')$$, '53200', NULL,
+                 'rebuilding an existing map past the ceiling: ERROR 53200');
+SELECT set_eq($$SELECT region_id, postcode, md5(ST_AsEWKB(geom)) FROM ppc.map_region WHERE map = 'lim keep'$$,
+              $$SELECT * FROM lim_before$$, 'the old map is unchanged');
+SELECT throws_ok($$SELECT count(*) FROM ppc_faces('town_edges', 'town_parcels')$$, '53200', NULL,
+                 'ppc_faces past the ceiling');
+SELECT throws_ok($$SELECT count(*) FROM ppc_skeletonize('town_edges', 'town_parcels')$$, '53200', NULL,
+                 'ppc_skeletonize past the ceiling');
+SELECT throws_ok($$SET LOCAL ppc.max_memory = -1$$, '22023', NULL, 'a negative ceiling is refused');
+
+-- 0 switches the ceiling off; the backend works on
+SET LOCAL ppc.max_memory = 0;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim new')$$,
+                'without a ceiling the same build succeeds');
+SELECT cmp_ok((SELECT count(*) FROM ppc.map_region WHERE map = 'lim new'), '>', 100::bigint, 'and stores its regions');
+SELECT ok((SELECT (stats->>'max_poll_gap_M1_load')::float8 >= 0 FROM ppc.map WHERE name = 'lim new'),
+          'the longest stretch between interrupt checks is recorded per phase');
+RESET ppc.max_memory;
+SELECT is(current_setting('ppc.max_memory'), '4GB', 'RESET restores the default');
+
+SELECT * FROM finish();
+ROLLBACK;
