@@ -120,7 +120,7 @@ LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE
 AS $$
 DECLARE
   t0 timestamptz := clock_timestamp();
-  v_srid integer;
+  v_rows bigint;
 BEGIN
   IF map_name IS NULL OR map_name = '' THEN
     RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
@@ -130,47 +130,66 @@ BEGIN
     RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
       USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
   END IF;
-  CREATE TEMPORARY TABLE IF NOT EXISTS _ppc_build_rows (LIKE ppc.map_face INCLUDING DEFAULTS) ON COMMIT DROP;
-  DROP TABLE _ppc_build_rows;
-  CREATE TEMPORARY TABLE _ppc_build_rows ON COMMIT DROP AS
+  -- The old map goes first; if the build below fails, the transaction (or
+  -- the caller's savepoint) rolls this back and the old map is still there.
+  DELETE FROM ppc.map m WHERE m.name = map_name;
+  -- One statement: the core's rows are materialized once and distributed to
+  -- the tables by data-modifying CTEs (no temporary table: creating one per
+  -- call grows the backend's caches by ~3 kB a call; and it is faster). The
+  -- foreign keys are checked at the end of the statement, when ppc.map has
+  -- its row.
+  WITH r AS MATERIALIZED (
     SELECT * FROM _ppc_build_map(edges, parcels, edge_geom_column, parcel_id_column, location_column,
                                  culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes,
                                  steiner_spacing, false2_max_area, junctions, branches,
-                                 branches_at_postcode_boundaries_only, false, skeletonize, two_phase);
-  SELECT ST_SRID(ST_GeomFromEWKB(r.wkb)) INTO v_srid FROM _ppc_build_rows r WHERE r.kind = 'face' LIMIT 1;
-
-  DELETE FROM ppc.map m WHERE m.name = map_name;
-  INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
-  SELECT map_name, v_srid, edges::text, parcels::text,
-         jsonb_build_object('edge_geom_column', edge_geom_column, 'parcel_id_column', parcel_id_column,
-                            'location_column', location_column, 'culture_column', culture_column,
-                            'postcode_column', postcode_column, 'snap', snap, 'arc_tolerance', arc_tolerance,
-                            'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
-                            'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
-                            'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only,
-                            'skeletonize', skeletonize, 'two_phase', two_phase),
-         coalesce((SELECT jsonb_object_agg(r.parcel_id, r.q) FROM _ppc_build_rows r WHERE r.kind = 'stat'), '{}')
-           || jsonb_build_object('seconds_total', extract(epoch FROM clock_timestamp() - t0)),
-         coalesce((SELECT r.q FROM _ppc_build_rows r WHERE r.kind = 'stat' AND r.parcel_id = 'map_q'), 0);
-  INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom)
-  SELECT map_name, r.id, r.parcel_id, r.source_face_id, r.origin, r.postcodes, r.iteration, r.q, r.area, g.id,
-         ST_GeomFromEWKB(r.wkb)
-  FROM _ppc_build_rows r
-  LEFT JOIN _ppc_build_rows g ON g.kind = 'region'
-    AND coalesce(array_to_string(g.postcodes, ','), '') = coalesce(array_to_string(r.postcodes, ','), '')
-  WHERE r.kind = 'face';
-  INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
-  SELECT map_name, r.id, r.left_face, r.right_face, r.origin, ST_GeomFromEWKB(r.wkb)
-  FROM _ppc_build_rows r WHERE r.kind = 'edge';
-  INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q,
-                             area, geom)
-  SELECT map_name, r.id, array_to_string(r.postcodes, ','), r.postcodes, r.n_faces, r.n_addressed, r.n_assigned,
-         r.n_parts, r.q, r.area, ST_GeomFromEWKB(r.wkb)
-  FROM _ppc_build_rows r WHERE r.kind = 'region';
-  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
-  SELECT map_name, r.origin, r.parcel_id, r.source_face_id, ST_GeomFromEWKB(r.wkb)
-  FROM _ppc_build_rows r WHERE r.kind = 'anomaly';
-  DROP TABLE _ppc_build_rows;
+                                 branches_at_postcode_boundaries_only, false, skeletonize, two_phase)
+  ), ins_map AS (
+    INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
+    SELECT map_name,
+           (SELECT ST_SRID(ST_GeomFromEWKB(x.wkb)) FROM r x WHERE x.kind = 'face' LIMIT 1),
+           edges::text, parcels::text,
+           jsonb_build_object('edge_geom_column', edge_geom_column, 'parcel_id_column', parcel_id_column,
+                              'location_column', location_column, 'culture_column', culture_column,
+                              'postcode_column', postcode_column, 'snap', snap, 'arc_tolerance', arc_tolerance,
+                              'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
+                              'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
+                              'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only,
+                              'skeletonize', skeletonize, 'two_phase', two_phase),
+           coalesce((SELECT jsonb_object_agg(x.parcel_id, x.q) FROM r x WHERE x.kind = 'stat'), '{}')
+             || jsonb_build_object('seconds_total', extract(epoch FROM clock_timestamp() - t0)),
+           coalesce((SELECT x.q FROM r x WHERE x.kind = 'stat' AND x.parcel_id = 'map_q'), 0)
+    RETURNING 1
+  ), ins_face AS (
+    INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area,
+                             region_id, geom)
+    SELECT map_name, f.id, f.parcel_id, f.source_face_id, f.origin, f.postcodes, f.iteration, f.q, f.area, g.id,
+           ST_GeomFromEWKB(f.wkb)
+    FROM r f
+    LEFT JOIN r g ON g.kind = 'region'
+      AND coalesce(array_to_string(g.postcodes, ','), '') = coalesce(array_to_string(f.postcodes, ','), '')
+    WHERE f.kind = 'face'
+    RETURNING 1
+  ), ins_edge AS (
+    INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
+    SELECT map_name, e.id, e.left_face, e.right_face, e.origin, ST_GeomFromEWKB(e.wkb)
+    FROM r e WHERE e.kind = 'edge'
+    RETURNING 1
+  ), ins_region AS (
+    INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q,
+                               area, geom)
+    SELECT map_name, g.id, array_to_string(g.postcodes, ','), g.postcodes, g.n_faces, g.n_addressed, g.n_assigned,
+           g.n_parts, g.q, g.area, ST_GeomFromEWKB(g.wkb)
+    FROM r g WHERE g.kind = 'region'
+    RETURNING 1
+  ), ins_anomaly AS (
+    INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
+    SELECT map_name, a.origin, a.parcel_id, a.source_face_id, ST_GeomFromEWKB(a.wkb)
+    FROM r a WHERE a.kind = 'anomaly'
+    RETURNING 1
+  )
+  SELECT (SELECT count(*) FROM ins_map) + (SELECT count(*) FROM ins_face) + (SELECT count(*) FROM ins_edge)
+         + (SELECT count(*) FROM ins_region) + (SELECT count(*) FROM ins_anomaly)
+    INTO v_rows;
   RAISE NOTICE 'ppc: map "%" stored in ppc.map_region', map_name;
   RETURN QUERY
     SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom
