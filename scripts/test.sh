@@ -3,6 +3,9 @@
 #   1. unit tests of src/core (GoogleTest, built with ASan + UBSan)
 #   2. pg_regress (test/sql/*.sql against expected/*.out)
 #   3. pgTAP (test/pgtap/*.sql with pg_prove)
+#   4. reliability (test/reliability: memory flatness over 1,000 calls,
+#      cancel / statement_timeout latency and atomicity on a large town)
+#   5. fuzzing (scripts/fuzz.sh, PPC_FUZZ_SECONDS per target, default 30)
 # 2 and 3 run against a throwaway cluster (scripts/pgtmp.sh) created in a
 # temporary directory and removed afterwards. Ends with "N passed, N failed".
 set -uo pipefail
@@ -85,5 +88,34 @@ tf=$(echo "$tout" | grep -oE 'Failed: [0-9]+\)' | grep -oE '[0-9]+' | awk '{s+=$
 tf=${tf:-0}
 if [ "$trc" -ne 0 ] && [ "$tf" -eq 0 ]; then tf=1; fi
 add $(( ${tt:-0} - tf < 0 ? 0 : ${tt:-0} - tf )) "$tf" "pgTAP"
+
+# ---- 4. reliability: memory flatness, cancel latency and atomicity ----
+# (test/reliability/*.sh print "ok ..." / "not ok ..." lines)
+reliability() { # label script args...
+  local label=$1 out rc
+  shift
+  echo "== $label"
+  out=$("$@" 2>&1)
+  rc=$?
+  echo "$out" | grep -vE '^(NOTICE|CONTEXT|PL/pgSQL| )'
+  local p f
+  p=$(echo "$out" | grep -cE '^ok' || true)
+  f=$(echo "$out" | grep -cE '^not ok' || true)
+  if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
+  add "$p" "$f" "$label"
+}
+psql -qX -c "CREATE DATABASE ppc_rel TEMPLATE ppc_fixture" >/dev/null
+reliability "memory (1,000 calls)" test/reliability/memory.sh ppc_rel
+reliability "cancel and statement_timeout" test/reliability/cancel.sh ppc_rel
+
+# ---- 5. fuzzing (libFuzzer, bounded time) ----
+echo "== fuzz (${PPC_FUZZ_SECONDS:-30} s per target)"
+fout=$(scripts/fuzz.sh "${PPC_FUZZ_SECONDS:-30}" 2>&1)
+frc=$?
+echo "$fout" | grep -E '^fuzz ' || echo "$fout" | tail -20
+fp=$(echo "$fout" | grep -E '^fuzz [a-z_]+: ' | grep -cE ' 0 crashes' || true)
+ff=$(echo "$fout" | grep -E '^fuzz [a-z_]+: ' | grep -cvE ' 0 crashes' || true)
+if [ "$frc" -ne 0 ] && [ "$ff" -eq 0 ]; then ff=1; fi
+add "$fp" "$ff" "fuzz"
 
 finish

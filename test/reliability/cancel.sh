@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# Cancel latency and atomicity of a large build (`make test` runs it).
+#
+#   test/reliability/cancel.sh DATABASE [PARCELS]
+#
+# Generates a town (default 25,000 parcels, seed 5: a build of more than ten
+# seconds on two cores) and builds it once in full (map "rel_big"). Then:
+#   * pg_cancel_backend during each phase of a build (reading the input,
+#     M2, the S2.5 split + M3, M4, storing the map): the statement must stop
+#     within one second, with SQLSTATE 57014;
+#   * statement_timeout: the statement must stop within one second of it;
+#   * after each stop, nothing half-written: a new map name has no rows in
+#     any ppc.map* table, and rebuilding "rel_big" left it byte-identical.
+# Prints TAP-like "ok N - ..." / "not ok N - ..." lines and the latencies.
+# libpq environment variables give the server.
+set -uo pipefail
+top=$(cd "$(dirname "$0")/../.." && pwd)
+db=${1:?usage: cancel.sh DATABASE [PARCELS]}
+parcels=${2:-25000}
+tmp=$(mktemp -d /tmp/ppc-cancel.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+n=0
+bad=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+notok() { n=$((n + 1)); bad=$((bad + 1)); echo "not ok $n - $1"; }
+q() { psql -qXAt -v ON_ERROR_STOP=1 -d "$db" -c "$1"; }
+now() { date +%s.%N; }
+calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
+less() { awk "BEGIN { exit !($1 < $2) }"; }
+
+"$top/build/ppc_gentown" --parcels "$parcels" --seed 5 --prefix rel | psql -qX -v ON_ERROR_STOP=1 -d "$db" >/dev/null 2>&1 ||
+  { echo "not ok 1 - generating the town"; exit 1; }
+
+# the fingerprint of a stored map: every row of every table, in order
+fingerprint() {
+  q "SELECT md5(string_agg(r, '|' ORDER BY r)) FROM (
+       SELECT 'm' || m.stats::text || m.q AS r FROM ppc.map m WHERE m.name = '$1'
+       UNION ALL SELECT 'f' || f.face_id || ':' || coalesce(f.postcodes::text, '') || md5(ST_AsEWKB(f.geom)) FROM ppc.map_face f WHERE f.map = '$1'
+       UNION ALL SELECT 'r' || g.region_id || ':' || coalesce(g.postcode, '') || md5(ST_AsEWKB(g.geom)) FROM ppc.map_region g WHERE g.map = '$1'
+       UNION ALL SELECT 'e' || count(*) FROM ppc.map_edge e WHERE e.map = '$1') s"
+}
+rows_of() {
+  q "SELECT (SELECT count(*) FROM ppc.map WHERE name = '$1') + (SELECT count(*) FROM ppc.map_face WHERE map = '$1')
+          + (SELECT count(*) FROM ppc.map_edge WHERE map = '$1') + (SELECT count(*) FROM ppc.map_region WHERE map = '$1')
+          + (SELECT count(*) FROM ppc.map_anomaly WHERE map = '$1')"
+}
+
+build_sql() { echo "SET ppc.report_timings = on; SELECT count(*) FROM ppc_build_map('rel_edges', 'rel_parcels', '$1');"; }
+
+# ---- the full build
+t0=$(now)
+if PGOPTIONS="-c client_min_messages=notice" psql -qXAt -v ON_ERROR_STOP=1 -d "$db" -c "$(build_sql rel_big)" >"$tmp/full.out" 2>"$tmp/full.err"; then
+  full=$(calc "$(now) - $t0")
+  ok "full build of $parcels parcels in ${full} s"
+else
+  notok "full build"; cat "$tmp/full.err"; exit 1
+fi
+before=$(fingerprint rel_big)
+
+# one cancelled build: $1 map name, $2 the NOTICE to wait for ('' = none),
+# $3 seconds to wait after it, $4 label
+max_latency=0
+latencies=""
+cancel_run() {
+  local name=$1 pattern=$2 delay=$3 label=$4 app="ppc_cancel_$RANDOM"
+  PGAPPNAME=$app PGOPTIONS="-c client_min_messages=notice" psql -qXAt -d "$db" -c "$(build_sql "$name")" \
+    >"$tmp/run.out" 2>"$tmp/run.err" &
+  local bg=$! waited=0
+  if [ -n "$pattern" ]; then
+    until grep -q "$pattern" "$tmp/run.err" 2>/dev/null; do
+      sleep 0.02
+      waited=$((waited + 1))
+      if ! kill -0 $bg 2>/dev/null || [ $waited -gt 6000 ]; then break; fi
+    done
+  fi
+  sleep "$delay"
+  if ! kill -0 $bg 2>/dev/null; then
+    wait $bg
+    notok "$label: the build ended before it could be cancelled"
+    return
+  fi
+  local pid
+  pid=$(q "SELECT pid FROM pg_stat_activity WHERE application_name = '$app' AND state = 'active'")
+  local t1
+  t1=$(now)
+  q "SELECT pg_cancel_backend($pid)" >/dev/null
+  wait $bg
+  local t2 lat
+  t2=$(now)
+  lat=$(calc "$t2 - $t1")
+  latencies="$latencies $label=${lat}s"
+  if less "$max_latency" "$lat"; then max_latency=$lat; fi
+  if grep -q "canceling statement due to user request" "$tmp/run.err" && less "$lat" 1.0; then
+    ok "$label: cancelled in ${lat} s"
+  else
+    notok "$label: cancel latency ${lat} s (limit 1 s)"; cat "$tmp/run.err"
+  fi
+  if [ "$name" = rel_big ]; then
+    if [ "$(fingerprint rel_big)" = "$before" ]; then ok "$label: the old map is unchanged"; else notok "$label: the old map changed"; fi
+  else
+    local r
+    r=$(rows_of "$name")
+    if [ "$r" -eq 0 ]; then ok "$label: no rows of map \"$name\""; else notok "$label: $r rows of map \"$name\" left behind"; fi
+  fi
+}
+
+cancel_run rel_new "" 1.0 "reading the input"
+cancel_run rel_big "ppc: M1 load" 0.1 "M2 skeletonize (rebuild)"
+cancel_run rel_new "ppc: M2 skeletonize: .* triangles" 0.3 "S2.5 split"
+cancel_run rel_big "ppc: M3 assign" 0.05 "M4 merge (rebuild)"
+cancel_run rel_new "ppc: M4 merge" 0.5 "storing the map"
+
+# ---- statement_timeout: the build of the full town takes $full s; stop it at a third
+timeout_ms=$(awk "BEGIN { printf \"%d\", $full * 1000 / 3 }")
+t0=$(now)
+PGOPTIONS="-c statement_timeout=${timeout_ms}" psql -qXAt -d "$db" -c "$(build_sql rel_timeout)" >"$tmp/to.out" 2>"$tmp/to.err"
+over=$(calc "$(now) - $t0 - $timeout_ms / 1000")
+latencies="$latencies statement_timeout=${over}s"
+if grep -q "canceling statement due to statement timeout" "$tmp/to.err" && less "$over" 1.0; then
+  ok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it"
+else
+  notok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it"; cat "$tmp/to.err"
+fi
+if [ "$(rows_of rel_timeout)" -eq 0 ]; then ok "statement_timeout: no rows of the map"; else notok "statement_timeout: rows left behind"; fi
+
+# ---- the backend and the old map are fine
+if q "SELECT count(*) FROM ppc_locate((SELECT geom FROM rel_parcels ORDER BY parcel_id LIMIT 1), 'rel_big')" >/dev/null; then
+  ok "ppc_locate on the kept map still works"
+else
+  notok "ppc_locate on the kept map"
+fi
+q "SELECT ppc_drop_map('rel_big')" >/dev/null
+echo "cancel latencies:$latencies (max ${max_latency} s)"
+echo "cancel: $((n - bad)) passed, $bad failed"
+[ "$bad" -eq 0 ]
