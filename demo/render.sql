@@ -687,7 +687,7 @@ BEGIN
                    coalesce(p->>'location_column', 'geom'), coalesce(p->>'culture_column', 'culture_code'),
                    coalesce(p->>'postcode_column', 'postcode'), coalesce((p->>'snap')::float8, 0.001),
                    coalesce((p->>'arc_tolerance')::float8, 0.01), codes,
-                   coalesce((p->>'steiner_spacing')::float8, 15), coalesce((p->>'false2_max_area')::float8, 0),
+                   coalesce((p->>'steiner_spacing')::float8, 25), coalesce((p->>'false2_max_area')::float8, 0),
                    coalesce(p->>'junctions', 'jones'), coalesce(p->>'branches', 'closest'),
                    coalesce((p->>'branches_at_postcode_boundaries_only')::boolean, false),
                    with_triangles => true) s;

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # `make demo`: builds and installs ppc, starts (or reuses) a throwaway
 # cluster, generates a town of about 2,000 parcels, builds its postal code
-# map and writes pictures of the result (SVG and PNG) to out/demo/.
+# map and, for comparison, the Voronoi baseline's; prints how many buildings
+# and addressed parcels each cuts and writes pictures of the result (SVG and
+# PNG) to out/demo/.
 # Needs nothing from ../shared.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -36,6 +38,30 @@ FROM ppc.map WHERE name = 'demo';
 SELECT postcode, (ppc_locate(ST_PointOnSurface(geom), 'demo')).postcode AS located_back
 FROM ppc.map_region WHERE map = 'demo' ORDER BY region_id LIMIT 3;
 SQL
+# the common existing method, side by side: Voronoi cells of the address
+# points merged per postcode, clipped to the same outline
+psql -X -v ON_ERROR_STOP=1 <<'SQL'
+\pset footer off
+SELECT count(*) AS voronoi_regions
+FROM ppc_voronoi_map('town_parcels', (SELECT ST_Union(geom) FROM ppc.map_region WHERE map = 'demo'), 'demo voronoi');
+SELECT m.map_name AS map, b.n_buildings, b.n_cut AS buildings_cut, round((100 * b.share)::numeric, 2) AS percent_cut
+FROM (VALUES ('demo'), ('demo voronoi')) AS m(map_name), ppc_buildings_cut(m.map_name, 'town_buildings') AS b;
+SQL
 mkdir -p out/demo
 demo/render.sh --map demo --stages out/demo/town
+demo/render.sh --map 'demo voronoi' out/demo/voronoi
+# side by side (same colour per postcode in both)
+w=$(sed -n 's/.*<svg [^>]*width="\([0-9]*\)".*/\1/p' out/demo/town-map.svg | head -1)
+h=$(sed -n 's/.*<svg [^>]*height="\([0-9]*\)".*/\1/p' out/demo/town-map.svg | head -1)
+cat >out/demo/ppc-vs-voronoi.svg <<SVG
+<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="$((2 * w + 40))" height="$((h + 60))">
+<rect width="100%" height="100%" fill="#fff"/>
+<text x="$((w / 2))" y="40" font-family="sans-serif" font-size="36" text-anchor="middle">ppc</text>
+<text x="$((w + 40 + w / 2))" y="40" font-family="sans-serif" font-size="36" text-anchor="middle">Voronoi of the address points</text>
+<image x="0" y="60" width="$w" height="$h" xlink:href="town-map.png"/>
+<image x="$((w + 40))" y="60" width="$w" height="$h" xlink:href="voronoi-map.png"/>
+</svg>
+SVG
+(cd out/demo && rsvg-convert -w 1600 ppc-vs-voronoi.svg -o ppc-vs-voronoi.png)
 echo "demo: pictures are in $top/out/demo/"

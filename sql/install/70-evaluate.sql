@@ -1,0 +1,635 @@
+-- Evaluating stored maps, and the Voronoi baseline (issue 6).
+--
+-- ppc_validate(map_name)            one row per check: is the map a planar
+--                                   partition, are addressed parcels whole,
+--                                   disjoint and multi-postcode regions, Q
+-- ppc_validate_findings(map_name)   the offending geometries of each check
+-- ppc_buildings_cut(map_name, buildings, tolerance, ...)
+--                                   how many building footprints a region
+--                                   boundary crosses (one summary row)
+-- ppc_buildings_cut_list(...)       those buildings, with their postcodes
+-- ppc_voronoi_map(parcels, clip, map_name, ...)
+--                                   the common existing method, stored like a
+--                                   ppc map: Voronoi cells of the address
+--                                   points merged per postcode
+--
+-- Every function reads with the caller's privileges (SECURITY INVOKER).
+-- Table arguments are regclass, column names go into SQL only through
+-- format('%I'); the map name is only ever a bound value.  The work tables
+-- are transaction-scoped temporary tables (_ppc_eval_*, _ppc_vor_*), as in
+-- ppc_build_map: callers need the TEMP privilege.
+
+-- ---- argument checks shared by the functions below ----
+
+-- The SRID of a stored map; the same errors as ppc_locate for an unknown map.
+CREATE FUNCTION _ppc_eval_map_srid(map_name text) RETURNS integer
+LANGUAGE plpgsql STABLE SECURITY INVOKER AS $$
+DECLARE s integer;
+BEGIN
+  IF map_name IS NULL THEN
+    RAISE EXCEPTION 'ppc: argument map_name must not be NULL'
+      USING HINT = 'Name a stored map; stored maps are in ppc.map.', ERRCODE = 'null_value_not_allowed';
+  END IF;
+  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
+  IF NOT FOUND THEN
+    RAISE EXCEPTION 'ppc: there is no map "%"', map_name
+      USING HINT = 'Build one with ppc_build_map(edges, parcels, map_name => ...); stored maps are in ppc.map.',
+            ERRCODE = 'undefined_object';
+  END IF;
+  RETURN s;
+END
+$$;
+
+-- Checks that a table argument is a table or view and that a column of it
+-- exists with a usable type ('geometry', 'postcode' = text or text[], 'any');
+-- returns the column's type. Same wording as the C layer (src/pg/input.c).
+CREATE FUNCTION _ppc_eval_column(tbl regclass, argname text, col name, col_argname text, kind text)
+RETURNS regtype
+LANGUAGE plpgsql STABLE SECURITY INVOKER AS $$
+DECLARE
+  relkind "char";
+  typ regtype;
+  elem oid;
+BEGIN
+  IF tbl IS NULL THEN
+    RAISE EXCEPTION 'ppc: argument % must not be NULL', argname
+      USING HINT = 'Pass a table or view, e.g. ''town_buildings''.', ERRCODE = 'null_value_not_allowed';
+  END IF;
+  SELECT c.relkind INTO relkind FROM pg_catalog.pg_class c WHERE c.oid = tbl;
+  IF relkind IS NULL OR relkind NOT IN ('r', 'v', 'm', 'p', 'f') THEN
+    RAISE EXCEPTION 'ppc: %: "%" is not a table or view', argname, tbl
+      USING HINT = 'Pass a table, view or materialized view.', ERRCODE = 'wrong_object_type';
+  END IF;
+  IF col IS NULL THEN
+    RAISE EXCEPTION 'ppc: argument % must not be NULL', col_argname
+      USING HINT = 'Name a column of the table, or leave the argument out for its default.',
+            ERRCODE = 'null_value_not_allowed';
+  END IF;
+  SELECT a.atttypid::regtype INTO typ FROM pg_catalog.pg_attribute a
+  WHERE a.attrelid = tbl AND a.attname = col AND a.attnum > 0 AND NOT a.attisdropped;
+  IF typ IS NULL THEN
+    RAISE EXCEPTION 'ppc: table % has no column "%"', tbl, col
+      USING HINT = format('Name the column with %s => ''...''.', col_argname), ERRCODE = 'undefined_column';
+  END IF;
+  IF kind = 'geometry' AND (SELECT t.typname FROM pg_catalog.pg_type t WHERE t.oid = typ) <> 'geometry' THEN
+    RAISE EXCEPTION 'ppc: column "%" of table % is of type %, not geometry', col, tbl, typ
+      USING HINT = format('Name a geometry column with %s => ''...'', or cast in a view.', col_argname),
+            ERRCODE = 'datatype_mismatch';
+  END IF;
+  IF kind = 'postcode' THEN
+    SELECT CASE WHEN t.typelem <> 0 AND t.typlen = -1 THEN t.typelem ELSE t.oid END INTO elem
+    FROM pg_catalog.pg_type t WHERE t.oid = typ;
+    IF elem NOT IN ('text'::regtype, 'varchar'::regtype, 'bpchar'::regtype) THEN
+      RAISE EXCEPTION 'ppc: column "%" of table % is of type %, not text or text[]', col, tbl, typ
+        USING HINT = 'Postcodes are text (one per parcel) or text[] (several per parcel).',
+              ERRCODE = 'datatype_mismatch';
+    END IF;
+  END IF;
+  RETURN typ;
+END
+$$;
+
+-- ---- ppc_validate / ppc_validate_findings ----
+--
+-- The checks, in this order (kind: what one finding is; area: its area):
+--   gap                a piece of the map's outline (the union of the regions
+--                      and faces with their holes filled) that no region
+--                      covers: faces outside every region, holes between
+--                      regions or faces (a hole of a user's clip polygon
+--                      counts too)
+--   overlap            the intersection of two regions whose interiors meet
+--   invalid_region     a region whose polygon is not valid (ST_IsValid); the
+--                      other checks use ST_MakeValid of it
+--   addressed_cut      an addressed face (origin 'addressed': a parcel with a
+--                      postcode) not wholly inside a region of its own
+--                      postcode set; area = its area outside that region
+--   several_parts      a region of more than one polygon (disjoint parts;
+--                      counted on ST_MakeValid of an invalid region)
+--   several_postcodes  a region of more than one postcode (apartment blocks)
+--   no_postcode        a face without postcode (the region with postcode NULL)
+-- Pieces smaller than min_area (m², default 1 mm²) are floating-point noise
+-- of the overlay and are not reported.
+
+CREATE FUNCTION _ppc_validate_rows(map_name text, min_area float8)
+RETURNS TABLE(kind text, ord bigint, id text, detail text, area float8, geom geometry)
+LANGUAGE plpgsql VOLATILE SECURITY INVOKER AS $$
+DECLARE
+  v_srid integer := _ppc_eval_map_srid(map_name);
+  v_union geometry;
+  v_outline geometry;
+BEGIN
+  IF min_area IS NULL OR NOT (min_area >= 0) OR min_area IN ('Infinity'::float8, 'NaN'::float8) THEN
+    RAISE EXCEPTION 'ppc: min_area must be a non-negative number of square metres, got %', min_area
+      USING HINT = 'Leave it out for the default 0.000001 (1 mm²).', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF to_regclass('pg_temp._ppc_eval_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_region; END IF;
+  CREATE TEMPORARY TABLE _ppc_eval_region ON COMMIT DROP AS
+    SELECT r.region_id, r.postcode, r.postcodes,
+           CASE WHEN ST_IsValid(r.geom) THEN r.geom ELSE ST_CollectionExtract(ST_MakeValid(r.geom), 3) END AS geom
+    FROM ppc.map_region r WHERE r.map = map_name;
+  SELECT ST_UnaryUnion(ST_Collect(g.geom)) INTO v_union FROM _ppc_eval_region g;
+  -- the outline: every part of the union and every face, holes filled
+  SELECT ST_UnaryUnion(ST_Collect(o.g)) INTO v_outline
+  FROM (SELECT ST_MakePolygon(ST_ExteriorRing(d.geom)) AS g FROM ST_Dump(v_union) d
+        UNION ALL
+        SELECT ST_MakePolygon(ST_ExteriorRing(d.geom))
+        FROM ppc.map_face f, ST_Dump(f.geom) d
+        WHERE f.map = map_name AND (v_union IS NULL OR NOT ST_Covers(v_union, f.geom))) o;
+
+  RETURN QUERY
+  WITH gap AS (
+    SELECT d.geom FROM ST_Dump(ST_CollectionExtract(
+             CASE WHEN v_union IS NULL THEN v_outline ELSE ST_Difference(v_outline, v_union) END, 3)) d
+    WHERE ST_Area(d.geom) >= min_area AND ST_Area(d.geom) > 0
+  ), overlap AS (
+    SELECT a.region_id AS a, b.region_id AS b, ST_CollectionExtract(ST_Intersection(a.geom, b.geom), 3) AS geom
+    FROM _ppc_eval_region a JOIN _ppc_eval_region b ON a.region_id < b.region_id AND a.geom && b.geom
+    WHERE ST_Relate(a.geom, b.geom, '2********')
+  ), own AS (
+    -- addressed faces wholly inside a region of their own postcodes (driven
+    -- by region, so that each region is prepared once: ST_Covers uses the
+    -- prepared geometry cache, ST_CoveredBy does not)
+    SELECT DISTINCT x.face_id
+    FROM _ppc_eval_region r CROSS JOIN LATERAL (
+      SELECT f.face_id FROM ppc.map_face f
+      WHERE f.map = map_name AND f.origin = 'addressed' AND f.postcodes = r.postcodes AND f.geom && r.geom
+        AND ST_Covers(r.geom, f.geom) OFFSET 0) x
+  ), cut AS (
+    SELECT f.face_id, f.parcel_id, f.postcodes, f.geom,
+           ST_Area(CASE WHEN o.g IS NULL THEN f.geom ELSE ST_Difference(f.geom, o.g) END) AS outside
+    FROM ppc.map_face f
+    LEFT JOIN LATERAL (SELECT ST_UnaryUnion(ST_Collect(r.geom)) AS g FROM _ppc_eval_region r
+                       WHERE r.postcodes = f.postcodes) o ON true
+    WHERE f.map = map_name AND f.origin = 'addressed' AND f.face_id NOT IN (SELECT face_id FROM own)
+  )
+  SELECT 'gap'::text, row_number() OVER w, (row_number() OVER w)::text,
+         format('%s m² not covered by any region', round(ST_Area(g.geom)::numeric, 6)),
+         ST_Area(g.geom), g.geom
+  FROM gap g WINDOW w AS (ORDER BY ST_Area(g.geom) DESC, ST_XMin(g.geom), ST_YMin(g.geom))
+  UNION ALL
+  SELECT 'overlap', row_number() OVER w, o.a || '/' || o.b,
+         format('regions %s (%s) and %s (%s) overlap by %s m²', o.a, ra.postcode, o.b, rb.postcode,
+                round(ST_Area(o.geom)::numeric, 6)),
+         ST_Area(o.geom), o.geom
+  FROM overlap o JOIN _ppc_eval_region ra ON ra.region_id = o.a JOIN _ppc_eval_region rb ON rb.region_id = o.b
+  WHERE ST_Area(o.geom) >= min_area AND ST_Area(o.geom) > 0 WINDOW w AS (ORDER BY o.a, o.b)
+  UNION ALL
+  SELECT 'invalid_region', row_number() OVER w, r.region_id::text,
+         format('region %s (%s): %s', r.region_id, r.postcode, ST_IsValidReason(r.geom)), ST_Area(r.geom), r.geom
+  FROM ppc.map_region r WHERE r.map = map_name AND NOT ST_IsValid(r.geom) WINDOW w AS (ORDER BY r.region_id)
+  UNION ALL
+  SELECT 'addressed_cut', row_number() OVER w, c.face_id::text,
+         format('face %s, parcel %s (%s): %s of %s m² outside the region of its postcode(s)', c.face_id, c.parcel_id,
+                array_to_string(c.postcodes, ','), round(c.outside::numeric, 6), round(ST_Area(c.geom)::numeric, 6)),
+         c.outside, c.geom
+  FROM cut c WHERE c.outside >= min_area AND c.outside > 0 WINDOW w AS (ORDER BY c.face_id)
+  UNION ALL
+  SELECT 'several_parts', row_number() OVER w, r.region_id::text,
+         format('region %s (%s): %s parts (n_parts %s)', r.region_id, r.postcode, v.parts, r.n_parts),
+         ST_Area(r.geom), r.geom
+  FROM ppc.map_region r JOIN (SELECT e.region_id, ST_NumGeometries(e.geom) AS parts FROM _ppc_eval_region e) v
+    ON v.region_id = r.region_id
+  WHERE r.map = map_name AND v.parts > 1 WINDOW w AS (ORDER BY r.region_id)
+  UNION ALL
+  SELECT 'several_postcodes', row_number() OVER w, r.region_id::text,
+         format('region %s: %s postcodes (%s)', r.region_id, cardinality(r.postcodes), r.postcode),
+         ST_Area(r.geom), r.geom
+  FROM ppc.map_region r WHERE r.map = map_name AND cardinality(r.postcodes) > 1 WINDOW w AS (ORDER BY r.region_id)
+  UNION ALL
+  SELECT 'no_postcode', row_number() OVER w, f.face_id::text,
+         format('face %s (%s%s): no postcode', f.face_id, f.origin, ', parcel ' || f.parcel_id), ST_Area(f.geom), f.geom
+  FROM ppc.map_face f WHERE f.map = map_name AND f.postcodes IS NULL WINDOW w AS (ORDER BY f.face_id);
+  IF to_regclass('pg_temp._ppc_eval_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_region; END IF;
+END
+$$;
+
+CREATE FUNCTION ppc_validate_findings(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001)
+RETURNS TABLE(kind text, id text, detail text, area float8, geom geometry)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
+  SELECT v.kind, v.id, v.detail, v.area, v.geom
+  FROM _ppc_validate_rows($1, $2) v
+  ORDER BY array_position(ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
+                                'several_postcodes', 'no_postcode'], v.kind), v.ord
+$$;
+COMMENT ON FUNCTION ppc_validate_findings(text, float8) IS
+'the offending geometries of each check of ppc_validate: gap, overlap, invalid_region, addressed_cut, several_parts, several_postcodes, no_postcode';
+
+CREATE FUNCTION ppc_validate(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001)
+RETURNS TABLE(kind text, n bigint, area float8, value float8, detail text)
+LANGUAGE plpgsql VOLATILE SECURITY INVOKER AS $$
+DECLARE
+  checks text[] := ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
+                         'several_postcodes', 'no_postcode'];
+  what text[] := ARRAY['pieces of the outline no region covers', 'overlapping pairs of regions',
+                       'invalid region polygons', 'addressed faces not wholly in a region of their postcode(s)',
+                       'regions with several parts', 'regions with several postcodes', 'faces without postcode'];
+BEGIN
+  PERFORM _ppc_eval_map_srid(map_name);
+  IF to_regclass('pg_temp._ppc_eval_rows') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_rows; END IF;
+  CREATE TEMPORARY TABLE _ppc_eval_rows ON COMMIT DROP AS SELECT * FROM _ppc_validate_rows(map_name, min_area);
+  RETURN QUERY
+  SELECT c.k, count(v.kind), coalesce(sum(v.area), 0), NULL::float8,
+         what[c.i::integer] || CASE WHEN count(v.kind) = 0 THEN '' ELSE
+           '; largest: ' || (SELECT x.detail FROM _ppc_eval_rows x WHERE x.kind = c.k ORDER BY x.area DESC, x.ord LIMIT 1) END
+  FROM unnest(checks) WITH ORDINALITY AS c(k, i)
+  LEFT JOIN _ppc_eval_rows v ON v.kind = c.k
+  GROUP BY c.k, c.i ORDER BY c.i;
+  -- the distribution of Q over the faces (a face assigned in round i counts 1/sqrt(i+1))
+  RETURN QUERY
+  WITH s AS (
+    SELECT count(*) AS n, min(f.q) AS q_min, percentile_cont(0.1) WITHIN GROUP (ORDER BY f.q) AS q_p10,
+           percentile_cont(0.5) WITHIN GROUP (ORDER BY f.q) AS q_median, avg(f.q) AS q_mean, max(f.q) AS q_max
+    FROM ppc.map_face f WHERE f.map = map_name)
+  SELECT x.k, s.n, NULL::float8, x.v, x.d
+  FROM s, LATERAL (VALUES (1, 'q_min', s.q_min, 'smallest face q'), (2, 'q_p10', s.q_p10, '10th percentile of face q'),
+                          (3, 'q_median', s.q_median, 'median face q'),
+                          (4, 'q_mean', s.q_mean, 'mean face q (the map''s Q)'),
+                          (5, 'q_max', s.q_max, 'largest face q'),
+                          (6, 'q_map', (SELECT m.q FROM ppc.map m WHERE m.name = map_name), 'Q stored in ppc.map')) x(i, k, v, d)
+  ORDER BY x.i;
+  IF to_regclass('pg_temp._ppc_eval_rows') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_rows; END IF;
+END
+$$;
+COMMENT ON FUNCTION ppc_validate(text, float8) IS
+'checks a stored map: gaps, overlaps, invalid regions, addressed parcels cut, disjoint regions, regions with several postcodes, faces without postcode, and the distribution of Q';
+
+-- ---- ppc_buildings_cut / ppc_buildings_cut_list ----
+--
+-- A building counts as cut when more than one region reaches more than
+-- `tolerance` metres into its footprint: the footprint shrunk by
+-- ST_Buffer(geom, -tolerance) intersects more than one region. A region
+-- boundary that runs along the footprint, touches it, or cuts off less
+-- than `tolerance` does not count; nor does a building too small to survive
+-- the shrinking (narrower than 2 x tolerance). With tolerance 0, a region
+-- counts when its interior meets the footprint's interior. Footprints in
+-- another SRID than the map are transformed; without SRID they are an error.
+
+CREATE FUNCTION _ppc_buildings_rows(map_name text, buildings regclass, tolerance float8, geom_column name,
+                                    id_column name)
+RETURNS TABLE(ord bigint, building_id text, n_regions integer, postcodes text[], geom geometry)
+LANGUAGE plpgsql VOLATILE SECURITY INVOKER AS $$
+DECLARE
+  v_srid integer := _ppc_eval_map_srid(map_name);
+  v_id text;
+  bad record;
+BEGIN
+  PERFORM _ppc_eval_column(buildings, 'buildings', geom_column, 'geom_column', 'geometry');
+  IF tolerance IS NULL OR NOT (tolerance >= 0) OR tolerance IN ('Infinity'::float8, 'NaN'::float8) THEN
+    RAISE EXCEPTION 'ppc: tolerance must be a non-negative number of metres, got %', tolerance
+      USING HINT = 'Leave it out for the default 0.05 m.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF id_column IS NOT NULL THEN
+    PERFORM _ppc_eval_column(buildings, 'buildings', id_column, 'id_column', 'any');
+    v_id := format('t.%I', id_column);
+  ELSE
+    -- the single-column primary key, else the row's rank in geometry order
+    SELECT format('t.%I', a.attname) INTO v_id
+    FROM pg_catalog.pg_index i JOIN pg_catalog.pg_attribute a ON a.attrelid = i.indrelid AND a.attnum = i.indkey[0]
+    WHERE i.indrelid = buildings AND i.indisprimary AND i.indnatts = 1;
+  END IF;
+  IF to_regclass('pg_temp._ppc_eval_building') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_building; END IF;
+  EXECUTE format($q$
+    CREATE TEMPORARY TABLE _ppc_eval_building ON COMMIT DROP AS
+    SELECT row_number() OVER (ORDER BY s.okey, ST_AsEWKB(s.g)) AS ord, s.okey::text AS id, s.g AS src
+    FROM (SELECT %1$s AS okey, ST_Force2D(CASE WHEN ST_HasArc(t.%2$I) THEN ST_CurveToLine(t.%2$I) ELSE t.%2$I END) AS g
+          FROM %3$s t WHERE t.%2$I IS NOT NULL AND NOT ST_IsEmpty(t.%2$I)) s
+  $q$, coalesce(v_id, 'NULL::text'), geom_column, buildings);
+  UPDATE _ppc_eval_building b SET id = b.ord::text WHERE b.id IS NULL;
+  SELECT b.id, GeometryType(b.src) AS t, ST_SRID(b.src) AS s INTO bad
+  FROM _ppc_eval_building b WHERE ST_Dimension(b.src) <> 2 ORDER BY b.ord LIMIT 1;
+  IF FOUND THEN
+    RAISE EXCEPTION 'ppc: table %, column %: building % is a %, not a POLYGON or MULTIPOLYGON',
+                    buildings, quote_ident(geom_column), bad.id, bad.t
+      USING HINT = format('Pass a view of the footprints only: WHERE ST_Dimension(%I) = 2.', geom_column),
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  SELECT b.id INTO bad FROM _ppc_eval_building b WHERE ST_SRID(b.src) = 0 ORDER BY b.ord LIMIT 1;
+  IF FOUND AND v_srid <> 0 THEN
+    RAISE EXCEPTION 'ppc: table %, column %: building % has no SRID, map "%" is in SRID %',
+                    buildings, quote_ident(geom_column), bad.id, map_name, v_srid
+      USING HINT = format('Give the footprints their SRID, e.g. ST_SetSRID(%I, %s) in a view.', geom_column, v_srid),
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  ALTER TABLE _ppc_eval_building ADD COLUMN g geometry, ADD COLUMN s geometry;
+  UPDATE _ppc_eval_building b
+  SET g = CASE WHEN ST_SRID(b.src) = v_srid THEN b.src ELSE ST_Transform(b.src, v_srid) END;
+  UPDATE _ppc_eval_building b SET g = ST_CollectionExtract(ST_MakeValid(b.g), 3) WHERE NOT ST_IsValid(b.g);
+  UPDATE _ppc_eval_building b SET s = CASE WHEN tolerance > 0 THEN ST_Buffer(b.g, -tolerance) ELSE b.g END;
+  CREATE INDEX ON _ppc_eval_building USING gist (s);
+  ANALYZE _ppc_eval_building;
+  RETURN QUERY
+  -- (ST_SetSRID makes an in-memory copy: a footprint stored in the temporary
+  -- table may be a TOAST pointer, and the table is dropped below)
+  SELECT b.ord, b.id, coalesce(h.n, 0)::integer, h.pcs, ST_SetSRID(b.g, v_srid)
+  FROM _ppc_eval_building b
+  LEFT JOIN (
+    SELECT y.ord, count(*) AS n, array_agg(coalesce(x.postcode, '') ORDER BY x.postcode COLLATE "C") AS pcs
+    FROM ppc.map_region x
+    -- driven by region: each region is prepared once for ST_Intersects
+    CROSS JOIN LATERAL (SELECT c.ord FROM _ppc_eval_building c
+                        WHERE ST_Intersects(x.geom, c.s) AND NOT ST_IsEmpty(c.s)
+                          AND (tolerance > 0 OR ST_Relate(c.s, x.geom, 'T********')) OFFSET 0) y
+    WHERE x.map = map_name
+    GROUP BY y.ord) h ON h.ord = b.ord
+  ORDER BY b.ord;
+  IF to_regclass('pg_temp._ppc_eval_building') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_building; END IF;
+END
+$$;
+
+CREATE FUNCTION ppc_buildings_cut(map_name text, buildings regclass, tolerance float8 DEFAULT 0.05,
+                                  geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
+RETURNS TABLE(n_buildings bigint, n_cut bigint, share float8)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
+  SELECT count(*), count(*) FILTER (WHERE b.n_regions > 1),
+         (count(*) FILTER (WHERE b.n_regions > 1))::float8 / nullif(count(*), 0)
+  FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
+$$;
+COMMENT ON FUNCTION ppc_buildings_cut(text, regclass, float8, name, name) IS
+'how many building footprints the region boundaries of a map cut: more than one region reaches more than tolerance metres into the footprint';
+
+CREATE FUNCTION ppc_buildings_cut_list(map_name text, buildings regclass, tolerance float8 DEFAULT 0.05,
+                                       geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
+RETURNS TABLE(building_id text, n_regions integer, postcodes text[], geom geometry)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
+  SELECT b.building_id, b.n_regions, b.postcodes, b.geom
+  FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
+  WHERE b.n_regions > 1
+  ORDER BY b.ord
+$$;
+COMMENT ON FUNCTION ppc_buildings_cut_list(text, regclass, float8, name, name) IS
+'the building footprints the region boundaries of a map cut, with the postcodes of the regions involved';
+
+-- ---- ppc_voronoi_map: the baseline ----
+--
+-- The address points are the location points of the parcels that have a
+-- postcode (the same columns and normalisation as ppc_build_map: trimmed,
+-- empty strings ignored, a text[] for several). Points are snapped to the
+-- `snap` grid; parcels on the same point are one site carrying the union of
+-- their postcodes and the lowest parcel id (as ppc does for several parcels
+-- in one face), reported as several_parcels_at_point. The Voronoi cells of
+-- the sites (ST_VoronoiPolygons) are clipped to `clip` (NULL: the convex
+-- hull of all the table's location points) and merged per postcode set.
+-- Stored like a ppc map: ppc.map (parameters method 'voronoi'), one
+-- ppc.map_face per clipped cell (origin 'addressed', iteration 0, q 1: every
+-- cell holds an address, so by the paper's definition Q = 1 everywhere; it
+-- says nothing about the reliability of the land between the addresses),
+-- ppc.map_region per postcode set (n_faces = n_addressed = cells merged,
+-- n_assigned 0, n_parts = polygons, q 1), ppc.map_edge the cell boundaries
+-- (kind 'boundary', 0 = outside), ppc.map_anomaly what was left out.
+
+CREATE FUNCTION ppc_voronoi_map(
+  parcels regclass, clip geometry, map_name text,
+  parcel_id_column name DEFAULT 'parcel_id', location_column name DEFAULT 'geom',
+  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001)
+RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+              n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
+LANGUAGE plpgsql VOLATILE SECURITY INVOKER PARALLEL UNSAFE AS $$
+DECLARE
+  t0 timestamptz := clock_timestamp();
+  v_pctype regtype;
+  v_pcexpr text;
+  v_srid integer;
+  v_clip geometry;
+  v_clip_kind text;
+  v_env geometry;
+  v_n integer;
+  v_sites integer;
+  v_geographic boolean;
+  bad record;
+BEGIN
+  IF map_name IS NULL OR map_name = '' THEN
+    RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
+      USING HINT = 'Name the map, e.g. map_name => ''town voronoi''.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF EXISTS (SELECT 1 FROM ppc.map m WHERE m.name = map_name AND NOT pg_catalog.pg_has_role(m.owner, 'MEMBER')) THEN
+    RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
+      USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
+  END IF;
+  IF parcels IS NULL THEN
+    RAISE EXCEPTION 'ppc: argument parcels must not be NULL'
+      USING HINT = 'Pass the table of parcels, e.g. ''akr_parcels''.', ERRCODE = 'null_value_not_allowed';
+  END IF;
+  IF snap IS NULL OR NOT (snap > 0) OR snap > 1000 OR snap = 'Infinity'::float8 THEN
+    RAISE EXCEPTION 'ppc: snap must be between 0 and 1000 metres, got %', snap
+      USING HINT = 'snap is the grid that the points are rounded to; the default is 0.001 (1 mm).',
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  PERFORM _ppc_eval_column(parcels, 'parcels', parcel_id_column, 'parcel_id_column', 'any');
+  PERFORM _ppc_eval_column(parcels, 'parcels', location_column, 'location_column', 'geometry');
+  v_pctype := _ppc_eval_column(parcels, 'parcels', postcode_column, 'postcode_column', 'postcode');
+  IF (SELECT t.typelem <> 0 AND t.typlen = -1 FROM pg_catalog.pg_type t WHERE t.oid = v_pctype) THEN
+    v_pcexpr := format('(SELECT array_agg(DISTINCT btrim(e) ORDER BY btrim(e)) FROM unnest(p.%1$I::text[]) e '
+                       'WHERE e IS NOT NULL AND btrim(e) <> '''')', postcode_column);
+  ELSE
+    v_pcexpr := format('CASE WHEN btrim(p.%1$I::text) <> '''' THEN ARRAY[btrim(p.%1$I::text)] END', postcode_column);
+  END IF;
+
+  IF to_regclass('pg_temp._ppc_vor_parcel') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_parcel; END IF;
+  EXECUTE format('CREATE TEMPORARY TABLE _ppc_vor_parcel ON COMMIT DROP AS '
+                 'SELECT p.%1$I::text AS parcel_id, p.%2$I AS geom, %3$s AS postcodes FROM %4$s p',
+                 parcel_id_column, location_column, v_pcexpr, parcels);
+  SELECT count(*) INTO v_n FROM _ppc_vor_parcel;
+  IF v_n = 0 THEN
+    RAISE EXCEPTION 'ppc: table % (parcels) is empty', parcels
+      USING HINT = 'Pass the table of parcels: id, location point, postcode(s).', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF EXISTS (SELECT 1 FROM _ppc_vor_parcel p WHERE p.parcel_id IS NULL) THEN
+    RAISE EXCEPTION 'ppc: table %, column %: a parcel id is NULL', parcels, quote_ident(parcel_id_column)
+      USING HINT = 'Every parcel needs a unique id.', ERRCODE = 'null_value_not_allowed';
+  END IF;
+  SELECT p.parcel_id INTO bad FROM _ppc_vor_parcel p GROUP BY p.parcel_id HAVING count(*) > 1
+  ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
+  IF FOUND THEN
+    RAISE EXCEPTION 'ppc: table %, column %: parcel id % occurs more than once', parcels,
+                    quote_ident(parcel_id_column), bad.parcel_id
+      USING HINT = 'Every parcel needs a unique id.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  SELECT p.parcel_id, GeometryType(p.geom) AS t INTO bad FROM _ppc_vor_parcel p
+  WHERE p.geom IS NULL OR GeometryType(p.geom) <> 'POINT' OR ST_IsEmpty(p.geom)
+  ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
+  IF FOUND THEN
+    RAISE EXCEPTION 'ppc: table %, column %: parcel % has no location point (%)', parcels,
+                    quote_ident(location_column), bad.parcel_id, coalesce(bad.t, 'NULL')
+      USING HINT = 'Give every parcel a point inside it, e.g. ST_PointOnSurface(polygon).',
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF (SELECT count(DISTINCT ST_SRID(p.geom)) FROM _ppc_vor_parcel p) > 1 THEN
+    RAISE EXCEPTION 'ppc: table %, column %: the location points have several SRIDs', parcels,
+                    quote_ident(location_column)
+      USING HINT = 'Transform them to one projected SRID in a view.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  SELECT ST_SRID(p.geom) INTO v_srid FROM _ppc_vor_parcel p LIMIT 1;
+  SELECT s.proj4text LIKE '%+proj=longlat%' OR s.srtext LIKE 'GEOGCS%' INTO v_geographic
+  FROM spatial_ref_sys s WHERE s.srid = v_srid;
+  IF v_geographic THEN
+    RAISE EXCEPTION 'ppc: SRID % is geographic (longitude/latitude), ppc needs a projected SRID in metres', v_srid
+      USING HINT = 'Transform the input first, e.g. ST_Transform(geom, 28992) for the Netherlands.',
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF NOT EXISTS (SELECT 1 FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL) THEN
+    RAISE EXCEPTION 'ppc: table %, column %: no parcel has a postcode', parcels, quote_ident(postcode_column)
+      USING HINT = 'The Voronoi map is made of the address points: parcels with a postcode.',
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+
+  -- the clip polygon
+  IF clip IS NULL THEN
+    SELECT ST_ConvexHull(ST_Collect(p.geom)) INTO v_clip FROM _ppc_vor_parcel p;
+    v_clip_kind := 'convex hull of the location points';
+  ELSE
+    IF ST_SRID(clip) <> v_srid THEN
+      IF ST_SRID(clip) = 0 OR v_srid = 0 THEN
+        RAISE EXCEPTION 'ppc: clip is in SRID %, the location points of % in SRID %', ST_SRID(clip), parcels, v_srid
+          USING HINT = format('Give the clip polygon its SRID, e.g. ST_SetSRID(clip, %s).', v_srid),
+                ERRCODE = 'invalid_parameter_value';
+      END IF;
+      clip := ST_Transform(clip, v_srid);
+    END IF;
+    v_clip := ST_Force2D(CASE WHEN ST_HasArc(clip) THEN ST_CurveToLine(clip) ELSE clip END);
+    IF NOT ST_IsValid(v_clip) THEN v_clip := ST_MakeValid(v_clip); END IF;
+    v_clip := ST_CollectionExtract(v_clip, 3);
+    v_clip_kind := 'given';
+  END IF;
+  IF v_clip IS NULL OR ST_IsEmpty(v_clip) OR ST_Dimension(v_clip) <> 2 OR NOT (ST_Area(v_clip) > 0) THEN
+    RAISE EXCEPTION 'ppc: the clip polygon (%) has no area', v_clip_kind
+      USING HINT = 'Pass a polygon as clip, e.g. the union of the parcel polygons.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+
+  -- sites: the distinct snapped address points
+  IF to_regclass('pg_temp._ppc_vor_site') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_site; END IF;
+  CREATE TEMPORARY TABLE _ppc_vor_site ON COMMIT DROP AS
+    SELECT min(p.parcel_id COLLATE "C") AS parcel_id, count(DISTINCT p.parcel_id)::integer AS n_parcels,
+           array_agg(DISTINCT p.parcel_id COLLATE "C" ORDER BY p.parcel_id COLLATE "C") AS parcel_ids,
+           array_agg(DISTINCT p.pc COLLATE "C" ORDER BY p.pc COLLATE "C") AS postcodes,
+           ST_GeomFromEWKB(p.k) AS geom
+    FROM (SELECT q.parcel_id, ST_AsEWKB(ST_SnapToGrid(q.geom, snap)) AS k, u.pc
+          FROM _ppc_vor_parcel q CROSS JOIN LATERAL unnest(q.postcodes) u(pc)) p
+    GROUP BY p.k;
+  CREATE INDEX ON _ppc_vor_site USING gist (geom);
+  ANALYZE _ppc_vor_site;
+  SELECT count(*) INTO v_sites FROM _ppc_vor_site;
+
+  -- the cells, matched to their sites (each site lies inside its own cell only)
+  SELECT ST_Envelope(ST_Collect(ST_Envelope(v_clip), ST_Envelope(ST_Collect(s.geom)))) INTO v_env FROM _ppc_vor_site s;
+  v_env := ST_SetSRID(ST_Expand(v_env, greatest(ST_XMax(v_env) - ST_XMin(v_env), ST_YMax(v_env) - ST_YMin(v_env)) * 0.1 + 1),
+                      v_srid);
+  IF to_regclass('pg_temp._ppc_vor_cell') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_cell; END IF;
+  IF v_sites = 1 THEN
+    CREATE TEMPORARY TABLE _ppc_vor_cell ON COMMIT DROP AS SELECT v_env AS geom;
+  ELSE
+    CREATE TEMPORARY TABLE _ppc_vor_cell ON COMMIT DROP AS
+      SELECT d.geom FROM ST_Dump((SELECT ST_VoronoiPolygons(ST_Collect(s.geom), 0, v_env) FROM _ppc_vor_site s)) d;
+  END IF;
+  IF to_regclass('pg_temp._ppc_vor_face') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_face; END IF;
+  CREATE TEMPORARY TABLE _ppc_vor_face ON COMMIT DROP AS
+    SELECT s.parcel_id, s.postcodes, s.n_parcels, c.geom
+    FROM _ppc_vor_cell c JOIN _ppc_vor_site s ON ST_Intersects(c.geom, s.geom);
+  IF (SELECT count(*) FROM _ppc_vor_face) <> v_sites
+     OR (SELECT count(DISTINCT f.parcel_id) FROM _ppc_vor_face f) <> v_sites THEN
+    RAISE EXCEPTION 'ppc: internal error: % Voronoi cells for % sites', (SELECT count(*) FROM _ppc_vor_face), v_sites
+      USING HINT = 'Please report this with the input.', ERRCODE = 'internal_error';
+  END IF;
+  ALTER TABLE _ppc_vor_face RENAME TO _ppc_vor_match;
+  -- clipped; face ids in parcel id order, region ids in postcode order
+  CREATE TEMPORARY TABLE _ppc_vor_face ON COMMIT DROP AS
+    SELECT (row_number() OVER (ORDER BY x.parcel_id COLLATE "C"))::integer AS face_id,
+           (dense_rank() OVER (ORDER BY array_to_string(x.postcodes, ',') COLLATE "C"))::integer AS region_id,
+           x.parcel_id, x.postcodes, x.n_parcels, x.geom
+    FROM (SELECT m.parcel_id, m.postcodes, m.n_parcels,
+                 CASE WHEN ST_Covers(v_clip, m.geom) THEN m.geom
+                      ELSE ST_CollectionExtract(ST_Intersection(m.geom, v_clip), 3) END AS geom
+          FROM _ppc_vor_match m) x
+    WHERE NOT ST_IsEmpty(x.geom) AND ST_Area(x.geom) > 0;
+  DROP TABLE _ppc_vor_match;
+  CREATE INDEX ON _ppc_vor_face USING gist (geom);
+  ANALYZE _ppc_vor_face;
+
+  -- edges: the shared cell boundaries, then what is left of each cell's
+  -- boundary (towards the outside, face 0); left/right by a probe point
+  -- just left of the middle of the first segment
+  IF to_regclass('pg_temp._ppc_vor_edge') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_edge; END IF;
+  CREATE TEMPORARY TABLE _ppc_vor_edge ON COMMIT DROP AS
+    SELECT a.face_id AS a, b.face_id AS b, ST_RemoveRepeatedPoints(d.geom) AS geom
+    FROM _ppc_vor_face a JOIN _ppc_vor_face b ON a.face_id < b.face_id AND a.geom && b.geom,
+         ST_Dump(ST_LineMerge(ST_CollectionExtract(ST_Intersection(a.geom, b.geom), 2))) d
+    WHERE ST_Length(d.geom) > 1e-6;
+  INSERT INTO _ppc_vor_edge
+    SELECT f.face_id, 0, ST_RemoveRepeatedPoints(d.geom)
+    FROM _ppc_vor_face f
+    LEFT JOIN (SELECT x.face_id, ST_Collect(x.geom) AS g
+               FROM (SELECT e.a AS face_id, e.geom FROM _ppc_vor_edge e
+                     UNION ALL SELECT e.b, e.geom FROM _ppc_vor_edge e) x
+               GROUP BY x.face_id) s ON s.face_id = f.face_id,
+    ST_Dump(ST_LineMerge(ST_CollectionExtract(
+      CASE WHEN s.g IS NULL THEN ST_Boundary(f.geom) ELSE ST_Difference(ST_Boundary(f.geom), s.g) END, 2))) d
+    WHERE ST_Length(d.geom) > 1e-6;
+
+  -- store: replace an older map of that name in this transaction
+  DELETE FROM ppc.map m WHERE m.name = map_name;
+  INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
+  SELECT map_name, v_srid, '', parcels::text,
+         jsonb_build_object('method', 'voronoi', 'parcel_id_column', parcel_id_column,
+                            'location_column', location_column, 'postcode_column', postcode_column, 'snap', snap,
+                            'clip', v_clip_kind, 'clip_area', ST_Area(v_clip)),
+         jsonb_build_object(
+           'parcels', v_n,
+           'parcels_with_postcode', (SELECT count(*) FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL),
+           'sites', v_sites,
+           'parcels_sharing_a_point', (SELECT coalesce(sum(s.n_parcels), 0) FROM _ppc_vor_site s WHERE s.n_parcels > 1),
+           'sites_outside_clip', (SELECT count(*) FROM _ppc_vor_site s WHERE NOT ST_Intersects(s.geom, v_clip)),
+           'cells_outside_clip', v_sites - (SELECT count(*) FROM _ppc_vor_face),
+           'faces', (SELECT count(*) FROM _ppc_vor_face),
+           'edges', (SELECT count(*) FROM _ppc_vor_edge),
+           'regions', (SELECT count(DISTINCT f.region_id) FROM _ppc_vor_face f),
+           'map_q', 1.0,
+           'seconds_total', extract(epoch FROM clock_timestamp() - t0)),
+         1.0;
+  INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom)
+  SELECT map_name, f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0, ST_Area(f.geom), f.region_id,
+         f.geom
+  FROM _ppc_vor_face f ORDER BY f.face_id;
+  INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
+  SELECT map_name, row_number() OVER (ORDER BY e.a, e.b, ST_AsEWKB(e.geom)), x.l, x.r, 'boundary', e.geom
+  FROM _ppc_vor_edge e
+  CROSS JOIN LATERAL (
+    SELECT ST_PointN(e.geom, 1) AS p0, ST_PointN(e.geom, 2) AS p1) s
+  CROSS JOIN LATERAL (
+    SELECT ST_SetSRID(ST_MakePoint(
+             (ST_X(s.p0) + ST_X(s.p1)) / 2 - (ST_Y(s.p1) - ST_Y(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4),
+             (ST_Y(s.p0) + ST_Y(s.p1)) / 2 + (ST_X(s.p1) - ST_X(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4)),
+             v_srid) AS probe) pr
+  CROSS JOIN LATERAL (
+    SELECT CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.a ELSE e.b END AS l,
+           CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.b ELSE e.a END AS r
+    FROM _ppc_vor_face fa WHERE fa.face_id = e.a) x;
+  INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
+  SELECT map_name, r.region_id, array_to_string(r.postcodes, ','), r.postcodes, r.n, r.n, 0,
+         ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom
+  FROM (SELECT f.region_id, f.postcodes, count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
+        FROM _ppc_vor_face f GROUP BY f.region_id, f.postcodes) r
+  ORDER BY r.region_id;
+  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
+  SELECT map_name, 'several_parcels_at_point', u.pid, f.face_id, s.geom
+  FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
+  LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
+  WHERE s.n_parcels > 1
+  UNION ALL
+  SELECT map_name, 'parcel_outside_clip', u.pid, f.face_id, s.geom
+  FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
+  LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
+  WHERE NOT ST_Intersects(s.geom, v_clip);
+  UPDATE ppc.map m SET stats = m.stats || jsonb_build_object(
+           'regions_with_several_parts', (SELECT count(*) FROM ppc.map_region r WHERE r.map = map_name AND r.n_parts > 1),
+           'seconds_total', extract(epoch FROM clock_timestamp() - t0))
+  WHERE m.name = map_name;
+  DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge;
+  RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored in ppc.map_region',
+    map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.name = map_name), v_sites,
+    (SELECT count(*) FROM ppc.map_region r WHERE r.map = map_name);
+  RETURN QUERY
+    SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom
+    FROM ppc.map_region g WHERE g.map = map_name ORDER BY g.region_id;
+END
+$$;
+COMMENT ON FUNCTION ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) IS
+'the Voronoi baseline: cells of the address points merged per postcode and clipped, stored as map_name like a ppc map';
