@@ -10,6 +10,7 @@ PACKAGES=(
   postgresql-15-pgtap libtap-parser-sourcehandler-pgtap-perl
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libgeos-dev
   googletest libgtest-dev
+  clang libclang-rt-14-dev
   gdal-bin librsvg2-bin unzip python3 perl
 )
 

@@ -1,10 +1,12 @@
 #include "load.h"
 
-#include <CGAL/Arr_landmarks_point_location.h>
+#include <CGAL/Arr_batched_point_location.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <map>
 #include <unordered_set>
 
 namespace ppc {
@@ -98,6 +100,18 @@ void Loader::add_parcel(Parcel p, const uint8_t* wkb, size_t len) {
                      "Give every parcel a location point inside it, e.g. ST_PointOnSurface(polygon).");
   p.gx = static_cast<double>(grid(g.points[0].x));
   p.gy = static_cast<double>(grid(g.points[0].y));
+  // A postcode is compared as given (the caller trims it); it must not
+  // contain ',' (the separator of joined sets: 'A,B' would be the set {A, B})
+  // nor control characters, and is at most 32 bytes.
+  for (const std::string& pc : p.postcodes) {
+    bool bad = pc.empty() || pc.size() > 32;
+    for (unsigned char c : pc) bad = bad || c == ',' || c < 0x20 || c == 0x7f;
+    if (bad)
+      throw InputError("parcel " + p.id + " has a malformed postcode \"" + (pc.size() > 40 ? pc.substr(0, 40) + "..." : pc) +
+                           "\" (empty, longer than 32 bytes, or with a comma or control character)",
+                       "Give several postcodes as a text[] (ARRAY['2628BX', '2628BY']), not joined in one text; "
+                       "clean the postcode column first.");
+  }
   std::sort(p.postcodes.begin(), p.postcodes.end());
   p.postcodes.erase(std::unique(p.postcodes.begin(), p.postcodes.end()), p.postcodes.end());
   m_.parcels.push_back(std::move(p));
@@ -139,7 +153,7 @@ void Loader::build() {
   m.poll();
 
   // L1: one aggregated sweep (exact predicates; crossings constructed exactly).
-  CGAL::insert(m.arr, curves.begin(), curves.end());
+  m.insert_polled(m.arr, curves.begin(), curves.end());
   std::vector<Segment>().swap(curves);
   m.poll();
 
@@ -194,12 +208,29 @@ void Loader::build() {
                        "Parcel ids must be unique: one row per parcel, with several postcodes as a text[].");
   size_t located = 0, outside = 0, on_boundary = 0, shared = 0;
   {
-    CGAL::Arr_landmarks_point_location<Arrangement> pl(m.arr);
+    // One batched sweep locates all points. (Not Arr_landmarks_point_location:
+    // CGAL 5.5's landmark walk reads an uninitialized bool,
+    // cv_is_contained_in_seg in _walk_from_face, when no edge of a face's
+    // outer boundary is in the x-range of the walk; found by fuzzing.)
+    // Parcel points are integer grid units, exact as doubles: they key the results.
+    using Location = CGAL::Arr_point_location_result<Arrangement>::Type;
+    std::vector<Point> queries;
+    queries.reserve(m.parcels.size());
+    for (const Parcel& p : m.parcels) queries.emplace_back(p.gx - double(m.ox), p.gy - double(m.oy));
+    std::vector<std::pair<Point, Location>> found;
+    found.reserve(queries.size());
+    CGAL::locate(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
+    std::vector<Point>().swap(queries);
+    std::map<std::pair<double, double>, Location> location;
+    for (const auto& [pt, res] : found) location.emplace(std::make_pair(CGAL::to_double(pt.x()), CGAL::to_double(pt.y())), res);
+    m.poll();
     for (size_t i = 0; i < m.parcels.size(); ++i) {
       if ((i & 1023) == 0) m.poll();
       Parcel& p = m.parcels[i];
       Point q(p.gx - double(m.ox), p.gy - double(m.oy));
-      auto res = pl.locate(q);
+      auto it = location.find({p.gx - double(m.ox), p.gy - double(m.oy)});
+      if (it == location.end()) throw std::logic_error("batched point location lost a parcel point");
+      const Location& res = it->second;
       const Arrangement::Face_const_handle* fh = boost::get<Arrangement::Face_const_handle>(&res);
       XY g = m.to_global(q);
       if (fh == nullptr) {
