@@ -249,11 +249,16 @@ DECLARE
 BEGIN
   SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
   IF s IS NULL OR ST_SRID(point) <> s THEN point := _ppc_map_point(point, map_name); END IF;
-  -- OFFSET 0 keeps the GiST search first: otherwise the planner may walk
-  -- the faces in face_id order to satisfy ORDER BY ... LIMIT 1.
+  -- The fence (OFFSET 0) holds only the spatial test, so that the cached
+  -- generic plan is the GiST search whatever the statistics: with the map
+  -- test inside, before ANALYZE it ANDed in the primary key's entries of the
+  -- whole map (1,600 against 7,200 lookups/s on a 10,000-parcel map); and
+  -- without a fence the planner may walk the faces in face_id order for
+  -- ORDER BY ... LIMIT 1.
   SELECT array_to_string(f.postcodes, ','), f.postcodes, f.parcel_id, f.face_id, f.origin, f.q, g.q INTO r
-  FROM (SELECT * FROM ppc.map_face c WHERE c.map = map_name AND ST_Intersects(c.geom, point) OFFSET 0) f
+  FROM (SELECT * FROM ppc.map_face c WHERE ST_Intersects(c.geom, point) OFFSET 0) f
   LEFT JOIN ppc.map_region g ON g.map = f.map AND g.region_id = f.region_id
+  WHERE f.map = map_name
   ORDER BY f.face_id LIMIT 1;
   IF NOT FOUND THEN RETURN NULL; END IF;
   RETURN r;
@@ -270,8 +275,8 @@ BEGIN
   SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
   IF s IS NULL OR ST_SRID(point) <> s THEN point := _ppc_map_point(point, map_name); END IF;
   SELECT g.postcode INTO pc
-  FROM (SELECT c.postcode, c.region_id FROM ppc.map_region c
-        WHERE c.map = map_name AND ST_Intersects(c.geom, point) OFFSET 0) g
+  FROM (SELECT c.map, c.postcode, c.region_id FROM ppc.map_region c WHERE ST_Intersects(c.geom, point) OFFSET 0) g
+  WHERE g.map = map_name
   ORDER BY g.region_id LIMIT 1;
   RETURN pc;
 END
@@ -291,7 +296,8 @@ LANGUAGE sql STABLE PARALLEL SAFE AS $$
   SELECT p.ord, r.postcode, r.region_id
   FROM p LEFT JOIN LATERAL (
     SELECT g.postcode, g.region_id
-    FROM (SELECT c.postcode, c.region_id FROM ppc.map_region c WHERE c.map = $2 AND ST_Intersects(c.geom, p.g) OFFSET 0) g
+    FROM (SELECT c.map, c.postcode, c.region_id FROM ppc.map_region c WHERE ST_Intersects(c.geom, p.g) OFFSET 0) g
+    WHERE g.map = $2
     ORDER BY g.region_id LIMIT 1) r ON true
   ORDER BY p.ord
 $$;

@@ -3,8 +3,9 @@
 #
 #   test/reliability/cancel.sh DATABASE [PARCELS]
 #
-# Generates a town (default 25,000 parcels, seed 5: a build of more than ten
-# seconds on two cores) and builds it once in full (map "rel_big"). Then:
+# Generates a town (seed 5; from 30,000 parcels, 15 % more until its build
+# takes more than ten seconds) and builds it once in full (map "rel_big").
+# Then:
 #   * pg_cancel_backend during each phase of a build (reading the input,
 #     M2, the S2.5 split + M3, M4, storing the map): the statement must stop
 #     within one second, with SQLSTATE 57014;
@@ -16,7 +17,7 @@
 set -uo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 db=${1:?usage: cancel.sh DATABASE [PARCELS]}
-parcels=${2:-25000}
+parcels=${2:-30000}
 tmp=$(mktemp -d /tmp/ppc-cancel.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 n=0
@@ -28,8 +29,6 @@ now() { date +%s.%N; }
 calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
 less() { awk "BEGIN { exit !($1 < $2) }"; }
 
-"$top/build/ppc_gentown" --parcels "$parcels" --seed 5 --prefix rel | psql -qX -v ON_ERROR_STOP=1 -d "$db" >/dev/null 2>&1 ||
-  { echo "not ok 1 - generating the town"; exit 1; }
 
 # the fingerprint of a stored map: every row of every table, in order
 fingerprint() {
@@ -47,14 +46,25 @@ rows_of() {
 
 build_sql() { echo "SET ppc.report_timings = on; SELECT count(*) FROM ppc_build_map('rel_edges', 'rel_parcels', '$1');"; }
 
-# ---- the full build
-t0=$(now)
-if PGOPTIONS="-c client_min_messages=notice" psql -qXAt -v ON_ERROR_STOP=1 -d "$db" -c "$(build_sql rel_big)" >"$tmp/full.out" 2>"$tmp/full.err"; then
+# ---- the full build, of a town big enough to take more than ten seconds
+# (the size grows by 15 % until it does, up to 400,000 parcels: the smallest
+# such town, as the cost of freeing the core's structures grows with it)
+while :; do
+  "$top/build/ppc_gentown" --parcels "$parcels" --seed 5 --prefix rel | psql -qX -v ON_ERROR_STOP=1 -d "$db" >/dev/null 2>&1 ||
+    { echo "not ok 1 - generating the town"; exit 1; }
+  t0=$(now)
+  if ! PGOPTIONS="-c client_min_messages=notice" psql -qXAt -v ON_ERROR_STOP=1 -d "$db" -c "$(build_sql rel_big)" >"$tmp/full.out" 2>"$tmp/full.err"; then
+    notok "full build"; cat "$tmp/full.err"; exit 1
+  fi
   full=$(calc "$(now) - $t0")
-  ok "full build of $parcels parcels in ${full} s"
-else
-  notok "full build"; cat "$tmp/full.err"; exit 1
-fi
+  if less "$full" 10 && [ "$parcels" -lt 400000 ]; then
+    echo "# $parcels parcels build in $full s: 15 % more"
+    parcels=$((parcels * 115 / 100))
+    continue
+  fi
+  break
+done
+ok "full build of $parcels parcels in ${full} s"
 before=$(fingerprint rel_big)
 
 # one cancelled build: $1 map name, $2 the NOTICE to wait for ('' = none),
