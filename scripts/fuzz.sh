@@ -5,8 +5,8 @@
 #   scripts/fuzz.sh 600                    the longer run
 #
 # Builds build-fuzz/ (clang, ASan + UBSan + libFuzzer), runs every target on a
-# temporary copy of its seed corpus (test/fuzz/corpus/<target>/ is never
-# written), prints one line per target and exits non-zero if any target
+# temporary copy of its seed corpus and stored crash inputs
+# (test/fuzz/corpus/<target>/, test/fuzz/regress/<target>/: never written), prints one line per target and exits non-zero if any target
 # crashed; the crashing input is kept under build-fuzz/crashes/<target>/.
 # Environment: FUZZ_TARGETS="fuzz_wkb fuzz_pipeline" (which to run),
 # FUZZ_JOBS=2 (build parallelism), FUZZ_FLAGS (more libFuzzer flags; the
@@ -38,7 +38,8 @@ for t in $targets; do
   crashes="$build/crashes/$t"
   log="$build/$t.log"
   mkdir -p "$corpus" "$crashes"
-  cp test/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
+  # the seeds and the stored crash inputs (test/fuzz/regress) start the run
+  cp test/fuzz/corpus/"$t"/* test/fuzz/regress/"$t"/* "$corpus"/ 2>/dev/null || true
   stamp="$work/$t.start"
   touch "$stamp"
   before=$(find "$crashes" -type f | wc -l)
