@@ -105,6 +105,22 @@ CREATE FUNCTION _ppc_build_map(
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_build_map_raw' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
+-- The name a build stores its map under: non-empty, and not a map of
+-- another role (the caller may replace only its own maps).
+CREATE FUNCTION _ppc_check_new_map_name(map_name text, example text) RETURNS void
+LANGUAGE plpgsql STABLE AS $$
+BEGIN
+  IF map_name IS NULL OR map_name = '' THEN
+    RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
+      USING HINT = format('Name the map, e.g. map_name => %L.', example), ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF EXISTS (SELECT 1 FROM ppc.map m WHERE m.name = map_name AND NOT pg_catalog.pg_has_role(m.owner, 'MEMBER')) THEN
+    RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
+      USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
+  END IF;
+END
+$$;
+
 CREATE FUNCTION ppc_build_map(
   edges regclass, parcels regclass, map_name text DEFAULT 'default',
   edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
@@ -122,14 +138,7 @@ DECLARE
   t0 timestamptz := clock_timestamp();
   v_rows bigint;
 BEGIN
-  IF map_name IS NULL OR map_name = '' THEN
-    RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
-      USING HINT = 'Name the map, e.g. map_name => ''amsterdam-2015''.', ERRCODE = 'invalid_parameter_value';
-  END IF;
-  IF EXISTS (SELECT 1 FROM ppc.map m WHERE m.name = map_name AND NOT pg_catalog.pg_has_role(m.owner, 'MEMBER')) THEN
-    RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
-      USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
-  END IF;
+  PERFORM _ppc_check_new_map_name(map_name, 'amsterdam-2015');
   -- The old map goes first; if the build below fails, the transaction (or
   -- the caller's savepoint) rolls this back and the old map is still there.
   DELETE FROM ppc.map m WHERE m.name = map_name;

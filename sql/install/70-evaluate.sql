@@ -397,14 +397,7 @@ DECLARE
   v_geographic boolean;
   bad record;
 BEGIN
-  IF map_name IS NULL OR map_name = '' THEN
-    RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
-      USING HINT = 'Name the map, e.g. map_name => ''town voronoi''.', ERRCODE = 'invalid_parameter_value';
-  END IF;
-  IF EXISTS (SELECT 1 FROM ppc.map m WHERE m.name = map_name AND NOT pg_catalog.pg_has_role(m.owner, 'MEMBER')) THEN
-    RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
-      USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
-  END IF;
+  PERFORM _ppc_check_new_map_name(map_name, 'town voronoi');
   IF parcels IS NULL THEN
     RAISE EXCEPTION 'ppc: argument parcels must not be NULL'
       USING HINT = 'Pass the table of parcels, e.g. ''akr_parcels''.', ERRCODE = 'null_value_not_allowed';

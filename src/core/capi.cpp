@@ -175,12 +175,18 @@ int ppc_run_merge(ppc_ctx* ctx) {
     ppc::WkbWriter w(ctx->model.srid);
     ctx->region_wkb.clear();
     ctx->region_postcodes.clear();
-    for (const ppc::Region& r : ctx->merged.regions) {
+    for (ppc::Region& r : ctx->merged.regions) {
       ctx->region_wkb.push_back(w.multipolygon(r.geom));
       ctx->region_postcodes.emplace_back();
       if (r.code >= 0)
         for (const std::string& pc : ctx->model.codes[r.code]) ctx->region_postcodes.back().push_back(pc.c_str());
+      ppc::MultiPolygon().swap(r.geom);  // written as WKB
     }
+    // The rows and regions are made: the arrangement is not needed any more.
+    // Freeing it now keeps it out of the output's peak memory and out of the
+    // free that follows a cancel during the output (0.3 s at 40,000 parcels).
+    ctx->model.poll();
+    ctx->model.arr.clear();
   });
 }
 

@@ -76,7 +76,8 @@ size_t ppc_skeleton_count(const ppc_ctx *ctx);
 void ppc_skeleton_get(const ppc_ctx *ctx, size_t i, ppc_skeleton_row *out);
 
 /* M3 and M4. ppc_run_assign, then ppc_prepare_faces + ppc_prepare_edges
- * (the face map), then ppc_run_merge (which consumes the face map). */
+ * (the face map), then ppc_run_merge (which consumes the face map and frees
+ * the arrangement: only the rows remain). */
 int ppc_run_assign(ppc_ctx *ctx);
 /* Phase 1 of the two-phase merge: assign among non-infrastructure faces only. */
 int ppc_run_assign_phase1(ppc_ctx *ctx);
