@@ -22,6 +22,7 @@
 #include <type_traits>
 #include <functional>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -156,9 +157,9 @@ class Model {
   // Area in square metres of a bounded face (outer boundary minus holes).
   double face_area(Arrangement::Face_const_handle f) const;
 
-  // CGAL::insert(a, first, last) (one sweep), polling every 256 sweep
-  // events, so that a long sweep stops promptly on cancel or the memory
-  // ceiling (see detail::PollingVisitor).
+  // CGAL::insert(a, first, last) into the empty arrangement a (one sweep),
+  // polling every 256 sweep events, so that a long sweep stops promptly on
+  // cancel or the memory ceiling (see detail::PollingVisitor).
   template <class It>
   void insert_polled(Arrangement& a, It first, It last) const;
 
@@ -217,12 +218,8 @@ template <class It>
 void Model::insert_polled(Arrangement& a, It first, It last) const {
   static_assert(std::is_same<typename std::iterator_traits<It>::value_type, Traits::X_monotone_curve_2>::value,
                 "insert_polled takes segments (x-monotone curves)");
-  if (!a.is_empty()) {  // not the construction sweep: plain insertion
-    poll();
-    CGAL::insert(a, first, last);
-    poll();
-    return;
-  }
+  // only the construction sweep (into an empty arrangement) can be polled
+  if (!a.is_empty()) throw std::logic_error("insert_polled needs an empty arrangement");
   using Arr = Arrangement::Base;  // Arrangement_on_surface_2
   using Alloc = typename Arr::Allocator;
   using Event = CGAL::Arr_construction_event<Traits, Arr, Alloc>;
