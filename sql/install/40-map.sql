@@ -40,7 +40,7 @@ CREATE TABLE ppc.map_edge (
   edge_id integer NOT NULL,
   left_face integer NOT NULL,
   right_face integer NOT NULL,
-  kind text NOT NULL CHECK (kind IN ('boundary', 'skeleton')),
+  kind text NOT NULL CHECK (kind IN ('boundary', 'skeleton', 'split')),
   geom geometry NOT NULL,
   PRIMARY KEY (map, edge_id)
 );
@@ -98,7 +98,7 @@ CREATE FUNCTION _ppc_build_map(
   culture_column name, postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[],
   steiner_spacing float8, false2_max_area float8, junctions text, branches text,
   branches_at_postcode_boundaries_only boolean, with_triangles boolean, skeletonize boolean, two_phase boolean,
-  OUT kind text, OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text,
+  split_multi boolean, OUT kind text, OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text,
   OUT postcodes text[], OUT iteration integer, OUT left_face integer, OUT right_face integer,
   OUT n_faces integer, OUT n_addressed integer, OUT n_assigned integer, OUT n_parts integer,
   OUT q float8, OUT area float8, OUT wkb bytea)
@@ -129,7 +129,7 @@ CREATE FUNCTION ppc_build_map(
   infrastructure_codes text[] DEFAULT NULL,
   steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
-  skeletonize boolean DEFAULT true, two_phase boolean DEFAULT false)
+  skeletonize boolean DEFAULT true, two_phase boolean DEFAULT false, split_multi boolean DEFAULT false)
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE
@@ -151,7 +151,7 @@ BEGIN
     SELECT * FROM _ppc_build_map(edges, parcels, edge_geom_column, parcel_id_column, location_column,
                                  culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes,
                                  steiner_spacing, false2_max_area, junctions, branches,
-                                 branches_at_postcode_boundaries_only, false, skeletonize, two_phase)
+                                 branches_at_postcode_boundaries_only, false, skeletonize, two_phase, split_multi)
   ), ins_map AS (
     INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
     SELECT map_name,
@@ -163,7 +163,7 @@ BEGIN
                               'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
                               'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
                               'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only,
-                              'skeletonize', skeletonize, 'two_phase', two_phase),
+                              'skeletonize', skeletonize, 'two_phase', two_phase, 'split_multi', split_multi),
            coalesce((SELECT jsonb_object_agg(x.parcel_id, x.q) FROM r x WHERE x.kind = 'stat'), '{}')
              || jsonb_build_object('seconds_total', extract(epoch FROM clock_timestamp() - t0)),
            coalesce((SELECT x.q FROM r x WHERE x.kind = 'stat' AND x.parcel_id = 'map_q'), 0)
@@ -206,7 +206,7 @@ BEGIN
 END
 $$;
 COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
-                                  float8, float8, text, text, boolean, boolean, boolean) IS
+                                  float8, float8, text, text, boolean, boolean, boolean, boolean) IS
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
 
 -- Drops a stored map.

@@ -9,6 +9,7 @@
 #include "model.h"
 #include "output.h"
 #include "skeletonize.h"
+#include "split.h"
 #include "wkb.h"
 #include "ppc_core.h"
 
@@ -34,6 +35,15 @@ struct ppc_ctx {
 };
 
 namespace {
+
+// The public ids of the M1 faces, frozen before the first step that splits
+// faces (rows name the M1 face each part comes from).
+void freeze_m1_ids(ppc_ctx* ctx) {
+  if (ctx->ids_frozen) return;
+  ppc::assign_face_ids(ctx->model);
+  ppc::freeze_source_ids(ctx->model);
+  ctx->ids_frozen = true;
+}
 
 template <class F>
 int guarded(ppc_ctx* c, F&& f) noexcept {
@@ -127,12 +137,17 @@ int ppc_run_load(ppc_ctx* ctx) {
   return guarded(ctx, [&] { ctx->loader.build(); });
 }
 
+int ppc_run_split_multi(ppc_ctx* ctx) {
+  return guarded(ctx, [&] {
+    freeze_m1_ids(ctx);
+    ppc::split_multi_postcode_faces(ctx->model);
+  });
+}
+
 int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
   return guarded(ctx, [&] {
     ppc::Model& m = ctx->model;
-    ppc::assign_face_ids(m);
-    ppc::freeze_source_ids(m);
-    ctx->ids_frozen = true;
+    freeze_m1_ids(ctx);
     ppc::SkeletonOptions opt;
     opt.steiner_spacing = o->steiner_spacing;
     opt.false2_max_area = o->false2_max_area;
@@ -196,7 +211,7 @@ void ppc_edge_get(const ppc_ctx* ctx, size_t i, ppc_edge_row* out) {
   const ppc::EdgeRow& r = ctx->edges[i];
   out->left_face = r.left;
   out->right_face = r.right;
-  out->kind = r.skeleton ? "skeleton" : "boundary";
+  out->kind = r.kind == ppc::EdgeKind::Split ? "split" : r.kind == ppc::EdgeKind::Boundary ? "boundary" : "skeleton";
   out->wkb = r.wkb.data();
   out->wkb_len = r.wkb.size();
 }

@@ -164,7 +164,8 @@ void Loader::build() {
   size_t crossings = 0;
   for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
     const Point& p = v->point();
-    double x = CGAL::to_double(p.x()), y = CGAL::to_double(p.y());
+    const XY a = approx_xy(p);
+    const double x = a.x, y = a.y;
     std::pair<int64_t, int64_t> key{std::llround(x) + m.ox, std::llround(y) + m.oy};
     bool is_input = endpoints.count(key) && p.x() == std::round(x) && p.y() == std::round(y);
     if (!is_input) {
@@ -222,7 +223,10 @@ void Loader::build() {
     CGAL::locate(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
     std::vector<Point>().swap(queries);
     std::map<std::pair<double, double>, Location> location;
-    for (const auto& [pt, res] : found) location.emplace(std::make_pair(CGAL::to_double(pt.x()), CGAL::to_double(pt.y())), res);
+    for (const auto& [pt, res] : found) {
+      const XY a = approx_xy(pt);
+      location.emplace(std::make_pair(a.x, a.y), res);
+    }
     m.poll();
     for (size_t i = 0; i < m.parcels.size(); ++i) {
       if ((i & 1023) == 0) m.poll();

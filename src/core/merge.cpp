@@ -35,8 +35,8 @@ MergeResult merge(Model& m) {
   std::vector<Segment> kept;
   std::map<std::pair<std::pair<double, double>, std::pair<double, double>>, int32_t> left_face;
   auto key = [](const Point& a, const Point& b) {
-    return std::make_pair(std::make_pair(CGAL::to_double(a.x()), CGAL::to_double(a.y())),
-                          std::make_pair(CGAL::to_double(b.x()), CGAL::to_double(b.y())));
+    const XY p = key_xy(a), q = key_xy(b);
+    return std::make_pair(std::make_pair(p.x, p.y), std::make_pair(q.x, q.y));
   };
   size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {

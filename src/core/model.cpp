@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <numeric>
 #include <string>
 #if defined(__SANITIZE_ADDRESS__)
 // from <sanitizer/allocator_interface.h>, which GCC does not install
@@ -191,15 +192,153 @@ double Model::face_area(Arrangement::Face_const_handle f) const {
     double a = 0;
     Ccb c = first;
     do {
-      double x0 = CGAL::to_double(c->source()->point().x()), y0 = CGAL::to_double(c->source()->point().y());
-      double x1 = CGAL::to_double(c->target()->point().x()), y1 = CGAL::to_double(c->target()->point().y());
-      a += x0 * y1 - x1 * y0;
+      const XY p = approx_xy(c->source()->point()), q = approx_xy(c->target()->point());
+      a += p.x * q.y - q.x * p.y;
     } while (++c != first);
     return a / 2;
   };
   double a = f->has_outer_ccb() ? ccb_area(f->outer_ccb()) : 0;
   for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) a += ccb_area(*h);
   return a * snap * snap;
+}
+
+}  // namespace ppc
+
+namespace ppc {
+
+Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
+  SplitOutcome out;
+  // Endpoints as doubles are the keys; every hit is checked exactly.
+  struct KeyHash {
+    size_t operator()(const std::pair<XY, XY>& k) const {
+      std::hash<double> h;
+      size_t v = h(k.first.x);
+      for (double d : {k.first.y, k.second.x, k.second.y}) v = v * 1000003u ^ h(d);
+      return v;
+    }
+  };
+  struct KeyEq {
+    bool operator()(const std::pair<XY, XY>& a, const std::pair<XY, XY>& b) const {
+      return a.first.x == b.first.x && a.first.y == b.first.y && a.second.x == b.second.x && a.second.y == b.second.y;
+    }
+  };
+  using Key = std::pair<XY, XY>;
+  auto key = [](const Point& a, const Point& b) { return Key{key_xy(a), key_xy(b)}; };
+  // The old directed halfedges: exact ends, old face and kind, so that the
+  // old arrangement can be cleared before the sweep (the new one is built
+  // in its place; the two never exist at once).
+  struct OldHalf {
+    Point source, target;
+    int32_t face;
+    EdgeKind kind;
+  };
+  std::unordered_multimap<Key, OldHalf, KeyHash, KeyEq> old_half;
+  std::vector<Segment> curves;
+  curves.reserve(arr.number_of_edges() + segs.size());
+  old_half.reserve(2 * arr.number_of_edges());
+  for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e) {
+    if ((curves.size() & 4095) == 0) poll();
+    const Point &a = e->source()->point(), &b = e->target()->point();
+    curves.emplace_back(a, b);
+    old_half.emplace(key(a, b), OldHalf{a, b, e->face()->data().info, e->data().kind});
+    old_half.emplace(key(b, a), OldHalf{b, a, e->twin()->face()->data().info, e->data().kind});
+  }
+  // new segments (both directions) -> their face and kind
+  std::unordered_map<Key, std::pair<int32_t, EdgeKind>, KeyHash, KeyEq> new_face;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if ((i & 4095) == 0) poll();
+    const NewSegment& s = segs[i];
+    if (s.a == s.b) continue;
+    curves.emplace_back(s.a, s.b);
+    new_face[key(s.a, s.b)] = {s.face, s.kind};
+    new_face[key(s.b, s.a)] = {s.face, s.kind};
+  }
+  poll();
+  arr.clear();
+  poll();
+  insert_polled(arr, curves.begin(), curves.end());
+  std::vector<Segment>().swap(curves);
+  poll();
+
+  auto old_of = [&](Arrangement::Halfedge_handle h) -> const OldHalf* {
+    auto range = old_half.equal_range(key(h->source()->point(), h->target()->point()));
+    for (auto it = range.first; it != range.second; ++it)
+      if (it->second.source == h->source()->point() && it->second.target == h->target()->point()) return &it->second;
+    return nullptr;
+  };
+  size_t seen = 0;
+  for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e) {
+    if ((++seen & 4095) == 0) poll();
+    EdgeKind kind = EdgeKind::Boundary;
+    if (const OldHalf* o = old_of(e)) {
+      kind = o->kind;
+    } else {
+      auto it = new_face.find(key(e->source()->point(), e->target()->point()));
+      if (it != new_face.end())
+        kind = it->second.second;
+      else
+        ++out.boundary_pieces;  // a piece of an old edge that a new segment ended on
+    }
+    e->data().kind = e->twin()->data().kind = kind;
+  }
+  out.part_of.resize(faces.size());
+  std::iota(out.part_of.begin(), out.part_of.end(), 0);
+  std::vector<bool> reused(faces.size(), false);
+  for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) {
+    if ((++seen & 1023) == 0) poll();
+    if (f->is_unbounded()) {
+      f->data().info = -1;
+      continue;
+    }
+    int32_t src = -1;
+    auto look = [&](Arrangement::Ccb_halfedge_circulator first) {
+      auto c = first;
+      do {
+        Arrangement::Halfedge_handle h = c;
+        if (const OldHalf* o = old_of(h)) {
+          if (o->face >= 0) {
+            src = o->face;
+            return;
+          }
+        } else {
+          auto it = new_face.find(key(h->source()->point(), h->target()->point()));
+          if (it != new_face.end()) {
+            src = it->second.first;
+            return;
+          }
+        }
+      } while (++c != first);
+    };
+    if (f->has_outer_ccb()) look(f->outer_ccb());
+    for (auto h = f->inner_ccbs_begin(); src < 0 && h != f->inner_ccbs_end(); ++h) look(*h);
+    if (src < 0) {
+      ++out.lost;
+      f->data().info = static_cast<int32_t>(faces.size());
+      faces.emplace_back();
+      out.part_of.push_back(static_cast<int32_t>(faces.size() - 1));
+      continue;
+    }
+    if (!reused[src]) {
+      reused[src] = true;
+      f->data().info = src;
+    } else {
+      f->data().info = static_cast<int32_t>(faces.size());
+      faces.push_back(faces[src]);
+      out.part_of.push_back(src);
+    }
+  }
+  poll();
+  // New pieces that split nothing (stubs) are removed.
+  for (;;) {
+    poll();
+    std::vector<Arrangement::Halfedge_handle> dangling;
+    for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e)
+      if (e->data().kind != EdgeKind::Boundary && e->face() == e->twin()->face()) dangling.push_back(e);
+    if (dangling.empty()) break;
+    for (auto e : dangling) arr.remove_edge(e);
+    out.stubs += dangling.size();
+  }
+  return out;
 }
 
 }  // namespace ppc

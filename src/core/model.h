@@ -12,6 +12,7 @@
 #include <CGAL/Surface_sweep_2.h>
 #include <CGAL/Surface_sweep_2/Arr_construction_ss_visitor.h>
 #include <CGAL/Arr_segment_traits_2.h>
+#include <CGAL/Arr_non_caching_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
@@ -31,12 +32,33 @@
 namespace ppc {
 
 using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
-using Traits = CGAL::Arr_segment_traits_2<Kernel>;
+using Traits = CGAL::Arr_non_caching_segment_traits_2<Kernel>;
 using Point = Kernel::Point_2;
 using Segment = Traits::Curve_2;
 
+// The doubles nearest an exact point, read from its interval approximation.
+// (p.x() on an Epeck point constructs a lazy number, an allocation each
+// time; this does not.) Exact for input and skeleton points, which are
+// doubles; for a constructed crossing the centre of a tight interval.
+inline XY approx_xy(const Point& p) {
+  const auto& a = p.approx();
+  return {CGAL::to_double(a.x()), CGAL::to_double(a.y())};
+}
+
+// Doubles of a point that stay the same for as long as the point lives, for
+// hash keys across a sweep. A constructed point's interval narrows when a
+// predicate needs its exact value (CGAL then refines the approximation), so
+// approx_xy() of the same point can differ before and after a sweep; this
+// refines it first. Points made from doubles are exact intervals already
+// and cost nothing extra.
+inline XY key_xy(const Point& p) {
+  const auto& a = p.approx();
+  if (!a.x().is_point() || !a.y().is_point()) (void)p.exact();
+  return approx_xy(p);
+}
+
 // What an arrangement edge is.
-enum class EdgeKind : int8_t { Boundary = 0, Skeleton = 1, Branch = 2 };
+enum class EdgeKind : int8_t { Boundary = 0, Skeleton = 1, Branch = 2, Split = 3 };
 
 struct VertexData {
   int8_t unused = 0;
@@ -148,7 +170,10 @@ class Model {
   XY to_global(double lx, double ly) const {
     return {(lx + static_cast<double>(ox)) * snap, (ly + static_cast<double>(oy)) * snap};
   }
-  XY to_global(const Point& p) const { return to_global(CGAL::to_double(p.x()), CGAL::to_double(p.y())); }
+  XY to_global(const Point& p) const {
+    XY a = approx_xy(p);
+    return to_global(a.x, a.y);
+  }
 
   // The polygon (with holes) of a bounded face in global coordinates. Rings that
   // touch themselves are split at the touching vertex, so the result is a valid
@@ -162,6 +187,30 @@ class Model {
   // cancel or the memory ceiling (see detail::PollingVisitor).
   template <class It>
   void insert_polled(Arrangement& a, It first, It last) const;
+
+  // A segment that splits a face: it lies inside the face `face` (an index
+  // into faces) and meets the face's boundary at most at its ends.
+  struct NewSegment {
+    Point a, b;
+    int32_t face;
+    EdgeKind kind;
+  };
+  struct SplitOutcome {
+    // for every face index after the split, the index it is a part of
+    // (itself for a face that was not split or kept its index)
+    std::vector<int32_t> part_of;
+    size_t boundary_pieces = 0;  // boundary edges a new segment ended on (split there)
+    size_t lost = 0;             // faces that could not be traced back (anomaly)
+    size_t stubs = 0;            // new pieces that split nothing, removed
+  };
+  // Splits faces by new segments: one sweep over the current edges and the
+  // new segments into the cleared arrangement (splitting the existing one
+  // makes CGAL walk a huge face boundary at each of thousands of splits).
+  // Faces are traced back through their edges: an old halfedge names its
+  // old face, a new segment its face. One part of a split face keeps the
+  // FaceInfo and the index; the other parts get copies with new indices.
+  // Old edges keep their kind; pieces of old edges keep Boundary.
+  SplitOutcome split_faces(const std::vector<NewSegment>& segs);
 
   void add_anomaly(std::string kind, std::string parcel_id, int32_t face, std::vector<uint8_t> wkb,
                    std::string detail = {}) {

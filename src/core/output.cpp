@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <tuple>
+#include <unordered_set>
 
 #include "merge.h"
 #include "wkb.h"
@@ -29,7 +30,8 @@ void assign_face_ids(Model& m) {
     if (f->has_outer_ccb()) {
       auto c = f->outer_ccb(), e = c;
       do {
-        double x = CGAL::to_double(c->source()->point().x()), y = CGAL::to_double(c->source()->point().y());
+        const XY a = approx_xy(c->source()->point());
+        const double x = a.x, y = a.y;
         if (first || x < minx || (x == minx && y < miny)) minx = x, miny = y, first = false;
       } while (++c != e);
     }
@@ -82,21 +84,74 @@ std::vector<FaceRow> face_rows(const Model& m) {
 namespace ppc {
 
 std::vector<EdgeRow> edge_rows(const Model& m) {
+  // One row per chain: a maximal path of arrangement edges of one kind
+  // through vertices of degree 2 (the faces on its two sides are then the
+  // same all along), as PostGIS topology stores node-to-node edges. A ring
+  // of degree-2 vertices (an island) is one closed chain.
+  using H = Arrangement::Halfedge_const_handle;
   std::vector<EdgeRow> rows;
-  rows.reserve(m.arr.number_of_edges());
   WkbWriter w(m.srid);
   auto id = [&](Arrangement::Face_const_handle f) { return f->data().info >= 0 ? m.faces[f->data().info].id : 0; };
+  auto passes = [](H h) { return h->target()->degree() == 2 && h->next()->data().kind == h->data().kind; };
+  std::unordered_set<const void*> done;  // one halfedge of each edge walked
+  done.reserve(2 * m.arr.number_of_edges());
+  std::vector<H> chain;
+  size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
-    if ((rows.size() & 4095) == 0) m.poll();
+    if ((++seen & 4095) == 0) m.poll();
+    if (done.count(&*e)) continue;
+    // back to the start of the chain (or once around a ring)
+    H first = e;
+    bool ring = false;
+    while (passes(first->prev())) {
+      first = first->prev();
+      if (first == H(e)) {
+        ring = true;
+        break;
+      }
+    }
+    chain.clear();
+    H h = first;
+    for (;;) {
+      chain.push_back(h);
+      done.insert(&*h);
+      done.insert(&*h->twin());
+      if (!passes(h) || h->next() == first) break;
+      h = h->next();
+    }
+    if (ring) {
+      // start at the lexicographically smallest vertex
+      auto smallest = std::min_element(chain.begin(), chain.end(), [](H a, H b) {
+        return CGAL::compare_xy(a->source()->point(), b->source()->point()) == CGAL::SMALLER;
+      });
+      std::rotate(chain.begin(), smallest, chain.end());
+    }
+    // Direction: from the smaller end (a ring: towards the smaller
+    // neighbour of its start), so that the row does not depend on CGAL's
+    // choice of halfedge.
+    const Point& a = chain.front()->source()->point();
+    const Point& b = ring ? chain.front()->target()->point() : chain.back()->target()->point();
+    const Point& c = ring ? chain.back()->source()->point() : a;
+    bool flip = ring ? CGAL::compare_xy(b, c) == CGAL::LARGER : CGAL::compare_xy(a, b) == CGAL::LARGER;
+    LineString line;
+    line.reserve(chain.size() + 1);
+    if (!flip) {
+      for (H g : chain) line.push_back(m.to_global(g->source()->point()));
+      line.push_back(m.to_global(chain.back()->target()->point()));
+    } else if (ring) {
+      // the same ring from the same start, the other way round
+      line.push_back(m.to_global(chain.front()->source()->point()));
+      for (auto g = chain.rbegin(); g != chain.rend(); ++g) line.push_back(m.to_global((*g)->source()->point()));
+    } else {
+      line.push_back(m.to_global(chain.back()->target()->point()));
+      for (auto g = chain.rbegin(); g != chain.rend(); ++g) line.push_back(m.to_global((*g)->source()->point()));
+    }
     EdgeRow r;
-    Arrangement::Halfedge_const_handle h = e;
-    // Direction: from the lexicographically smaller end, so that the
-    // result does not depend on CGAL's choice of halfedge.
-    if (CGAL::compare_xy(h->source()->point(), h->target()->point()) == CGAL::LARGER) h = h->twin();
-    r.left = id(h->face());
-    r.right = id(h->twin()->face());
-    r.skeleton = h->data().kind != EdgeKind::Boundary;
-    r.wkb = w.linestring({m.to_global(h->source()->point()), m.to_global(h->target()->point())});
+    H along = flip ? chain.front()->twin() : chain.front();
+    r.left = id(along->face());
+    r.right = id(along->twin()->face());
+    r.kind = along->data().kind == EdgeKind::Branch ? EdgeKind::Skeleton : along->data().kind;
+    r.wkb = w.linestring(line);
     rows.push_back(std::move(r));
   }
   std::sort(rows.begin(), rows.end(), [](const EdgeRow& a, const EdgeRow& b) {

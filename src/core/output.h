@@ -27,11 +27,12 @@ struct FaceRow {
 
 struct EdgeRow {
   int32_t left = 0, right = 0;
-  bool skeleton = false;
-  std::vector<uint8_t> wkb;
+  EdgeKind kind = EdgeKind::Boundary;  // Branch is stored as Skeleton
+  std::vector<uint8_t> wkb;  // EWKB LINESTRING
 };
 
-// One row per arrangement edge, ordered by (left, right, geometry).
+// One row per chain of arrangement edges between vertices of degree other
+// than 2 (or where the edge kind changes), ordered by (left, right, geometry).
 std::vector<EdgeRow> edge_rows(const Model& m);
 
 // Numbers the bounded faces 1..n in an order that depends only on the

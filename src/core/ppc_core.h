@@ -51,6 +51,10 @@ int ppc_add_parcel(ppc_ctx *ctx, const char *parcel_id, const uint8_t *wkb, size
 /* M1: build the arrangement and attach parcels to faces. */
 int ppc_run_load(ppc_ctx *ctx);
 
+/* Recommendation 3 (option): split every face with k > 1 postcodes into k
+ * parts of equal area, one postcode each (see split.h). After M1, before M2. */
+int ppc_run_split_multi(ppc_ctx *ctx);
+
 /* M2: skeletonize and split infrastructure faces. */
 typedef struct ppc_skeleton_options {
   double steiner_spacing;  /* metres, 0: none */
@@ -86,7 +90,7 @@ int ppc_run_merge(ppc_ctx *ctx);
 
 typedef struct ppc_edge_row {
   int32_t left_face, right_face; /* 0: outside */
-  const char *kind;              /* "boundary" or "skeleton" */
+  const char *kind;              /* "boundary", "skeleton" or "split" */
   const uint8_t *wkb;
   size_t wkb_len;
 } ppc_edge_row;

@@ -126,7 +126,8 @@ class FaceSkeleton {
     int32_t i = static_cast<int32_t>(verts_.size());
     index_.emplace(&*v, i);
     verts_.push_back(v);
-    pts_.push_back({CGAL::to_double(v->point().x()), CGAL::to_double(v->point().y())});
+    const XY a = approx_xy(v->point());
+    pts_.push_back({a.x, a.y});
     return i;
   }
 
@@ -504,140 +505,24 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   }
   double t_skel = sw.seconds();
 
-  // S2.5: split by rebuilding. Splitting the existing arrangement makes
-  // CGAL walk a huge face boundary at every one of thousands of splits;
-  // one sweep over all boundary and skeleton segments into an empty
-  // arrangement is linear-logarithmic. Faces are mapped back through their
-  // edges: a boundary halfedge names its old face, a skeleton segment its
-  // infrastructure face.
-  struct KeyHash {
-    size_t operator()(const std::pair<XY, XY>& k) const {
-      std::hash<double> h;
-      size_t v = h(k.first.x);
-      for (double d : {k.first.y, k.second.x, k.second.y}) v = v * 1000003u ^ h(d);
-      return v;
-    }
-  };
-  struct KeyEq {
-    bool operator()(const std::pair<XY, XY>& a, const std::pair<XY, XY>& b) const {
-      return a.first.x == b.first.x && a.first.y == b.first.y && a.second.x == b.second.x && a.second.y == b.second.y;
-    }
-  };
-  auto approx = [](const Point& p) { return XY{CGAL::to_double(p.x()), CGAL::to_double(p.y())}; };
-  // directed old boundary halfedges by (approximate) endpoints; exact check on use
-  // (the exact end points and the old face, so that the old arrangement can
-  // be cleared before the sweep: the new one is built in its place, and the
-  // two never exist at once)
-  struct OldHalf {
-    Point source, target;
-    int32_t face;
-  };
-  std::unordered_multimap<std::pair<XY, XY>, OldHalf, KeyHash, KeyEq> old_half;
-  std::vector<Segment> curves;
-  curves.reserve(m.arr.number_of_edges() + segs.size());
-  old_half.reserve(2 * m.arr.number_of_edges());
-  for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
-    if ((curves.size() & 4095) == 0) m.poll();
-    curves.emplace_back(e->source()->point(), e->target()->point());
-    const Point &a = e->source()->point(), &b = e->target()->point();
-    old_half.emplace(std::make_pair(approx(a), approx(b)), OldHalf{a, b, e->face()->data().info});
-    old_half.emplace(std::make_pair(approx(b), approx(a)), OldHalf{b, a, e->twin()->face()->data().info});
-  }
-  // skeleton segments (both directions) -> the face they belong to
-  std::unordered_map<std::pair<XY, XY>, int32_t, KeyHash, KeyEq> skel_face;
-  auto point_of = [&](const End& e) { return e.vertex >= 0 ? verts[e.vertex]->point() : Point(e.p.x, e.p.y); };
+  // S2.5: split the infrastructure faces by their skeletons.
+  std::vector<Model::NewSegment> news;
+  news.reserve(segs.size());
   for (size_t i = 0; i < segs.size(); ++i) {
-    if ((i & 4095) == 0) m.poll();
-    Point a = point_of(segs[i].a), b = point_of(segs[i].b);
-    if (a == b) continue;
-    curves.emplace_back(a, b);
-    skel_face[{approx(a), approx(b)}] = segs_face[i];
-    skel_face[{approx(b), approx(a)}] = segs_face[i];
+    const Seg& g = segs[i];
+    news.push_back({g.a.vertex >= 0 ? verts[g.a.vertex]->point() : Point(g.a.p.x, g.a.p.y),
+                    g.b.vertex >= 0 ? verts[g.b.vertex]->point() : Point(g.b.p.x, g.b.p.y), segs_face[i],
+                    EdgeKind::Skeleton});
   }
-  m.poll();
-  m.arr.clear();
-  m.poll();
-  Arrangement& fresh = m.arr;
-  m.insert_polled(fresh, curves.begin(), curves.end());
-  std::vector<Segment>().swap(curves);
-  m.poll();
-
-  auto old_of = [&](Arrangement::Halfedge_handle h) -> const OldHalf* {
-    auto range = old_half.equal_range({approx(h->source()->point()), approx(h->target()->point())});
-    for (auto it = range.first; it != range.second; ++it)
-      if (it->second.source == h->source()->point() && it->second.target == h->target()->point()) return &it->second;
-    return nullptr;
-  };
-  size_t boundary_splits = 0, seen = 0;
-  for (auto e = fresh.edges_begin(); e != fresh.edges_end(); ++e) {
-    if ((++seen & 4095) == 0) m.poll();
-    bool boundary = old_of(e) != nullptr;
-    if (!boundary && !skel_face.count({approx(e->source()->point()), approx(e->target()->point())})) {
-      // a piece of a boundary edge that a skeleton segment touched inside
-      boundary = true;
-      ++boundary_splits;
-    }
-    e->data().kind = e->twin()->data().kind = boundary ? EdgeKind::Boundary : EdgeKind::Skeleton;
-  }
+  const size_t n_segments = segs.size();
+  std::vector<Seg>().swap(segs);
+  verts.clear();  // handles into the arrangement that split_faces clears
   size_t faces_before = m.faces.size();
-  std::vector<bool> reused(m.faces.size(), false);
-  size_t lost = 0;
-  for (auto f = fresh.faces_begin(); f != fresh.faces_end(); ++f) {
-    if ((++seen & 1023) == 0) m.poll();
-    if (f->is_unbounded()) {
-      f->data().info = -1;
-      continue;
-    }
-    int32_t src = -1;
-    auto look = [&](Arrangement::Ccb_halfedge_circulator first) {
-      auto c = first;
-      do {
-        Arrangement::Halfedge_handle h = c;
-        if (h->data().kind == EdgeKind::Boundary) {
-          const OldHalf* o = old_of(h);
-          if (o && o->face >= 0) {
-            src = o->face;
-            return;
-          }
-        } else {
-          auto it = skel_face.find({approx(h->source()->point()), approx(h->target()->point())});
-          if (it != skel_face.end()) {
-            src = it->second;
-            return;
-          }
-        }
-      } while (++c != first);
-    };
-    if (f->has_outer_ccb()) look(f->outer_ccb());
-    for (auto h = f->inner_ccbs_begin(); src < 0 && h != f->inner_ccbs_end(); ++h) look(*h);
-    if (src < 0) {
-      ++lost;
-      f->data().info = static_cast<int32_t>(m.faces.size());
-      m.faces.emplace_back();
-      continue;
-    }
-    if (!reused[src]) {
-      reused[src] = true;
-      f->data().info = src;
-    } else {
-      f->data().info = static_cast<int32_t>(m.faces.size());
-      m.faces.push_back(m.faces[src]);
-    }
-  }
-  m.poll();
+  Model::SplitOutcome split = m.split_faces(news);
+  std::vector<Model::NewSegment>().swap(news);
+  size_t boundary_splits = split.boundary_pieces, lost = split.lost, stubs = split.stubs;
   if (lost)
     m.add_anomaly("face_without_source", {}, -1, {}, std::to_string(lost) + " faces could not be traced back");
-  // Skeleton pieces that split nothing (stubs) are removed.
-  size_t stubs = 0;
-  for (;;) {
-    m.poll();
-    std::vector<Arrangement::Halfedge_handle> dangling;
-    for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e)
-      if (e->data().kind != EdgeKind::Boundary && e->face() == e->twin()->face()) dangling.push_back(e);
-    if (dangling.empty()) break;
-    for (auto e : dangling) m.arr.remove_edge(e);
-    stubs += dangling.size();
-  }
   if (boundary_splits)
     m.add_anomaly("skeleton_touches_boundary", {}, -1, {},
                   std::to_string(boundary_splits) + " boundary edges were split by skeleton segments");
@@ -653,7 +538,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   m.stat("triangles_1", double(counts[1]));
   m.stat("triangles_2", double(counts[2]));
   m.stat("false_2_triangles_ignored", double(false2));
-  m.stat("skeleton_segments", double(segs.size()));
+  m.stat("skeleton_segments", double(n_segments));
   m.stat("branches", double(branches));
   m.stat("faces_skipped", double(skipped));
   m.stat("infrastructure_parts", double(parts));
@@ -665,7 +550,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   m.note("M2 skeletonize: " + std::to_string(infra.size()) + " infrastructure faces, " + std::to_string(triangles) +
          " triangles (" + std::to_string(counts[0]) + " 0-, " + std::to_string(counts[1]) + " 1-, " +
          std::to_string(counts[2]) + " 2-triangles, " + std::to_string(false2) + " false 2-triangles ignored), " +
-         std::to_string(segs.size()) + " skeleton segments incl. " + std::to_string(branches) + " branches" +
+         std::to_string(n_segments) + " skeleton segments incl. " + std::to_string(branches) + " branches" +
          m.secs(t_skel) + "; split into " + std::to_string(parts) + " parts" + m.secs(t_all - t_skel));
   return res;
 }

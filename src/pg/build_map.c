@@ -28,7 +28,7 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcInputArgs a;
   ppc_skeleton_options o;
-  bool do_skeleton, two_phase;
+  bool do_skeleton, two_phase, split_multi;
   PpcHandle *h;
   size_t i, n;
   Datum values[C_NCOLS];
@@ -44,6 +44,9 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
   if (PG_ARGISNULL(17))
     ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: two_phase must not be NULL")));
   two_phase = PG_GETARG_BOOL(17);
+  if (PG_ARGISNULL(18))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: split_multi must not be NULL")));
+  split_multi = PG_GETARG_BOOL(18);
   if (two_phase) {
     /* Recommendation 1 of the paper: merge up to the infrastructure first,
      * then branch only where the merged areas have different postcodes. */
@@ -53,6 +56,7 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
   h = ppc_handle_new(a.snap);
   ppc_read_input(h, &a);
   PPC_CALL(h, ppc_run_load(h->ctx), NULL);
+  if (split_multi) PPC_CALL(h, ppc_run_split_multi(h->ctx), NULL);
   if (two_phase) PPC_CALL(h, ppc_run_assign_phase1(h->ctx), NULL);
   if (do_skeleton) PPC_CALL(h, ppc_run_skeletonize(h->ctx, &o), NULL);
   PPC_CALL(h, ppc_run_assign(h->ctx), NULL);

@@ -203,7 +203,8 @@ inline std::string check_wkb(const uint8_t* data, size_t size) {
 //   b1  low nibble: steiner_spacing (kSteiner), high nibble: false2_max_area (kFalse2)
 //   b2  bits 0-2 snap (kSnap), bits 3-5 coordinate offset (kOffset),
 //       bits 6-7 == 3: cancel (the interrupt callback says stop at poll b3)
-//   b3  with cancel: the poll that cancels; else bit 0: fine coordinates
+//   b3  with cancel: the poll that cancels; else bit 0: fine coordinates,
+//       bit 1: split_multi (ppc_build_map modes: split faces with several postcodes)
 // Then records until the bytes run out; op = first byte, op & 7:
 //   0, 1  polyline of 2 + (op>>3 & 3) points (2 bytes each)
 //   2     closed ring of 3 + (op>>3 & 3) points
@@ -251,7 +252,7 @@ struct ParcelIn {
 
 struct Case {
   int mode = 0;
-  bool two_phase = false, skeletonize = true, faces_only = false, check_order = false;
+  bool two_phase = false, skeletonize = true, faces_only = false, check_order = false, split_multi = false;
   ppc_skeleton_options opt{};
   double snap = 0.001;
   bool cancel = false;
@@ -293,6 +294,7 @@ inline Case decode(const uint8_t* data, size_t size) {
   c.cancel = (b2 >> 6) == 3;
   c.cancel_at = b3;
   const bool fine = !c.cancel && (b3 & 1);
+  c.split_multi = !c.cancel && (b3 & 2) && c.mode != 2 && !c.faces_only;
 
   auto coord = [&]() {
     if (fine) {
@@ -553,6 +555,7 @@ inline Run run_case(const Case& c, bool reversed) {
 
   // ---- the steps, in the order of src/pg ----
   if (!ok(ppc_run_load(ctx), "ppc_run_load")) return finish();
+  if (c.split_multi && !ok(ppc_run_split_multi(ctx), "ppc_run_split_multi")) return finish();
   const int32_t srid = ppc_ctx_srid(ctx);
   double m1_faces = -1;
   for (size_t i = 0; i < ppc_stat_count(ctx); ++i) {
@@ -650,7 +653,21 @@ inline Run run_case(const Case& c, bool reversed) {
       ppc_edge_row r;
       ppc_edge_get(ctx, i, &r);
       if (!(v = parse_out(r.wkb, r.wkb_len, srid, g)).empty()) return fail("edge: " + v, i);
-      if (g.type != 2 || g.lines.size() != 1 || g.lines[0].size() != 2) return fail("edge is no segment", i);
+      // a chain of segments: at least one, no repeated point in a row; a
+      // closed chain (a ring) has at least three; an open one runs from
+      // its lexicographically smaller end (by x, see below)
+      if (g.type != 2 || g.lines.size() != 1 || g.lines[0].size() < 2) return fail("edge is no line", i);
+      {
+        const auto& l = g.lines[0];
+        for (size_t k = 1; k < l.size(); ++k)
+          if (l[k].x == l[k - 1].x && l[k].y == l[k - 1].y) return fail("edge repeats a point", i);
+        const bool closed = l.front().x == l.back().x && l.front().y == l.back().y;
+        if (closed && l.size() < 4) return fail("closed edge of fewer than three segments", i);
+        // (the core orders the exact local points; in output coordinates two
+        // x a few ulps apart may print equal, so only a clear reversal counts)
+        const double tol = 1e-9 * (1 + std::fabs(l.front().x));
+        if (!closed && l.front().x > l.back().x + tol) return fail("edge does not run from its smaller end", i);
+      }
       if (r.left_face < 0 || r.right_face < 0 || r.left_face > int32_t(n_faces) || r.right_face > int32_t(n_faces))
         return fail("edge names no face", i);
       if (r.left_face == r.right_face) return fail("edge with the same face on both sides", i);
@@ -658,12 +675,19 @@ inline Run run_case(const Case& c, bool reversed) {
         return fail("edges are not ordered by (left, right)", i);
       prev_left = r.left_face, prev_right = r.right_face;
       std::string kind = r.kind ? r.kind : "";
-      if (kind != "boundary" && kind != "skeleton") return fail("edge kind '" + kind + "'", i);
+      if (kind != "boundary" && kind != "skeleton" && !(kind == "split" && c.split_multi))
+        return fail("edge kind '" + kind + "'", i);
       put(d, r.left_face), put(d, r.right_face), put(d, kind), put(d, r.wkb, r.wkb_len);
     }
   }
 
   // ---- regions ----
+  bool split_failed = false;
+  for (size_t i = 0; i < ppc_anomaly_count(ctx); ++i) {
+    ppc_anomaly_row a;
+    ppc_anomaly_get(ctx, i, &a);
+    if (std::strcmp(a.kind, "split_failed") == 0) split_failed = true;
+  }
   if (map) {
     const size_t n_regions = ppc_region_count(ctx);
     if (n_faces > 0 && n_regions == 0) return fail("faces but no region", 0);
@@ -678,6 +702,7 @@ inline Run run_case(const Case& c, bool reversed) {
       if (r.n_postcodes < 0 || (r.n_postcodes > 0 && !sorted_set(r.postcodes, r.n_postcodes)))
         return fail("region postcodes are not a sorted set", i);
       if (r.n_postcodes == 0 && i + 1 != n_regions) return fail("the region without postcode is not last", i);
+      if (c.split_multi && r.n_postcodes > 1 && !split_failed) return fail("split_multi left a region of several postcodes", i);
       std::string set = join(r.postcodes, r.n_postcodes);
       auto it = faces_of_set.find(set);
       if (it == faces_of_set.end()) return fail("region of a postcode set no face has", i);

@@ -27,9 +27,19 @@ SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcel
                  'rebuilding an existing map past the ceiling: ERROR 53200');
 SELECT set_eq($$SELECT region_id, postcode, md5(ST_AsEWKB(geom)) FROM ppc.map_region WHERE map = 'lim keep'$$,
               $$SELECT * FROM lim_before$$, 'the old map is unchanged');
-SELECT throws_ok($$SELECT count(*) FROM ppc_faces('town_edges', 'town_parcels')$$, '53200', NULL,
+-- The ceiling counts growth of the backend's resident memory: memory the
+-- failed builds above freed is reused without growth, so M1 and M2 alone
+-- get an input nine times the town (3 x 3 copies, 10 km apart).
+CREATE TEMP TABLE lim_edges AS
+  SELECT i * 100000 + e.edge_id AS edge_id, ST_Translate(e.geom, (i % 3) * 10000, (i / 3) * 10000) AS geom
+  FROM town_edges e, generate_series(0, 8) i;
+CREATE TEMP TABLE lim_parcels AS
+  SELECT i || '/' || p.parcel_id AS parcel_id, ST_Translate(p.geom, (i % 3) * 10000, (i / 3) * 10000) AS geom,
+         p.culture_code, p.postcode
+  FROM town_parcels p, generate_series(0, 8) i;
+SELECT throws_ok($$SELECT count(*) FROM ppc_faces('lim_edges', 'lim_parcels')$$, '53200', NULL,
                  'ppc_faces past the ceiling');
-SELECT throws_ok($$SELECT count(*) FROM ppc_skeletonize('town_edges', 'town_parcels')$$, '53200', NULL,
+SELECT throws_ok($$SELECT count(*) FROM ppc_skeletonize('lim_edges', 'lim_parcels')$$, '53200', NULL,
                  'ppc_skeletonize past the ceiling');
 SELECT throws_ok($$SET LOCAL ppc.max_memory = -1$$, '22023', NULL, 'a negative ceiling is refused');
 

@@ -30,6 +30,18 @@ FROM ppc.map WHERE name = 'demo';
 SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, round(q::numeric, 4) AS q, round(area::numeric, 1) AS area
 FROM ppc.map_face WHERE map = 'demo' ORDER BY face_id;
 SELECT kind, count(*) FROM ppc.map_edge WHERE map = 'demo' GROUP BY 1 ORDER BY 1;
+-- Edges are node-to-node chains: together they are the faces' boundaries
+-- (inner ones counted in two perimeters, the outline once), each runs from
+-- its smaller end, and no two share a segment.
+SELECT kind, sum(ST_NPoints(geom) - 1) AS segments, bool_and(ST_IsSimple(geom)) AS simple,
+       bool_and(ST_IsClosed(geom) OR (ST_X(ST_StartPoint(geom)), ST_Y(ST_StartPoint(geom)))
+                < (ST_X(ST_EndPoint(geom)), ST_Y(ST_EndPoint(geom)))) AS from_smaller_end
+FROM ppc.map_edge WHERE map = 'demo' GROUP BY 1 ORDER BY 1;
+SELECT abs((SELECT sum(ST_Length(geom)) FROM ppc.map_edge WHERE map = 'demo')
+           - (SELECT (sum(ST_Perimeter(geom)) + ST_Perimeter(ST_Union(geom))) / 2 FROM ppc.map_face WHERE map = 'demo')) < 1e-6
+       AS edges_are_the_face_boundaries,
+       (SELECT count(*) FROM ppc.map_edge a JOIN ppc.map_edge b ON a.map = b.map AND a.edge_id < b.edge_id
+          AND ST_Relate(a.geom, b.geom, '1********') WHERE a.map = 'demo') AS overlapping_edges;
 SELECT kind, parcel_id FROM ppc.map_anomaly WHERE map = 'demo' ORDER BY 1, 2;
 
 -- Reverse geocoding.
