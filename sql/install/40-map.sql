@@ -297,18 +297,41 @@ $$;
 ALTER FUNCTION ppc_locate(geometry, text) SET plan_cache_mode = force_generic_plan;
 ALTER FUNCTION ppc_postcode(geometry, text) SET plan_cache_mode = force_generic_plan;
 
--- Batch reverse geocoding: one row per input point, in input order.
+-- Batch reverse geocoding: one row per input point, in input order. The
+-- points are answered in C by a grid over the map's region rings, built on
+-- the first call for a map and kept in the backend until the map changes
+-- (src/pg/locate.c); the same answers as a GiST search per point: a point
+-- on a boundary gets the lowest region_id it touches, a point outside the
+-- map (or NULL, or empty) NULL.
+CREATE FUNCTION _ppc_locate_xy(map_name text, xs float8[], ys float8[])
+RETURNS TABLE(ord integer, postcode text, region_id integer)
+AS 'MODULE_PATHNAME', 'ppc_locate_xy' LANGUAGE C STABLE PARALLEL RESTRICTED;
+
 CREATE FUNCTION ppc_locate_many(points geometry[], map_name text DEFAULT 'default')
 RETURNS TABLE(ord integer, postcode text, region_id integer)
-LANGUAGE sql STABLE PARALLEL SAFE AS $$
-  WITH p AS (SELECT o::integer AS ord, _ppc_map_point(g, $2) AS g FROM unnest($1) WITH ORDINALITY AS u(g, o))
-  SELECT p.ord, r.postcode, r.region_id
-  FROM p LEFT JOIN LATERAL (
-    SELECT g.postcode, g.region_id
-    FROM (SELECT c.map, c.postcode, c.region_id FROM ppc.map_region c WHERE ST_Intersects(c.geom, p.g) OFFSET 0) g
-    WHERE g.map = $2
-    ORDER BY g.region_id LIMIT 1) r ON true
-  ORDER BY p.ord
+LANGUAGE plpgsql STABLE PARALLEL RESTRICTED AS $$
+DECLARE
+  s integer;
+  bad bigint;
+  xs float8[];
+  ys float8[];
+BEGIN
+  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
+  IF s IS NULL THEN
+    PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises: no such map
+  END IF;
+  SELECT u.o INTO bad FROM unnest(points) WITH ORDINALITY AS u(g, o)
+  WHERE u.g IS NOT NULL AND ST_GeometryType(u.g) <> 'ST_Point' LIMIT 1;
+  IF FOUND THEN
+    RAISE EXCEPTION 'ppc: element % of points is a %, not a point', bad,
+                    (SELECT ST_GeometryType(u.g) FROM unnest(points) WITH ORDINALITY AS u(g, o) WHERE u.o = bad)
+      USING HINT = 'Pass points, e.g. ST_PointOnSurface(geom).', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  SELECT array_agg(ST_X(q.p) ORDER BY q.o), array_agg(ST_Y(q.p) ORDER BY q.o) INTO xs, ys
+  FROM (SELECT u.o, CASE WHEN ST_SRID(u.g) = s THEN u.g ELSE _ppc_map_point(u.g, map_name) END AS p
+        FROM unnest(points) WITH ORDINALITY AS u(g, o)) q;
+  RETURN QUERY SELECT * FROM _ppc_locate_xy(map_name, coalesce(xs, '{}'), coalesce(ys, '{}'));
+END
 $$;
 
 -- ---- geocoding ----

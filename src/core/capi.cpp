@@ -5,6 +5,7 @@
 
 #include "assign.h"
 #include "load.h"
+#include "locate.h"
 #include "merge.h"
 #include "model.h"
 #include "output.h"
@@ -32,6 +33,7 @@ struct ppc_ctx {
   ppc::MergeResult merged;
   std::vector<std::vector<uint8_t>> region_wkb;
   std::vector<std::vector<const char*>> region_postcodes;
+  ppc::RegionLocator locator;
 };
 
 namespace {
@@ -298,6 +300,44 @@ size_t ppc_stat_count(const ppc_ctx* ctx) { return ctx->model.stats.size(); }
 void ppc_stat_get(const ppc_ctx* ctx, size_t i, const char** name, double* value) {
   *name = ctx->model.stats[i].first.c_str();
   *value = ctx->model.stats[i].second;
+}
+
+// ---- batch reverse geocoding ----
+
+int ppc_locator_add_region(ppc_ctx* ctx, int32_t region_id, const uint8_t* wkb, size_t len, const char* rowref) {
+  return guarded(ctx, [&] {
+    const std::string where = std::string("region ") + (rowref ? rowref : "?");
+    ppc::WkbGeometry g;
+    try {
+      g = ppc::read_wkb(wkb, len);
+    } catch (const ppc::InputError& e) {
+      throw ppc::InputError(where + ": " + e.what());
+    }
+    if (g.type != static_cast<uint32_t>(ppc::WkbType::Polygon) &&
+        g.type != static_cast<uint32_t>(ppc::WkbType::MultiPolygon))
+      throw ppc::InputError(where + " is a " + ppc::wkb_type_name(g.type) + ", not a POLYGON or MULTIPOLYGON");
+    if (region_id <= 0) throw ppc::InputError(where + " has region_id " + std::to_string(region_id) + ", not > 0");
+    ctx->locator.add_region(region_id, g.polygons);
+  });
+}
+
+int ppc_locator_build(ppc_ctx* ctx) {
+  return guarded(ctx, [&] { ctx->locator.build([ctx] { ctx->model.poll(); }); });
+}
+
+int32_t ppc_locator_find(ppc_ctx* ctx, double x, double y) {
+  try {
+    return ctx->locator.locate(x, y);
+  } catch (...) {
+    return -1;
+  }
+}
+
+void ppc_locator_stats(const ppc_ctx* ctx, size_t* edges, size_t* cells, size_t* uniform_cells, size_t* bytes) {
+  *edges = ctx->locator.edges();
+  *cells = ctx->locator.cells();
+  *uniform_cells = ctx->locator.uniform_cells();
+  *bytes = ctx->locator.memory_bytes();
 }
 
 }  // extern "C"

@@ -145,6 +145,15 @@ void ppc_anomaly_get(const ppc_ctx *ctx, size_t i, ppc_anomaly_row *out);
 size_t ppc_stat_count(const ppc_ctx *ctx);
 void ppc_stat_get(const ppc_ctx *ctx, size_t i, const char **name, double *value);
 
+/* Batch reverse geocoding over a stored map's regions (locate.h): add every
+ * region (EWKB POLYGON or MULTIPOLYGON, region_id > 0), build once, then
+ * find: the region containing (x, y), 0 outside every region, -1 on an
+ * internal failure. A point on a boundary: the lowest region id it touches. */
+int ppc_locator_add_region(ppc_ctx *ctx, int32_t region_id, const uint8_t *wkb, size_t len, const char *rowref);
+int ppc_locator_build(ppc_ctx *ctx);
+int32_t ppc_locator_find(ppc_ctx *ctx, double x, double y);
+void ppc_locator_stats(const ppc_ctx *ctx, size_t *edges, size_t *cells, size_t *uniform_cells, size_t *bytes);
+
 #ifdef __cplusplus
 }
 #endif

@@ -55,6 +55,7 @@ class Reader {
       }
       case WkbType::MultiPoint:
       case WkbType::MultiLineString:
+      case WkbType::MultiPolygon:
       case WkbType::GeometryCollection: {
         uint32_t n = count(le, 5);
         for (uint32_t i = 0; i < n; ++i) {
@@ -62,15 +63,27 @@ class Reader {
           geometry(sub, depth + 1, false);
           g.has_z = g.has_z || sub.has_z;
           g.has_m = g.has_m || sub.has_m;
-          uint32_t want = t == static_cast<uint32_t>(WkbType::MultiPoint) ? 1u : 2u;
+          uint32_t want = t == static_cast<uint32_t>(WkbType::MultiPoint) ? 1u
+                          : t == static_cast<uint32_t>(WkbType::MultiPolygon) ? 3u
+                                                                               : 2u;
           if (t != static_cast<uint32_t>(WkbType::GeometryCollection) && sub_type_ != want)
             throw InputError("malformed WKB: wrong member type in a multi geometry");
           for (auto& l : sub.lines) g.lines.push_back(std::move(l));
           for (auto& p : sub.points) g.points.push_back(p);
+          for (auto& p : sub.polygons) g.polygons.push_back(std::move(p));
         }
         break;
       }
-      case WkbType::Polygon:
+      case WkbType::Polygon: {
+        // POLYGON EMPTY has no rings and is kept as nothing
+        uint32_t rings = count(le, 4);
+        if (rings == 0) break;
+        Polygon p;
+        p.shell = coords(le, dims);
+        for (uint32_t i = 1; i < rings; ++i) p.holes.push_back(coords(le, dims));
+        g.polygons.push_back(std::move(p));
+        break;
+      }
       case WkbType::Triangle: {
         uint32_t rings = count(le, 4);
         for (uint32_t i = 0; i < rings; ++i) coords(le, dims);

@@ -39,13 +39,15 @@ struct WkbGeometry {
   bool has_z = false, has_m = false;
   std::vector<LineString> lines;  // LineString / MultiLineString parts
   std::vector<XY> points;         // Point / MultiPoint
-  bool empty() const { return lines.empty() && points.empty(); }
+  MultiPolygon polygons;          // Polygon / MultiPolygon (rings as read: not checked)
+  bool empty() const { return lines.empty() && points.empty() && polygons.empty(); }
 };
 
 // Parses a whole WKB/EWKB buffer. Throws InputError on malformed input
 // (truncated, unknown type, trailing bytes, non-finite coordinates,
-// nesting too deep). Polygons, curves and collections are recognised
-// (their type is returned) but their coordinates are not kept.
+// nesting too deep). Points, lines and polygons (also inside multi
+// geometries and collections) are kept; curves, surfaces and triangles are
+// recognised (their type is returned) but their coordinates are not kept.
 WkbGeometry read_wkb(const uint8_t* data, size_t len);
 
 // EWKB (little endian, with SRID) writers.

@@ -75,9 +75,10 @@ inline std::vector<uint8_t> write_back(const ppc::WkbGeometry& g) {
     case 2:
       return w.linestring(g.lines.empty() ? ppc::LineString{} : g.lines[0]);
     case 3:
-      return w.polygon(ppc::Polygon{});
+      if (!g.polygons.empty()) return w.polygon(g.polygons[0]);
+      break;  // POLYGON EMPTY: no rings (below)
     case 6:
-      return w.multipolygon(ppc::MultiPolygon{});
+      return w.multipolygon(g.polygons);
     default:
       break;
   }
@@ -90,8 +91,10 @@ inline std::vector<uint8_t> write_back(const ppc::WkbGeometry& g) {
       e.f64(p.x);
       e.f64(p.y);
     }
+  } else if (g.type == 3) {
+    e.u32(0);
   } else if (g.type == 5 || g.type == 7) {
-    e.u32(static_cast<uint32_t>(g.points.size() + g.lines.size()));
+    e.u32(static_cast<uint32_t>(g.points.size() + g.lines.size() + g.polygons.size()));
     for (const ppc::XY& p : g.points) {
       e.header(1, 0, false);
       e.f64(p.x);
@@ -100,6 +103,12 @@ inline std::vector<uint8_t> write_back(const ppc::WkbGeometry& g) {
     for (const ppc::LineString& l : g.lines) {
       e.header(2, 0, false);
       e.points(l);
+    }
+    for (const ppc::Polygon& p : g.polygons) {
+      e.header(3, 0, false);
+      e.u32(static_cast<uint32_t>(1 + p.holes.size()));
+      e.points(p.shell);
+      for (const auto& h : p.holes) e.points(h);
     }
   } else if (g.type == 17) {
     e.u32(0);  // TRIANGLE: no rings
@@ -142,8 +151,17 @@ inline std::string check_wkb(const uint8_t* data, size_t size) {
     if (l.empty()) return "an empty linestring was kept";
     n_coords += l.size();
   }
+  std::vector<const std::vector<ppc::XY>*> rings;
+  for (const ppc::Polygon& p : g.polygons) {
+    rings.push_back(&p.shell);
+    for (const auto& h : p.holes) rings.push_back(&h);
+  }
+  for (const auto* r : rings) n_coords += r->size();
   // ... and took at least 16 bytes per coordinate: no count was trusted blindly.
   if (n_coords > size / 16) return "more coordinates than the bytes can hold";
+  for (const auto* r : rings)
+    for (const ppc::XY& p : *r)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "non-finite ring coordinate accepted";
   for (const ppc::XY& p : g.points)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "non-finite point accepted";
   for (const ppc::LineString& l : g.lines)
@@ -160,7 +178,13 @@ inline std::string check_wkb(const uint8_t* data, size_t size) {
       if (!g.lines.empty()) return "MULTIPOINT with lines";
       break;
     case 5:
-      if (!g.points.empty()) return "MULTILINESTRING with points";
+      if (!g.points.empty() || !g.polygons.empty()) return "MULTILINESTRING with points or polygons";
+      break;
+    case 3:
+      if (g.polygons.size() > 1 || !g.points.empty() || !g.lines.empty()) return "POLYGON with several parts";
+      break;
+    case 6:
+      if (!g.points.empty() || !g.lines.empty()) return "MULTIPOLYGON with points or lines";
       break;
     case 7:
       break;
@@ -183,6 +207,13 @@ inline std::string check_wkb(const uint8_t* data, size_t size) {
   if (h.lines.size() != g.lines.size()) return "round trip changed the number of lines";
   for (size_t i = 0; i < g.lines.size(); ++i)
     if (!same_points(h.lines[i], g.lines[i])) return "round trip changed line " + std::to_string(i);
+  if (h.polygons.size() != g.polygons.size()) return "round trip changed the number of polygons";
+  for (size_t i = 0; i < g.polygons.size(); ++i) {
+    const ppc::Polygon &a = g.polygons[i], &b = h.polygons[i];
+    if (!same_points(a.shell, b.shell) || a.holes.size() != b.holes.size()) return "round trip changed polygon " + std::to_string(i);
+    for (size_t j = 0; j < a.holes.size(); ++j)
+      if (!same_points(a.holes[j], b.holes[j])) return "round trip changed a hole of polygon " + std::to_string(i);
+  }
   if (write_back(h) != out) return "writing is not canonical";
   return {};
 }
