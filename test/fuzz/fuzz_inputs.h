@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
 #include "ppc_core.h"
 #include "wkb.h"
 
@@ -216,6 +218,36 @@ inline std::string check_wkb(const uint8_t* data, size_t size) {
   }
   if (write_back(h) != out) return "writing is not canonical";
   return {};
+}
+
+// The region at (x, y) by brute force, as ppc_locate_many defines it: the
+// lowest id of the regions whose rings the point lies on; else the lowest
+// id of the regions it lies inside (crossing rule, exact orientation); else 0.
+inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolygon>>& regions, double x, double y) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  int32_t touching = INT32_MAX, inside = INT32_MAX;
+  for (const auto& [id, mp] : regions) {
+    bool in = false, on = false;
+    auto ring = [&](const std::vector<ppc::XY>& r) {
+      for (size_t i = 0; i + 1 < r.size(); ++i) {
+        const ppc::XY &a = r[i], &b = r[i + 1];
+        auto o = CGAL::orientation(K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), K::Point_2(x, y));
+        if (o == CGAL::COLLINEAR && x >= std::min(a.x, b.x) && x <= std::max(a.x, b.x) && y >= std::min(a.y, b.y) &&
+            y <= std::max(a.y, b.y))
+          on = true;
+        bool a_up = a.y > y, b_up = b.y > y;
+        if (a_up != b_up && (b_up ? o == CGAL::LEFT_TURN : o == CGAL::RIGHT_TURN)) in = !in;
+      }
+    };
+    for (const ppc::Polygon& p : mp) {
+      ring(p.shell);
+      for (const auto& h : p.holes) ring(h);
+    }
+    if (on) touching = std::min(touching, id);
+    else if (in) inside = std::min(inside, id);
+  }
+  if (touching != INT32_MAX) return touching;
+  return inside == INT32_MAX ? 0 : inside;
 }
 
 // ---------------------------------------------------------------------------
@@ -675,7 +707,8 @@ inline Run run_case(const Case& c, bool reversed) {
     put(d, origin), put(d, r.iteration), put(d, r.parent), put(d, r.source_face_id), put(d, r.q), put(d, r.area);
     put(d, r.wkb, r.wkb_len);
   }
-  if (n_faces != static_cast<size_t>(m1_faces) && !c.skeletonize) return fail("faces appeared without M2", n_faces);
+  if (n_faces != static_cast<size_t>(m1_faces) && !c.skeletonize && !c.split_multi)
+    return fail("faces appeared without M2 or a split", n_faces);
 
   // ---- edges ----
   if (map) {
@@ -724,11 +757,13 @@ inline Run run_case(const Case& c, bool reversed) {
     if (n_faces > 0 && n_regions == 0) return fail("faces but no region", 0);
     int32_t sum_faces = 0;
     double region_area = 0;
+    std::vector<std::pair<int32_t, ppc::MultiPolygon>> region_polys;
     for (size_t i = 0; i < n_regions; ++i) {
       ppc_region_row r;
       ppc_region_get(ctx, i, &r);
       if (r.region_id != static_cast<int32_t>(i + 1)) return fail("region ids are not 1..n", i);
       if (!(v = parse_out(r.wkb, r.wkb_len, srid, g)).empty()) return fail("region: " + v, i);
+      region_polys.emplace_back(r.region_id, g.polygons);
       if (g.type != 6) return fail("region geometry is no MULTIPOLYGON", i);
       if (r.n_postcodes < 0 || (r.n_postcodes > 0 && !sorted_set(r.postcodes, r.n_postcodes)))
         return fail("region postcodes are not a sorted set", i);
@@ -758,6 +793,37 @@ inline Run run_case(const Case& c, bool reversed) {
     if (!(mq >= 0 && mq <= 1)) return fail("map Q out of [0,1]", 0);
     if (!(std::fabs(mq - (n_faces ? q_sum / double(n_faces) : 0)) <= 1e-9)) return fail("map Q is not the faces' mean", 0);
     put(d, mq);
+
+    // ---- batch reverse geocoding over these regions (locate.h) ----
+    if (!c.cancel) {
+      for (size_t i = 0; i < n_regions; ++i) {
+        ppc_region_row r;
+        ppc_region_get(ctx, i, &r);
+        if (ppc_locator_add_region(ctx, r.region_id, r.wkb, r.wkb_len, "fuzz") != PPC_OK)
+          return fail(std::string("the locator refused a region: ") + ppc_ctx_error(ctx), i);
+      }
+      if (ppc_locator_build(ctx) != PPC_OK) return fail(std::string("locator build: ") + ppc_ctx_error(ctx), 0);
+      // (at most 600 probes: the brute force is quadratic, and the fuzzer's speed matters)
+      size_t k = 0;
+      auto probe = [&](double x, double y) {
+        return ++k > 600 || ppc_locator_find(ctx, x, y) == brute_region(region_polys, x, y);
+      };
+      for (const ParcelIn& p : c.parcels)
+        if (!probe(p.at.x, p.at.y)) return fail("the locator disagrees at a parcel point", k);
+      for (const auto& [id, mp] : region_polys)
+        for (const ppc::Polygon& p : mp) {
+          std::vector<const std::vector<ppc::XY>*> rings{&p.shell};
+          for (const auto& h : p.holes) rings.push_back(&h);
+          for (const auto* r : rings) {
+            for (size_t j = 0; j + 1 < r->size(); ++j) {
+              const ppc::XY &a = (*r)[j], &b = (*r)[j + 1];
+              if (!probe(a.x, a.y)) return fail("the locator disagrees at a region vertex", k);
+              if (!probe((a.x + b.x) / 2, (a.y + b.y) / 2)) return fail("the locator disagrees at an edge midpoint", k);
+              if (!probe(a.x - 0.37, a.y)) return fail("the locator disagrees left of a vertex", k);
+            }
+          }
+        }
+    }
   }
 
   // ---- anomalies and statistics ----
