@@ -39,7 +39,8 @@ SELECT extract(epoch FROM clock_timestamp()) - :t0 AS dt \\gset
 \\setenv PPC_PID :pid
 \\! awk '/VmHWM/{print int(\$2/1024)}' /proc/\$PPC_PID/status"
   local res
-  res=$(printf '%s\n' "$script" | PGOPTIONS="-c client_min_messages=warning" psql -qXAt -v ON_ERROR_STOP=1 -f - | tail -2 | paste -sd' ')
+  # (the memory ceiling is off: a 1M-parcel build needs about 15 GB)
+  res=$(printf '%s\n' "$script" | PGOPTIONS="-c client_min_messages=warning -c ppc.max_memory=0" psql -qXAt -v ON_ERROR_STOP=1 -f - | tail -2 | paste -sd' ')
   echo "$res"
 }
 
@@ -92,7 +93,19 @@ t_pc=$(tps "$dir/locate.sql")
 t_gist=$(tps "$dir/gist.sql")
 t_full=$(tps "$dir/locate_full.sql")
 batch=$(psql -XAt -c "SELECT count(*) FROM b${big}_parcels")
-read -r dt _ < <(measure "SELECT count(*) FROM ppc_locate_many((SELECT array_agg(geom) FROM b${big}_parcels), 'b$big');")
+# the batch form: cold (a fresh backend builds the map's grid) and warm (the
+# next call in the same backend)
+read -r dt dt_warm < <(psql -XAt -F' ' <<SQL
+\o /dev/null
+SELECT extract(epoch FROM clock_timestamp()) AS t0 \gset
+SELECT count(*) FROM ppc_locate_many((SELECT array_agg(geom) FROM b${big}_parcels), 'b$big');
+SELECT extract(epoch FROM clock_timestamp()) AS t1 \gset
+SELECT count(*) FROM ppc_locate_many((SELECT array_agg(geom) FROM b${big}_parcels), 'b$big');
+SELECT extract(epoch FROM clock_timestamp()) AS t2 \gset
+\o
+SELECT :t1 - :t0, :t2 - :t1;
+SQL
+)
 {
   echo
   echo "Reverse geocoding on the $big-parcel map (pgbench, 2 clients, ${secs} s, random points in its extent):"
@@ -102,6 +115,7 @@ read -r dt _ < <(measure "SELECT count(*) FROM ppc_locate_many((SELECT array_agg
   echo "| ppc_postcode(point, map) | $t_pc |"
   echo "| ppc_locate(point, map) (face, parcel, Q) | $t_full |"
   echo "| bare GiST: SELECT postcode FROM ppc.map_region WHERE ST_Intersects(...) | $t_gist |"
-  printf '| ppc_locate_many(%s parcel points) | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt" 'BEGIN{print n/t}')"
+  printf '| ppc_locate_many(%s parcel points), first call (builds the grid) | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt" 'BEGIN{print n/t}')"
+  printf '| ppc_locate_many(%s parcel points), next call | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt_warm" 'BEGIN{print n/t}')"
 } >>"$out"
 cat "$out"
