@@ -243,12 +243,17 @@ BEGIN
 END
 $$;
 
--- The face boundaries of the stored map: thin; the skeleton cuts between
+-- The face boundaries of the stored map: thin; the cuts of split_multi
+-- dashed (they follow nothing on the ground); the skeleton cuts between
 -- infrastructure parts thinner, and only from 0.3 px per metre on (below
 -- that they are a grey haze over the roads, and half the file).
 CREATE FUNCTION pg_temp.face_edges(opacity float8 DEFAULT 1) RETURNS text LANGUAGE sql AS $$
   SELECT pg_temp.lines('SELECT geom FROM _edge WHERE kind = ''boundary''',
            format('stroke="#000" stroke-opacity="%s" stroke-width="0.5"', round((0.30 * opacity)::numeric, 2)))
+  || E'\n' ||
+         pg_temp.lines('SELECT geom FROM _edge WHERE kind = ''split''',
+           format('stroke="#000" stroke-opacity="%s" stroke-width="0.5" stroke-dasharray="2 2"',
+                  round((0.45 * opacity)::numeric, 2)))
   || E'\n' ||
          CASE WHEN (SELECT s FROM _v) >= 0.3 THEN
          pg_temp.lines('SELECT geom FROM _edge WHERE kind = ''skeleton''',

@@ -144,6 +144,20 @@ pipeline() {
   check "$1: ppc_locate at every located parcel point returns its face's postcode(s)" \
     "$X SELECT count(*) = 0 FROM ppc.map_face f JOIN $s.parcels p USING (parcel_id)
        WHERE f.map = '$map' AND f.origin IN ('addressed', 'unaddressed') AND (ppc_locate(p.geom, '$map')).postcodes IS DISTINCT FROM f.postcodes"
+  check "$1: ppc_locate_many at every parcel point and every region vertex agrees with ppc_postcode" \
+    "$X WITH pts AS (SELECT row_number() OVER () AS i, g FROM (SELECT geom AS g FROM $s.parcels
+                       UNION ALL SELECT (ST_DumpPoints(geom)).geom FROM ppc.map_region WHERE map = '$map') x),
+          got AS (SELECT * FROM ppc_locate_many((SELECT array_agg(g ORDER BY i) FROM pts), '$map'))
+       SELECT count(*) = 0 FROM pts JOIN got ON got.ord = pts.i WHERE got.postcode IS DISTINCT FROM ppc_postcode(pts.g, '$map')"
+  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$s.parcels', '$map split', split_multi => true)" 2>&1); then
+    bad "$1: ppc_build_map(split_multi => true) runs without error" "$out"
+  else
+    fact "$1: split_multi: faces with several postcodes split / parts / failed" \
+      "SELECT concat_ws(' / ', stats->>'split_faces', stats->>'split_parts', stats->>'split_failed') FROM ppc.map WHERE name = '$map split'"
+    check "$1: split_multi: no region with several postcodes, a valid planar partition" \
+      "SELECT count(*) FILTER (WHERE cardinality(postcodes) > 1) = 0 AND bool_and(ST_IsValid(geom))
+         AND abs(sum(area) - ST_Area(ST_Union(geom))) < 1e-6 * sum(area) FROM ppc.map_region WHERE map = '$map split'"
+  fi
   if [ "${2:-}" = shuffle ]; then
     q "CREATE TABLE $s.edges_shuffled AS SELECT * FROM $s.edges ORDER BY md5(edge_id::text);
        CREATE TABLE $s.parcels_shuffled AS SELECT * FROM $s.parcels ORDER BY md5(parcel_id)" >/dev/null
