@@ -192,7 +192,9 @@ int ppc_run_merge(ppc_ctx* ctx) {
     ppc::WkbWriter w(ctx->model.srid);
     ctx->region_wkb.clear();
     ctx->region_postcodes.clear();
+    size_t seen = 0;
     for (ppc::Region& r : ctx->merged.regions) {
+      if ((++seen & 255) == 0) ctx->model.poll();
       ctx->region_wkb.push_back(w.multipolygon(r.geom));
       ctx->region_postcodes.emplace_back();
       if (r.code >= 0)

@@ -127,9 +127,12 @@ void Loader::build() {
   if (m.parcels.empty())
     throw InputError("the parcels table has no rows", "Pass a table with one row per parcel.");
 
+  m.reset_poll_clock();  // the rows were read with the database's own interrupt checks
+  m.poll();
   // Determinism: the same input rows in any order give the same sequence of
   // segments, so CGAL builds the same arrangement.
   std::sort(segs.begin(), segs.end());
+  m.poll();
   size_t before = segs.size();
   segs.erase(std::unique(segs.begin(), segs.end()), segs.end());
   size_t duplicates = before - segs.size();
@@ -146,6 +149,7 @@ void Loader::build() {
   std::unordered_set<std::pair<int64_t, int64_t>, PairHash> endpoints;
   endpoints.reserve(segs.size() * 2);
   for (const auto& s : segs) {
+    if ((curves.size() & 4095) == 0) m.poll();
     curves.emplace_back(Point(double(s[0] - m.ox), double(s[1] - m.oy)), Point(double(s[2] - m.ox), double(s[3] - m.oy)));
     endpoints.insert({s[0], s[1]});
     endpoints.insert({s[2], s[3]});
@@ -162,12 +166,20 @@ void Loader::build() {
   // Crossings that the input did not node.
   WkbWriter w(m.srid);
   size_t crossings = 0;
+  size_t seen = 0;
   for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
+    if ((++seen & 4095) == 0) m.poll();
     const Point& p = v->point();
     const XY a = approx_xy(p);
     const double x = a.x, y = a.y;
     std::pair<int64_t, int64_t> key{std::llround(x) + m.ox, std::llround(y) + m.oy};
-    bool is_input = endpoints.count(key) && p.x() == std::round(x) && p.y() == std::round(y);
+    // an input end point is a point interval on the grid; anything else is
+    // decided exactly
+    const auto& ap = p.approx();
+    bool is_input = endpoints.count(key) &&
+                    (ap.x().is_point() && ap.y().is_point()
+                         ? ap.x().inf() == std::round(x) && ap.y().inf() == std::round(y)
+                         : p.x() == std::round(x) && p.y() == std::round(y));
     if (!is_input) {
       ++crossings;
       m.add_anomaly("crossing_noded", {}, -1, w.point(m.to_global(p)), "edges crossed without a shared vertex");
@@ -220,7 +232,7 @@ void Loader::build() {
     for (const Parcel& p : m.parcels) queries.emplace_back(p.gx - double(m.ox), p.gy - double(m.oy));
     std::vector<std::pair<Point, Location>> found;
     found.reserve(queries.size());
-    CGAL::locate(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
+    m.locate_polled(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
     std::vector<Point>().swap(queries);
     std::map<std::pair<double, double>, Location> location;
     for (const auto& [pt, res] : found) {

@@ -92,6 +92,12 @@ MergeResult merge(Model& m) {
     for (Polygon& p : m.face_polygons(f)) r.geom.push_back(std::move(p));
     r.area += m.face_area(f);
   }
+  // freed here, each with a poll after it, not in one stretch at the return
+  m.poll();
+  decltype(left_face)().swap(left_face);
+  m.poll();
+  regions.clear();
+  m.poll();
   // Sorted by postcode set; the unassigned region (-1) last.
   std::vector<Region> out;
   for (auto& [code, r] : by_code) {

@@ -8,6 +8,7 @@
 // (exact rationals) and skeleton points (doubles, chosen inside triangles).
 #pragma once
 
+#include <CGAL/Arr_batched_point_location.h>
 #include <CGAL/Arr_extended_dcel.h>
 #include <CGAL/Surface_sweep_2.h>
 #include <CGAL/Surface_sweep_2/Arr_construction_ss_visitor.h>
@@ -17,6 +18,7 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
 #include <chrono>
+#include <tuple>
 #include <cstdint>
 #include <exception>
 #include <iterator>
@@ -156,6 +158,10 @@ class Model {
     if (now - last_poll_ > max_poll_gap_) max_poll_gap_ = now - last_poll_;
     last_poll_ = now;
   }
+  // Restarts the clock of the poll gaps without recording the stretch so
+  // far: for time spent outside the core (reading the input in the
+  // database, which checks for interrupts itself).
+  void reset_poll_clock() const { last_poll_ = std::chrono::steady_clock::now(); }
   // The end of a phase ("M1 load: ..."): records the longest stretch without
   // a poll in it as the stat max_poll_gap_<phase> (seconds; how long a
   // cancel can wait), then sends the line to the progress callback.
@@ -187,6 +193,10 @@ class Model {
   // cancel or the memory ceiling (see detail::PollingVisitor).
   template <class It>
   void insert_polled(Arrangement& a, It first, It last) const;
+  // CGAL::locate(arr, first, last, out) (one batched point-location sweep),
+  // polled the same way.
+  template <class PIt, class OutIt>
+  void locate_polled(const Arrangement& arr, PIt first, PIt last, OutIt out) const;
 
   // A segment that splits a face: it lies inside the face `face` (an index
   // into faces) and meets the face's boundary at most at its ends.
@@ -261,7 +271,113 @@ class PollingVisitor : public CGAL::Arr_construction_ss_visitor<Helper, PollingV
   size_t n_ = 0;
 };
 
+// The construction sweep with its initialisation polled too: CGAL first
+// makes an event per curve end (1.5 s for 673k segments, and no visitor
+// hook there). A stop during it undoes the partial initialisation (the
+// subcurves made so far; the events go with the sweep object) and throws.
+template <class SweepBase>
+class PollingSweep : public SweepBase {
+  using Base = SweepBase;
+
+ public:
+  using Base::Base;
+  using Attribute = typename Base::Event::Attribute;
+
+  // the curves, then points of each given kind (none for a construction)
+  template <class It, class... Points>
+  void sweep_polled(It first, It last, const Model& m, Points... points) {
+    this->m_visitor->before_sweep();
+    this->m_num_of_subCurves = static_cast<unsigned int>(std::distance(first, last));
+    this->_init_structures();
+    unsigned int made = 0;
+    try {
+      for (It it = first; it != last; ++it, ++made) {
+        if ((made & 4095) == 0) m.poll();
+        this->_init_curve(*it, made);
+      }
+      size_t n = 0;
+      auto init_points = [&](auto range) {
+        for (auto p = std::get<0>(range); p != std::get<1>(range); ++p) {
+          if ((++n & 4095) == 0) m.poll();
+          this->_init_point(*p, std::get<2>(range));
+        }
+      };
+      (init_points(points), ...);
+      (void)init_points;  // (no points: the fold is empty)
+    } catch (...) {
+      this->m_queue->clear();
+      for (unsigned int k = 0; k < made; ++k)
+        std::allocator_traits<typename Base::Subcurve_alloc>::destroy(this->m_subCurveAlloc, this->m_subCurves + k);
+      if (this->m_num_of_subCurves > 0) this->m_subCurveAlloc.deallocate(this->m_subCurves, this->m_num_of_subCurves);
+      this->m_num_of_subCurves = 0;
+      throw;
+    }
+    this->_sweep();
+    this->_complete_sweep();
+    this->m_visitor->after_sweep();
+  }
+};
+
+// The batched point-location visitor, polling every 256 sweep events.
+template <class Helper, class OutIt>
+class PollingBplVisitor : public CGAL::Arr_batched_pl_ss_visitor<Helper, OutIt, PollingBplVisitor<Helper, OutIt>> {
+  using Base = CGAL::Arr_batched_pl_ss_visitor<Helper, OutIt, PollingBplVisitor<Helper, OutIt>>;
+
+ public:
+  PollingBplVisitor(const typename Base::Arrangement_2* arr, OutIt& oi, const Model& m) : Base(arr, oi), m_(m) {}
+
+  bool after_handle_event(typename Base::Event* event, typename Base::Status_line_iterator above, bool on_above) {
+    bool release = Base::after_handle_event(event, above, on_above);
+    if (!error && (++n_ & 255) == 0) {
+      try {
+        m_.poll();
+      } catch (...) {
+        error = std::current_exception();
+        this->surface_sweep()->stop_sweep();
+      }
+    }
+    return release;
+  }
+
+  std::exception_ptr error;
+
+ private:
+  const Model& m_;
+  size_t n_ = 0;
+};
+
 }  // namespace detail
+
+template <class PIt, class OutIt>
+void Model::locate_polled(const Arrangement& arr, PIt first, PIt last, OutIt out) const {
+  // CGAL::locate (Arr_batched_point_location.h), with polls
+  using Arr = Arrangement::Base;
+  using Alloc = typename Arr::Allocator;
+  using Bgt2 = CGAL::Arr_batched_point_location_traits_2<Arr>;
+  using Event = CGAL::Ss2::No_overlap_event<Bgt2, Alloc>;
+  using Curve = CGAL::Ss2::No_overlap_subcurve<Bgt2, Event, Alloc>;
+  using Helper = typename Arr::Topology_traits::template Batched_point_location_helper<Event, Curve>;
+  using Visitor = detail::PollingBplVisitor<Helper, OutIt>;
+  std::vector<typename Bgt2::X_monotone_curve_2> curves;
+  curves.reserve(arr.number_of_edges());
+  for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e) {
+    if ((curves.size() & 4095) == 0) poll();
+    // each curve with its halfedge directed from right to left
+    Arrangement::Halfedge_const_handle h = e;
+    if (e->direction() != CGAL::ARR_RIGHT_TO_LEFT) h = e->twin();
+    curves.emplace_back(e->curve(), h);
+  }
+  std::vector<typename Bgt2::Point_2> isolated;
+  for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v)
+    if (v->is_isolated()) isolated.emplace_back(v->point(), Arrangement::Vertex_const_handle(v));
+  Bgt2 traits(*arr.geometry_traits());
+  Visitor visitor(&arr, out, *this);
+  detail::PollingSweep<CGAL::Ss2::No_intersection_surface_sweep_2<Visitor>> sweep(&traits, &visitor);
+  sweep.sweep_polled(curves.begin(), curves.end(), *this,
+                     std::make_tuple(isolated.begin(), isolated.end(), Event::ACTION),
+                     std::make_tuple(first, last, Event::QUERY));
+  if (visitor.error) std::rethrow_exception(visitor.error);
+}
 
 template <class It>
 void Model::insert_polled(Arrangement& a, It first, It last) const {
@@ -277,8 +393,8 @@ void Model::insert_polled(Arrangement& a, It first, It last) const {
   using Visitor = detail::PollingVisitor<Helper>;
   static_assert(std::is_same<typename Visitor::Geometry_traits_2, Traits>::value, "sweep traits differ");
   Visitor visitor(&a, *this);
-  CGAL::Ss2::Surface_sweep_2<Visitor> sweep(a.geometry_traits(), &visitor);
-  sweep.sweep(first, last);
+  detail::PollingSweep<CGAL::Ss2::Surface_sweep_2<Visitor>> sweep(a.geometry_traits(), &visitor);
+  sweep.sweep_polled(first, last, *this);
   if (visitor.error) std::rethrow_exception(visitor.error);
 }
 

@@ -42,6 +42,7 @@ void assign_face_ids(Model& m) {
     return std::tie(a.no_parcel, *a.parcel, a.minx, a.miny, a.area, a.info) <
            std::tie(b.no_parcel, *b.parcel, b.minx, b.miny, b.area, b.info);
   });
+  m.poll();
   for (size_t i = 0; i < keys.size(); ++i) m.faces[keys[i].info].id = static_cast<int32_t>(i + 1);
 }
 
@@ -154,9 +155,11 @@ std::vector<EdgeRow> edge_rows(const Model& m) {
     r.wkb = w.linestring(line);
     rows.push_back(std::move(r));
   }
+  m.poll();
   std::sort(rows.begin(), rows.end(), [](const EdgeRow& a, const EdgeRow& b) {
     return std::tie(a.left, a.right, a.wkb) < std::tie(b.left, b.right, b.wkb);
   });
+  m.poll();
   return rows;
 }
 

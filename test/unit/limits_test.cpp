@@ -76,3 +76,51 @@ TEST(Limits, NoLimitMeansNoCheck) {
   l.build();
   EXPECT_EQ(m.faces.size(), 400u);
 }
+
+TEST(Limits, CancelWhileTheSweepIsInitialisedLeavesNothing) {
+  // 10,000 disjoint segments: the initialisation (an event per curve end)
+  // polls at curves 0, 4096 and 8192; stop at the second of those polls
+  Model m;
+  std::vector<Segment> segs;
+  for (int i = 0; i < 10000; ++i) segs.emplace_back(Point(2 * i, 0), Point(2 * i + 1, 1));
+  int calls = 0;
+  m.interrupted = [&] { return ++calls == 2; };
+  Arrangement a;
+  EXPECT_THROW(m.insert_polled(a, segs.begin(), segs.end()), Cancelled);
+  EXPECT_EQ(calls, 2);
+  EXPECT_TRUE(a.is_empty());
+  // (LeakSanitizer: the subcurves made so far are freed) and a sweep afterwards works
+  m.interrupted = nullptr;
+  m.insert_polled(a, segs.begin(), segs.end());
+  EXPECT_EQ(a.number_of_edges(), 10000u);
+}
+
+TEST(Limits, CancelInsideTheBatchedPointLocation) {
+  // a 60 x 60 grid of faces and 20,000 query points: the location sweep
+  // polls while it makes its events and while it sweeps
+  Model m;
+  std::vector<Segment> segs;
+  for (int i = 0; i <= 60; ++i) {
+    for (int k = 0; k < 60; ++k) {
+      segs.emplace_back(Point(10 * k, 10 * i), Point(10 * (k + 1), 10 * i));
+      segs.emplace_back(Point(10 * i, 10 * k), Point(10 * i, 10 * (k + 1)));
+    }
+  }
+  Arrangement a;
+  m.insert_polled(a, segs.begin(), segs.end());
+  ASSERT_EQ(a.number_of_faces(), 3601u);
+  std::vector<Point> pts;
+  for (int i = 0; i < 20000; ++i) pts.emplace_back(0.5 + (i % 200) * 3, 0.5 + (i / 200) * 6);
+  // polls: 2 while collecting the edges, 2 + 4 while making events, then every 256 events
+  for (int stop_at : {3, 30}) {  // in the initialisation; in the sweep
+    int calls = 0;
+    m.interrupted = [&] { return ++calls == stop_at; };
+    std::vector<std::pair<Point, CGAL::Arr_point_location_result<Arrangement>::Type>> found;
+    EXPECT_THROW(m.locate_polled(a, pts.begin(), pts.end(), std::back_inserter(found)), Cancelled) << stop_at;
+    EXPECT_LT(found.size(), pts.size());
+  }
+  m.interrupted = nullptr;
+  std::vector<std::pair<Point, CGAL::Arr_point_location_result<Arrangement>::Type>> found;
+  m.locate_polled(a, pts.begin(), pts.end(), std::back_inserter(found));
+  EXPECT_EQ(found.size(), pts.size());
+}

@@ -1,55 +1,18 @@
 // The batch region locator (locate.cpp) against a brute-force answer.
 #include <gtest/gtest.h>
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-
 #include <algorithm>
 #include <climits>
 #include <random>
 
+#include "../fuzz/fuzz_inputs.h"  // ppc_fuzz::brute_region
 #include "locate.h"
 
 using namespace ppc;
 
 namespace {
 
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-
 Ring rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}}; }
-
-// on a ring's boundary, or inside it by the crossing rule; for one region
-int brute_side(const MultiPolygon& mp, double x, double y) {  // 2 boundary, 1 inside, 0 outside
-  bool in = false;
-  auto ring = [&](const Ring& r) {
-    for (size_t i = 0; i + 1 < r.size(); ++i) {
-      const XY &a = r[i], &b = r[i + 1];
-      auto o = CGAL::orientation(K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), K::Point_2(x, y));
-      if (o == CGAL::COLLINEAR && x >= std::min(a.x, b.x) && x <= std::max(a.x, b.x) && y >= std::min(a.y, b.y) &&
-          y <= std::max(a.y, b.y))
-        return true;
-      bool a_up = a.y > y, b_up = b.y > y;
-      if (a_up != b_up && (b_up ? o == CGAL::LEFT_TURN : o == CGAL::RIGHT_TURN)) in = !in;
-    }
-    return false;
-  };
-  for (const Polygon& p : mp) {
-    if (ring(p.shell)) return 2;
-    for (const Ring& h : p.holes)
-      if (ring(h)) return 2;
-  }
-  return in ? 1 : 0;
-}
-
-int32_t brute(const std::vector<std::pair<int32_t, MultiPolygon>>& regions, double x, double y) {
-  int32_t touching = INT32_MAX, inside = INT32_MAX;
-  for (const auto& [id, mp] : regions) {
-    int s = brute_side(mp, x, y);
-    if (s == 2) touching = std::min(touching, id);
-    if (s == 1) inside = std::min(inside, id);
-  }
-  if (touching != INT32_MAX) return touching;
-  return inside == INT32_MAX ? 0 : inside;
-}
 
 }  // namespace
 
@@ -102,20 +65,20 @@ TEST(Locate, AgreesWithBruteForceOnARandomPartition) {
   size_t n = 0;
   for (int k = 0; k < 20000; ++k) {
     double x = ux(rng), y = uy(rng);
-    ASSERT_EQ(loc.locate(x, y), brute(regions, x, y)) << x << " " << y;
+    ASSERT_EQ(loc.locate(x, y), ppc_fuzz::brute_region(regions, x, y)) << x << " " << y;
     ++n;
   }
   // every corner (boundary points) and every edge midpoint
   for (int i = 0; i <= nx; ++i)
     for (int j = 0; j <= ny; ++j) {
       const XY& c = corner[i][j];
-      ASSERT_EQ(loc.locate(c.x, c.y), brute(regions, c.x, c.y)) << i << " " << j;
+      ASSERT_EQ(loc.locate(c.x, c.y), ppc_fuzz::brute_region(regions, c.x, c.y)) << i << " " << j;
       if (i < nx) {
         double mx = (c.x + corner[i + 1][j].x) / 2, my = (c.y + corner[i + 1][j].y) / 2;
-        ASSERT_EQ(loc.locate(mx, my), brute(regions, mx, my));
+        ASSERT_EQ(loc.locate(mx, my), ppc_fuzz::brute_region(regions, mx, my));
       }
       // points on the horizontal line through a corner (the half-open rule)
-      ASSERT_EQ(loc.locate(c.x - 3.7, c.y), brute(regions, c.x - 3.7, c.y));
+      ASSERT_EQ(loc.locate(c.x - 3.7, c.y), ppc_fuzz::brute_region(regions, c.x - 3.7, c.y));
       n += 3;
     }
   EXPECT_GT(n, 20000u);
