@@ -244,31 +244,42 @@ class Model {
 // and the half-built arrangement is only ever destroyed, never used.
 namespace detail {
 
-template <class Helper>
-class PollingVisitor : public CGAL::Arr_construction_ss_visitor<Helper, PollingVisitor<Helper>> {
-  using Base = CGAL::Arr_construction_ss_visitor<Helper, PollingVisitor<Helper>>;
-
+// The polls of a sweep visitor: every 256 events; a stop is kept (rethrown
+// once the sweep has returned) and the sweep ended through stop_sweep().
+class SweepPoller {
  public:
-  PollingVisitor(typename Base::Arrangement_2* arr, const Model& m) : Base(arr), m_(m) {}
-
-  bool after_handle_event(typename Base::Event* event, typename Base::Status_line_iterator iter, bool flag) {
-    bool release = Base::after_handle_event(event, iter, flag);
-    if (!error && (++n_ & 255) == 0) {
-      try {
-        m_.poll();
-      } catch (...) {
-        error = std::current_exception();
-        this->surface_sweep()->stop_sweep();
-      }
+  explicit SweepPoller(const Model& m) : m_(m) {}
+  template <class Sweep>
+  void tick(Sweep* sweep) {
+    if (error || (++n_ & 255) != 0) return;
+    try {
+      m_.poll();
+    } catch (...) {
+      error = std::current_exception();
+      sweep->stop_sweep();
     }
-    return release;
   }
-
   std::exception_ptr error;
 
  private:
   const Model& m_;
   size_t n_ = 0;
+};
+
+template <class Helper>
+class PollingVisitor : public CGAL::Arr_construction_ss_visitor<Helper, PollingVisitor<Helper>> {
+  using Base = CGAL::Arr_construction_ss_visitor<Helper, PollingVisitor<Helper>>;
+
+ public:
+  PollingVisitor(typename Base::Arrangement_2* arr, const Model& m) : Base(arr), poller(m) {}
+
+  bool after_handle_event(typename Base::Event* event, typename Base::Status_line_iterator iter, bool flag) {
+    bool release = Base::after_handle_event(event, iter, flag);
+    poller.tick(this->surface_sweep());
+    return release;
+  }
+
+  SweepPoller poller;
 };
 
 // The construction sweep with its initialisation polled too: CGAL first
@@ -324,26 +335,15 @@ class PollingBplVisitor : public CGAL::Arr_batched_pl_ss_visitor<Helper, OutIt, 
   using Base = CGAL::Arr_batched_pl_ss_visitor<Helper, OutIt, PollingBplVisitor<Helper, OutIt>>;
 
  public:
-  PollingBplVisitor(const typename Base::Arrangement_2* arr, OutIt& oi, const Model& m) : Base(arr, oi), m_(m) {}
+  PollingBplVisitor(const typename Base::Arrangement_2* arr, OutIt& oi, const Model& m) : Base(arr, oi), poller(m) {}
 
   bool after_handle_event(typename Base::Event* event, typename Base::Status_line_iterator above, bool on_above) {
     bool release = Base::after_handle_event(event, above, on_above);
-    if (!error && (++n_ & 255) == 0) {
-      try {
-        m_.poll();
-      } catch (...) {
-        error = std::current_exception();
-        this->surface_sweep()->stop_sweep();
-      }
-    }
+    poller.tick(this->surface_sweep());
     return release;
   }
 
-  std::exception_ptr error;
-
- private:
-  const Model& m_;
-  size_t n_ = 0;
+  SweepPoller poller;
 };
 
 }  // namespace detail
@@ -376,7 +376,7 @@ void Model::locate_polled(const Arrangement& arr, PIt first, PIt last, OutIt out
   sweep.sweep_polled(curves.begin(), curves.end(), *this,
                      std::make_tuple(isolated.begin(), isolated.end(), Event::ACTION),
                      std::make_tuple(first, last, Event::QUERY));
-  if (visitor.error) std::rethrow_exception(visitor.error);
+  if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
 }
 
 template <class It>
@@ -395,7 +395,7 @@ void Model::insert_polled(Arrangement& a, It first, It last) const {
   Visitor visitor(&a, *this);
   detail::PollingSweep<CGAL::Ss2::Surface_sweep_2<Visitor>> sweep(a.geometry_traits(), &visitor);
   sweep.sweep_polled(first, last, *this);
-  if (visitor.error) std::rethrow_exception(visitor.error);
+  if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
 }
 
 // Wall-clock seconds since construction.
