@@ -122,14 +122,19 @@ cancel_run rel_new "ppc: M4 merge" 0.5 "storing the map"
 
 # ---- statement_timeout: the build of the full town takes $full s; stop it at a third
 timeout_ms=$(awk "BEGIN { printf \"%d\", $full * 1000 / 3 }")
+# (measured by psql's \timing of the statement: the timer starts with it;
+# the wall clock around psql adds starting a backend and loading the libraries)
 t0=$(now)
-PGOPTIONS="-c statement_timeout=${timeout_ms}" psql -qXAt -d "$db" -c "$(build_sql rel_timeout)" >"$tmp/to.out" 2>"$tmp/to.err"
-over=$(calc "$(now) - $t0 - $timeout_ms / 1000")
+PGOPTIONS="-c statement_timeout=${timeout_ms}" psql -qXAt -d "$db" -c '\timing on' -c "$(build_sql rel_timeout)" \
+  >"$tmp/to.out" 2>"$tmp/to.err"
+wall=$(calc "$(now) - $t0 - $timeout_ms / 1000")
+ms=$(grep -oE 'Time: [0-9.]+ ms' "$tmp/to.out" | tail -1 | grep -oE '[0-9.]+' | head -1)
+over=$(calc "${ms:-999999} / 1000 - $timeout_ms / 1000")
 latencies="$latencies statement_timeout=${over}s"
 if grep -q "canceling statement due to statement timeout" "$tmp/to.err" && less "$over" 1.0; then
-  ok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it"
+  ok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it (${wall} s with the connection)"
 else
-  notok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it"; cat "$tmp/to.err"
+  notok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it (${wall} s with the connection)"; cat "$tmp/to.err"
 fi
 if [ "$(rows_of rel_timeout)" -eq 0 ]; then ok "statement_timeout: no rows of the map"; else notok "statement_timeout: rows left behind"; fi
 
