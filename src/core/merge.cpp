@@ -1,4 +1,5 @@
 #include "merge.h"
+#include "segtable.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,14 +31,12 @@ MergeResult merge(Model& m) {
   // Edges to keep: the ones with different postcode sets on their sides
   // (or the outside). Removing the others one by one makes CGAL move holes
   // between faces at every merge; one sweep over the kept edges into an
-  // empty arrangement builds the regions directly.
+  // empty arrangement builds the regions directly. The kept edges are edges
+  // of one arrangement, so they are disjoint but at their ends: the sweep
+  // need not look for crossings.
   auto code_of = [&](int32_t fi) { return fi < 0 ? -2 : m.faces[fi].code; };
   std::vector<Segment> kept;
-  std::map<std::pair<std::pair<double, double>, std::pair<double, double>>, int32_t> left_face;
-  auto key = [](const Point& a, const Point& b) {
-    const XY p = key_xy(a), q = key_xy(b);
-    return std::make_pair(std::make_pair(p.x, p.y), std::make_pair(q.x, q.y));
-  };
+  SegmentTable<int32_t> left_face;  // directed kept edge -> the face on its left
   size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
     if ((++seen & 4095) == 0) m.poll();
@@ -49,9 +48,11 @@ MergeResult merge(Model& m) {
       continue;
     }
     kept.emplace_back(e->source()->point(), e->target()->point());
-    if (a >= 0) left_face[key(e->source()->point(), e->target()->point())] = a;
-    if (b >= 0) left_face[key(e->target()->point(), e->source()->point())] = b;
+    if (a >= 0) left_face.add(e->source()->point(), e->target()->point(), a);
+    if (b >= 0) left_face.add(e->target()->point(), e->source()->point(), b);
   }
+  m.poll();
+  left_face.build();
   m.poll();
   // Per region (postcode set): counts and Q over its faces.
   std::map<int32_t, Region> by_code;
@@ -68,7 +69,7 @@ MergeResult merge(Model& m) {
   }
   res.map_q = n ? q_sum / double(n) : 0;
   Arrangement regions;
-  m.insert_polled(regions, kept.begin(), kept.end());
+  m.insert_polled<true>(regions, kept.begin(), kept.end());
   std::vector<Segment>().swap(kept);
   m.poll();
   for (auto f = regions.faces_begin(); f != regions.faces_end(); ++f) {
@@ -78,9 +79,8 @@ MergeResult merge(Model& m) {
     auto walk = [&](Arrangement::Ccb_halfedge_const_circulator first) {
       auto c = first;
       do {
-        auto it = left_face.find(key(c->source()->point(), c->target()->point()));
-        if (it != left_face.end()) {
-          fi = it->second;
+        if (const int32_t* lf = left_face.find(c->source()->point(), c->target()->point())) {
+          fi = *lf;
           return;
         }
       } while (++c != first);
@@ -94,7 +94,7 @@ MergeResult merge(Model& m) {
   }
   // freed here, each with a poll after it, not in one stretch at the return
   m.poll();
-  decltype(left_face)().swap(left_face);
+  left_face = SegmentTable<int32_t>();
   m.poll();
   regions.clear();
   m.poll();

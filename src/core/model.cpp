@@ -1,4 +1,5 @@
 #include "model.h"
+#include "segtable.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -122,6 +123,27 @@ double signed_area(const Ring& r) {
 
 // Splits the closed walk of a CCB into simple loops at repeated vertices.
 void ccb_loops(const Model& m, Ccb first, std::vector<Ring>& out) {
+  {
+    // the common case: a short walk in which no vertex repeats is the ring
+    const void* seen[64];
+    size_t n = 0;
+    Ccb c = first;
+    do seen[n++] = &*c->source();
+    while (++c != first && n < 64);
+    if (c == first) {
+      std::sort(seen, seen + n);
+      if (std::adjacent_find(seen, seen + n) == seen + n) {
+        if (n < 3) return;
+        Ring r;
+        r.reserve(n + 1);
+        do r.push_back(m.to_global(c->source()->point()));
+        while (++c != first);
+        r.push_back(r.front());
+        out.push_back(std::move(r));
+        return;
+      }
+    }
+  }
   std::vector<Arrangement::Vertex_const_handle> stack;
   std::unordered_map<const void*, size_t> pos;
   auto emit = [&](size_t from) {
@@ -208,31 +230,14 @@ namespace ppc {
 
 Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
   SplitOutcome out;
-  // Endpoints as doubles are the keys; every hit is checked exactly.
-  struct KeyHash {
-    size_t operator()(const std::pair<XY, XY>& k) const {
-      std::hash<double> h;
-      size_t v = h(k.first.x);
-      for (double d : {k.first.y, k.second.x, k.second.y}) v = v * 1000003u ^ h(d);
-      return v;
-    }
-  };
-  struct KeyEq {
-    bool operator()(const std::pair<XY, XY>& a, const std::pair<XY, XY>& b) const {
-      return a.first.x == b.first.x && a.first.y == b.first.y && a.second.x == b.second.x && a.second.y == b.second.y;
-    }
-  };
-  using Key = std::pair<XY, XY>;
-  auto key = [](const Point& a, const Point& b) { return Key{key_xy(a), key_xy(b)}; };
-  // The old directed halfedges: exact ends, old face and kind, so that the
-  // old arrangement can be cleared before the sweep (the new one is built
-  // in its place; the two never exist at once).
+  // The old directed halfedges: old face and kind, so that the old
+  // arrangement can be cleared before the sweep (the new one is built in
+  // its place; the two never exist at once).
   struct OldHalf {
-    Point source, target;
     int32_t face;
     EdgeKind kind;
   };
-  std::unordered_multimap<Key, OldHalf, KeyHash, KeyEq> old_half;
+  SegmentTable<OldHalf> old_half;
   std::vector<Segment> curves;
   curves.reserve(arr.number_of_edges() + segs.size());
   old_half.reserve(2 * arr.number_of_edges());
@@ -240,19 +245,24 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
     if ((curves.size() & 4095) == 0) poll();
     const Point &a = e->source()->point(), &b = e->target()->point();
     curves.emplace_back(a, b);
-    old_half.emplace(key(a, b), OldHalf{a, b, e->face()->data().info, e->data().kind});
-    old_half.emplace(key(b, a), OldHalf{b, a, e->twin()->face()->data().info, e->data().kind});
+    old_half.add(a, b, OldHalf{e->face()->data().info, e->data().kind});
+    old_half.add(b, a, OldHalf{e->twin()->face()->data().info, e->data().kind});
   }
+  poll();
+  old_half.build();
   // new segments (both directions) -> their face and kind
-  std::unordered_map<Key, std::pair<int32_t, EdgeKind>, KeyHash, KeyEq> new_face;
+  SegmentTable<std::pair<int32_t, EdgeKind>> new_face;
+  new_face.reserve(2 * segs.size());
   for (size_t i = 0; i < segs.size(); ++i) {
     if ((i & 4095) == 0) poll();
     const NewSegment& s = segs[i];
     if (s.a == s.b) continue;
     curves.emplace_back(s.a, s.b);
-    new_face[key(s.a, s.b)] = {s.face, s.kind};
-    new_face[key(s.b, s.a)] = {s.face, s.kind};
+    new_face.add(s.a, s.b, {s.face, s.kind});
+    new_face.add(s.b, s.a, {s.face, s.kind});
   }
+  poll();
+  new_face.build();
   poll();
   arr.clear();
   poll();
@@ -260,11 +270,11 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
   std::vector<Segment>().swap(curves);
   poll();
 
-  auto old_of = [&](Arrangement::Halfedge_handle h) -> const OldHalf* {
-    auto range = old_half.equal_range(key(h->source()->point(), h->target()->point()));
-    for (auto it = range.first; it != range.second; ++it)
-      if (it->second.source == h->source()->point() && it->second.target == h->target()->point()) return &it->second;
-    return nullptr;
+  auto old_of = [&](Arrangement::Halfedge_handle h) {
+    return old_half.find(h->source()->point(), h->target()->point());
+  };
+  auto new_of = [&](Arrangement::Halfedge_handle h) {
+    return new_face.find(h->source()->point(), h->target()->point());
   };
   size_t seen = 0;
   for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e) {
@@ -273,9 +283,8 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
     if (const OldHalf* o = old_of(e)) {
       kind = o->kind;
     } else {
-      auto it = new_face.find(key(e->source()->point(), e->target()->point()));
-      if (it != new_face.end())
-        kind = it->second.second;
+      if (const auto* nf = new_of(e))
+        kind = nf->second;
       else
         ++out.boundary_pieces;  // a piece of an old edge that a new segment ended on
     }
@@ -301,9 +310,8 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
             return;
           }
         } else {
-          auto it = new_face.find(key(h->source()->point(), h->target()->point()));
-          if (it != new_face.end()) {
-            src = it->second.first;
+          if (const auto* nf = new_of(h)) {
+            src = nf->first;
             return;
           }
         }

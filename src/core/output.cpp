@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <tuple>
-#include <unordered_set>
 
 #include "merge.h"
 #include "wkb.h"
@@ -67,6 +66,7 @@ std::vector<FaceRow> face_rows(const Model& m) {
       r.culture = p.culture;
     }
     if (info.code >= 0) r.postcodes = m.codes[info.code];
+    r.code = info.code;
     r.infrastructure = info.infrastructure;
     r.origin = info.origin;
     r.iteration = info.iteration;
@@ -94,13 +94,13 @@ std::vector<EdgeRow> edge_rows(const Model& m) {
   WkbWriter w(m.srid);
   auto id = [&](Arrangement::Face_const_handle f) { return f->data().info >= 0 ? m.faces[f->data().info].id : 0; };
   auto passes = [](H h) { return h->target()->degree() == 2 && h->next()->data().kind == h->data().kind; };
-  std::unordered_set<const void*> done;  // one halfedge of each edge walked
-  done.reserve(2 * m.arr.number_of_edges());
+  // HalfedgeData::mark: the edge was walked
+  for (auto h = m.arr.halfedges_begin(); h != m.arr.halfedges_end(); ++h) h->data().mark = 0;
   std::vector<H> chain;
   size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
     if ((++seen & 4095) == 0) m.poll();
-    if (done.count(&*e)) continue;
+    if (e->data().mark) continue;
     // back to the start of the chain (or once around a ring)
     H first = e;
     bool ring = false;
@@ -115,8 +115,8 @@ std::vector<EdgeRow> edge_rows(const Model& m) {
     H h = first;
     for (;;) {
       chain.push_back(h);
-      done.insert(&*h);
-      done.insert(&*h->twin());
+      h->data().mark = 1;
+      h->twin()->data().mark = 1;
       if (!passes(h) || h->next() == first) break;
       h = h->next();
     }
