@@ -20,7 +20,7 @@ CREATE TABLE ppc.map (
 );
 
 CREATE TABLE ppc.map_face (
-  map text NOT NULL REFERENCES ppc.map(name) ON DELETE CASCADE ON UPDATE CASCADE,
+  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
   face_id integer NOT NULL,
   parcel_id text,
   source_face_id integer NOT NULL,
@@ -36,7 +36,7 @@ CREATE TABLE ppc.map_face (
 CREATE INDEX map_face_geom_idx ON ppc.map_face USING gist (geom);
 
 CREATE TABLE ppc.map_edge (
-  map text NOT NULL REFERENCES ppc.map(name) ON DELETE CASCADE ON UPDATE CASCADE,
+  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
   edge_id integer NOT NULL,
   left_face integer NOT NULL,
   right_face integer NOT NULL,
@@ -47,7 +47,7 @@ CREATE TABLE ppc.map_edge (
 CREATE INDEX map_edge_geom_idx ON ppc.map_edge USING gist (geom);
 
 CREATE TABLE ppc.map_region (
-  map text NOT NULL REFERENCES ppc.map(name) ON DELETE CASCADE ON UPDATE CASCADE,
+  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
   region_id integer NOT NULL,
   postcode text,          -- the postcodes joined with ',' (NULL: faces no postcode could reach)
   postcodes text[],
@@ -64,13 +64,52 @@ CREATE INDEX map_region_geom_idx ON ppc.map_region USING gist (geom);
 CREATE INDEX map_region_postcode_idx ON ppc.map_region (map, postcode);
 
 CREATE TABLE ppc.map_anomaly (
-  map text NOT NULL REFERENCES ppc.map(name) ON DELETE CASCADE ON UPDATE CASCADE,
+  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
   kind text NOT NULL,
   parcel_id text,
   face_id integer,
   geom geometry
 );
 CREATE INDEX map_anomaly_map_idx ON ppc.map_anomaly (map, kind);
+
+-- The rows of a map belong to its ppc.map row. Foreign keys would say so,
+-- but they check every inserted row by a query of its own: 3 s of a
+-- 100,000-parcel build (500,000 rows), and a statement-level check over a
+-- transition table still cost 0.6 s (it copies every row once more). So:
+--  * deleting or renaming a map (or truncating ppc.map) deletes or renames
+--    its rows: triggers, one statement per map rather than one per row;
+--  * rows name an existing map because their writers, ppc_build_map and
+--    ppc_voronoi_map, write the map row and its rows in one transaction,
+--    and because the row-level security policies below let every other
+--    role insert only rows of an existing map it owns. (The tables' owner
+--    and superusers bypass those policies: rows they insert by hand are
+--    not checked.)
+-- The cascades run as the tables' owner (SECURITY DEFINER), as a foreign
+-- key's cascades do: the row-level security of the child tables (which
+-- looks the owner up in ppc.map) would hide the rows of a map whose
+-- ppc.map row is already gone. Who may delete a map is decided by the
+-- policies of ppc.map.
+CREATE FUNCTION ppc.map_cascade() RETURNS trigger
+LANGUAGE plpgsql SECURITY DEFINER SET search_path = pg_catalog, pg_temp AS $$
+DECLARE t text;
+BEGIN
+  FOREACH t IN ARRAY ARRAY['map_face', 'map_edge', 'map_region', 'map_anomaly'] LOOP
+    IF TG_OP = 'TRUNCATE' THEN
+      EXECUTE format('TRUNCATE ppc.%I', t);
+    ELSIF TG_OP = 'DELETE' THEN
+      EXECUTE format('DELETE FROM ppc.%I WHERE map OPERATOR(pg_catalog.=) $1', t) USING OLD.name;
+    ELSIF NEW.name IS DISTINCT FROM OLD.name THEN
+      EXECUTE format('UPDATE ppc.%I SET map = $1 WHERE map OPERATOR(pg_catalog.=) $2', t) USING NEW.name, OLD.name;
+    END IF;
+  END LOOP;
+  RETURN NULL;
+END
+$$;
+REVOKE ALL ON FUNCTION ppc.map_cascade() FROM PUBLIC;
+
+CREATE TRIGGER map_delete AFTER DELETE ON ppc.map FOR EACH ROW EXECUTE FUNCTION ppc.map_cascade();
+CREATE TRIGGER map_rename AFTER UPDATE OF name ON ppc.map FOR EACH ROW EXECUTE FUNCTION ppc.map_cascade();
+CREATE TRIGGER map_truncate AFTER TRUNCATE ON ppc.map FOR EACH STATEMENT EXECUTE FUNCTION ppc.map_cascade();
 
 -- Everybody may read every map and build maps of their own; only a map's
 -- owner (or a member of the owner role) may replace or drop it.
@@ -101,7 +140,7 @@ CREATE FUNCTION _ppc_build_map(
   split_multi boolean, OUT kind text, OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text,
   OUT postcodes text[], OUT iteration integer, OUT left_face integer, OUT right_face integer,
   OUT n_faces integer, OUT n_addressed integer, OUT n_assigned integer, OUT n_parts integer,
-  OUT q float8, OUT area float8, OUT wkb bytea)
+  OUT q float8, OUT area float8, OUT wkb bytea, OUT region integer)
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_build_map_raw' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
@@ -144,9 +183,7 @@ BEGIN
   DELETE FROM ppc.map m WHERE m.name = map_name;
   -- One statement: the core's rows are materialized once and distributed to
   -- the tables by data-modifying CTEs (no temporary table: creating one per
-  -- call grows the backend's caches by ~3 kB a call; and it is faster). The
-  -- foreign keys are checked at the end of the statement, when ppc.map has
-  -- its row.
+  -- call grows the backend's caches by ~3 kB a call; and it is faster).
   WITH r AS MATERIALIZED (
     SELECT * FROM _ppc_build_map(edges, parcels, edge_geom_column, parcel_id_column, location_column,
                                  culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes,
@@ -171,12 +208,9 @@ BEGIN
   ), ins_face AS (
     INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area,
                              region_id, geom)
-    SELECT map_name, f.id, f.parcel_id, f.source_face_id, f.origin, f.postcodes, f.iteration, f.q, f.area, g.id,
+    SELECT map_name, f.id, f.parcel_id, f.source_face_id, f.origin, f.postcodes, f.iteration, f.q, f.area, f.region,
            ST_GeomFromEWKB(f.wkb)
-    FROM r f
-    LEFT JOIN r g ON g.kind = 'region'
-      AND coalesce(array_to_string(g.postcodes, ','), '') = coalesce(array_to_string(f.postcodes, ','), '')
-    WHERE f.kind = 'face'
+    FROM r f WHERE f.kind = 'face'
     RETURNING 1
   ), ins_edge AS (
     INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)

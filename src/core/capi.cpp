@@ -33,6 +33,7 @@ struct ppc_ctx {
   ppc::MergeResult merged;
   std::vector<std::vector<uint8_t>> region_wkb;
   std::vector<std::vector<const char*>> region_postcodes;
+  std::vector<int32_t> region_of_code;  // postcode set + 1 -> region id (1-based), 0 none
   ppc::RegionLocator locator;
 };
 
@@ -192,6 +193,9 @@ int ppc_run_merge(ppc_ctx* ctx) {
     ppc::WkbWriter w(ctx->model.srid);
     ctx->region_wkb.clear();
     ctx->region_postcodes.clear();
+    ctx->region_of_code.assign(ctx->model.codes.size() + 1, 0);
+    for (size_t i = 0; i < ctx->merged.regions.size(); ++i)
+      ctx->region_of_code[static_cast<size_t>(ctx->merged.regions[i].code + 1)] = static_cast<int32_t>(i + 1);
     size_t seen = 0;
     for (ppc::Region& r : ctx->merged.regions) {
       if ((++seen & 255) == 0) ctx->model.poll();
@@ -279,6 +283,8 @@ void ppc_face_get(const ppc_ctx* ctx, size_t i, ppc_face_row* out) {
   out->area = r.area;
   out->wkb = r.wkb.data();
   out->wkb_len = r.wkb.size();
+  const size_t c = static_cast<size_t>(r.code + 1);
+  out->region_id = c < ctx->region_of_code.size() ? ctx->region_of_code[c] : 0;
 }
 
 size_t ppc_anomaly_count(const ppc_ctx* ctx) { return ctx->model.anomalies.size(); }

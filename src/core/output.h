@@ -15,6 +15,7 @@ struct FaceRow {
   std::string parcel_id;  // empty: none
   std::string culture;
   std::vector<std::string> postcodes;
+  int32_t code = -1;  // the postcode set (Model::codes), -1 none
   bool infrastructure = false;
   FaceOrigin origin = FaceOrigin::NoParcel;
   int32_t iteration = -1;

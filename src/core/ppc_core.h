@@ -126,6 +126,7 @@ typedef struct ppc_face_row {
   double area;
   const uint8_t *wkb;
   size_t wkb_len;
+  int32_t region_id; /* its region (ppc_region_get), 0: none or before ppc_run_merge */
 } ppc_face_row;
 
 typedef struct ppc_anomaly_row {

@@ -13,12 +13,13 @@
 #include "miscadmin.h"
 #include "utils/array.h"
 #include "utils/builtins.h"
+#include "utils/memutils.h"
 #include "utils/tuplestore.h"
 
 PPC_FUNCTION(ppc_build_map_raw);
 
 enum { C_KIND, C_ID, C_PARCEL, C_SOURCE, C_ORIGIN, C_POSTCODES, C_ITER, C_LEFT, C_RIGHT, C_NFACES, C_NADDR, C_NASSIGNED,
-       C_NPARTS, C_Q, C_AREA, C_WKB, C_NCOLS };
+       C_NPARTS, C_Q, C_AREA, C_WKB, C_REGION, C_NCOLS };
 
 static void put(ReturnSetInfo *rsinfo, Datum *values, bool *nulls) {
   tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
@@ -33,6 +34,8 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
   size_t i, n;
   Datum values[C_NCOLS];
   bool nulls[C_NCOLS];
+  Datum k_face, k_edge, k_region, k_stat, k_anomaly;
+  MemoryContext row_ctx, old;
 
   InitMaterializedSRF(fcinfo, 0);
   ppc_read_input_args(fcinfo, &a);
@@ -65,13 +68,23 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
   PPC_CALL(h, ppc_run_merge(h->ctx), NULL);
   ppc_debug_stats(h);
 
+  /* Each row's values are made in row_ctx, which is reset once the row is in
+   * the tuplestore (it copies them): the output of a large map no longer
+   * piles up in the query's memory (100 MB at 100,000 parcels). */
+  k_face = CStringGetTextDatum("face");
+  k_edge = CStringGetTextDatum("edge");
+  k_region = CStringGetTextDatum("region");
+  k_stat = CStringGetTextDatum("stat");
+  k_anomaly = CStringGetTextDatum("anomaly");
+  row_ctx = AllocSetContextCreate(CurrentMemoryContext, "ppc output row", ALLOCSET_DEFAULT_SIZES);
+  old = MemoryContextSwitchTo(row_ctx);
   n = ppc_face_count(h->ctx);
   for (i = 0; i < n; ++i) {
     ppc_face_row r;
     memset(nulls, true, sizeof nulls);
     if ((i & 4095) == 0) CHECK_FOR_INTERRUPTS();
     ppc_face_get(h->ctx, i, &r);
-    values[C_KIND] = CStringGetTextDatum("face"), nulls[C_KIND] = false;
+    values[C_KIND] = k_face, nulls[C_KIND] = false;
     values[C_ID] = Int32GetDatum(r.face_id), nulls[C_ID] = false;
     if (r.parcel_id) values[C_PARCEL] = CStringGetTextDatum(r.parcel_id), nulls[C_PARCEL] = false;
     values[C_SOURCE] = Int32GetDatum(r.source_face_id), nulls[C_SOURCE] = false;
@@ -81,7 +94,9 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
     values[C_Q] = Float8GetDatum(r.q), nulls[C_Q] = false;
     values[C_AREA] = Float8GetDatum(r.area), nulls[C_AREA] = false;
     values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
+    if (r.region_id > 0) values[C_REGION] = Int32GetDatum(r.region_id), nulls[C_REGION] = false;
     put(rsinfo, values, nulls);
+    MemoryContextReset(row_ctx);
   }
   n = ppc_edge_count(h->ctx);
   for (i = 0; i < n; ++i) {
@@ -89,20 +104,21 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
     memset(nulls, true, sizeof nulls);
     if ((i & 4095) == 0) CHECK_FOR_INTERRUPTS();
     ppc_edge_get(h->ctx, i, &r);
-    values[C_KIND] = CStringGetTextDatum("edge"), nulls[C_KIND] = false;
+    values[C_KIND] = k_edge, nulls[C_KIND] = false;
     values[C_ID] = Int32GetDatum((int32)(i + 1)), nulls[C_ID] = false;
     values[C_ORIGIN] = CStringGetTextDatum(r.kind), nulls[C_ORIGIN] = false;
     values[C_LEFT] = Int32GetDatum(r.left_face), nulls[C_LEFT] = false;
     values[C_RIGHT] = Int32GetDatum(r.right_face), nulls[C_RIGHT] = false;
     values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
     put(rsinfo, values, nulls);
+    MemoryContextReset(row_ctx);
   }
   n = ppc_region_count(h->ctx);
   for (i = 0; i < n; ++i) {
     ppc_region_row r;
     memset(nulls, true, sizeof nulls);
     ppc_region_get(h->ctx, i, &r);
-    values[C_KIND] = CStringGetTextDatum("region"), nulls[C_KIND] = false;
+    values[C_KIND] = k_region, nulls[C_KIND] = false;
     values[C_ID] = Int32GetDatum(r.region_id), nulls[C_ID] = false;
     if (r.n_postcodes > 0) values[C_POSTCODES] = ppc_text_array(r.postcodes, r.n_postcodes), nulls[C_POSTCODES] = false;
     values[C_NFACES] = Int32GetDatum(r.n_faces), nulls[C_NFACES] = false;
@@ -113,6 +129,7 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
     values[C_AREA] = Float8GetDatum(r.area), nulls[C_AREA] = false;
     values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
     put(rsinfo, values, nulls);
+    MemoryContextReset(row_ctx);
   }
   n = ppc_stat_count(h->ctx);
   for (i = 0; i < n; ++i) {
@@ -120,23 +137,27 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
     double v;
     memset(nulls, true, sizeof nulls);
     ppc_stat_get(h->ctx, i, &name, &v);
-    values[C_KIND] = CStringGetTextDatum("stat"), nulls[C_KIND] = false;
+    values[C_KIND] = k_stat, nulls[C_KIND] = false;
     values[C_PARCEL] = CStringGetTextDatum(name), nulls[C_PARCEL] = false;
     values[C_Q] = Float8GetDatum(v), nulls[C_Q] = false;
     put(rsinfo, values, nulls);
+    MemoryContextReset(row_ctx);
   }
   n = ppc_anomaly_count(h->ctx);
   for (i = 0; i < n; ++i) {
     ppc_anomaly_row r;
     memset(nulls, true, sizeof nulls);
     ppc_anomaly_get(h->ctx, i, &r);
-    values[C_KIND] = CStringGetTextDatum("anomaly"), nulls[C_KIND] = false;
+    values[C_KIND] = k_anomaly, nulls[C_KIND] = false;
     values[C_ORIGIN] = CStringGetTextDatum(r.kind), nulls[C_ORIGIN] = false;
     if (r.parcel_id) values[C_PARCEL] = CStringGetTextDatum(r.parcel_id), nulls[C_PARCEL] = false;
     if (r.face_id > 0) values[C_SOURCE] = Int32GetDatum(r.face_id), nulls[C_SOURCE] = false;
     if (r.wkb) values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
     put(rsinfo, values, nulls);
+    MemoryContextReset(row_ctx);
   }
+  MemoryContextSwitchTo(old);
+  MemoryContextDelete(row_ctx);
   ppc_handle_free(h);
   return (Datum)0;
 }

@@ -3,7 +3,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(18);
+SELECT plan(24);
 
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'town')$$, 'ppc_build_map runs');
 SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'town'), 1::bigint, 'the map is stored');
@@ -45,6 +45,30 @@ SELECT is((SELECT count(*) FROM ppc.map_face f WHERE f.map = 'town 2phase' AND f
           0::bigint, 'two-phase: every addressed parcel lies in a region of its own postcode(s)');
 SELECT cmp_ok((SELECT (stats->>'branches')::int FROM ppc.map WHERE name = 'town 2phase'), '<',
               (SELECT (stats->>'branches')::int FROM ppc.map WHERE name = 'town'), 'two-phase needs fewer branches');
+
+-- The rows of a map follow its ppc.map row (triggers, not foreign keys).
+CREATE TEMP TABLE n_2phase AS
+  SELECT (SELECT count(*) FROM ppc.map_face WHERE map = 'town 2phase') AS faces,
+         (SELECT count(*) FROM ppc.map_edge WHERE map = 'town 2phase') AS edges,
+         (SELECT count(*) FROM ppc.map_region WHERE map = 'town 2phase') AS regions;
+UPDATE ppc.map SET name = 'town renamed' WHERE name = 'town 2phase';
+SELECT is((SELECT (SELECT count(*) FROM ppc.map_face WHERE map = 'town renamed') = faces
+                  AND (SELECT count(*) FROM ppc.map_edge WHERE map = 'town renamed') = edges
+                  AND (SELECT count(*) FROM ppc.map_region WHERE map = 'town renamed') = regions FROM n_2phase),
+          true, 'renaming a map renames its faces, edges and regions');
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town 2phase') + (SELECT count(*) FROM ppc.map_region WHERE map = 'town 2phase'),
+          0::bigint, 'no rows are left under the old name');
+DELETE FROM ppc.map WHERE name = 'town renamed';
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town renamed') + (SELECT count(*) FROM ppc.map_edge WHERE map = 'town renamed')
+          + (SELECT count(*) FROM ppc.map_region WHERE map = 'town renamed') + (SELECT count(*) FROM ppc.map_anomaly WHERE map = 'town renamed'),
+          0::bigint, 'deleting the ppc.map row deletes the map''s rows');
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'town'), (SELECT count(*) FROM ppc.map_region WHERE map = 'town shuffled'),
+          'other maps keep their rows');
+SELECT ok(NOT EXISTS (SELECT 1 FROM pg_catalog.pg_constraint WHERE contype = 'f' AND conrelid = 'ppc.map_edge'::regclass),
+          'no per-row foreign key checks on the map tables');
+TRUNCATE ppc.map;
+SELECT is((SELECT count(*) FROM ppc.map_face) + (SELECT count(*) FROM ppc.map_edge) + (SELECT count(*) FROM ppc.map_region),
+          0::bigint, 'truncating ppc.map empties the map tables');
 
 SELECT * FROM finish();
 ROLLBACK;

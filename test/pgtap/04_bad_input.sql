@@ -4,7 +4,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(41);
+SELECT plan(43);
 CREATE SCHEMA t_bad;
 SET LOCAL search_path = t_bad, public;
 
@@ -70,8 +70,16 @@ SELECT throws_ok($$SELECT * FROM ppc_faces('e', 'p')$$, '42501', NULL, 'a role w
 SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, 'every role can read stored maps');
 SELECT throws_ok($$SELECT * FROM ppc_build_map('e', 'p', 'keep')$$, '42501', NULL, 'nobody replaces another role''s map');
 SELECT is(ppc_drop_map('keep'), false, 'nor drops it');
+DELETE FROM ppc.map WHERE name = 'keep';
+DELETE FROM ppc.map_region WHERE map = 'keep';
+SELECT throws_ok($$INSERT INTO ppc.map_region(map, region_id, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
+                   VALUES ('keep', 99, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
+                 'nor adds rows to it');
+SELECT throws_ok($$INSERT INTO ppc.map_region(map, region_id, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
+                   VALUES ('no such map', 1, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
+                 'nor writes rows of a map that does not exist');
 RESET ROLE;
-SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, 'the map survives');
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, 'the map survives (deleting its rows directly does nothing)');
 
 SELECT * FROM finish();
 ROLLBACK;
