@@ -8,7 +8,7 @@
 -- the old map is still there.
 
 CREATE TABLE ppc.map (
-  name text PRIMARY KEY CHECK (name <> ''),
+  name text COLLATE "C" PRIMARY KEY CHECK (name <> ''),
   owner name NOT NULL DEFAULT current_user,
   srid integer NOT NULL,
   built_at timestamptz NOT NULL DEFAULT now(),
@@ -20,7 +20,7 @@ CREATE TABLE ppc.map (
 );
 
 CREATE TABLE ppc.map_face (
-  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
+  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
   face_id integer NOT NULL,
   parcel_id text,
   source_face_id integer NOT NULL,
@@ -36,7 +36,7 @@ CREATE TABLE ppc.map_face (
 CREATE INDEX map_face_geom_idx ON ppc.map_face USING gist (geom);
 
 CREATE TABLE ppc.map_edge (
-  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
+  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
   edge_id integer NOT NULL,
   left_face integer NOT NULL,
   right_face integer NOT NULL,
@@ -47,7 +47,7 @@ CREATE TABLE ppc.map_edge (
 CREATE INDEX map_edge_geom_idx ON ppc.map_edge USING gist (geom);
 
 CREATE TABLE ppc.map_region (
-  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
+  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
   region_id integer NOT NULL,
   postcode text,          -- the postcodes joined with ',' (NULL: faces no postcode could reach)
   postcodes text[],
@@ -64,7 +64,7 @@ CREATE INDEX map_region_geom_idx ON ppc.map_region USING gist (geom);
 CREATE INDEX map_region_postcode_idx ON ppc.map_region (map, postcode);
 
 CREATE TABLE ppc.map_anomaly (
-  map text NOT NULL,      -- ppc.map(name): see ppc.map_cascade below
+  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
   kind text NOT NULL,
   parcel_id text,
   face_id integer,
@@ -72,6 +72,10 @@ CREATE TABLE ppc.map_anomaly (
 );
 CREATE INDEX map_anomaly_map_idx ON ppc.map_anomaly (map, kind);
 
+-- Map names compare bytewise (COLLATE "C"): every row's primary key starts
+-- with the map name, and the locale's strcoll() per comparison cost 15 %
+-- more per primary-key insert (0.75 against 0.64 s for 500,000 rows).
+--
 -- The rows of a map belong to its ppc.map row. Foreign keys would say so,
 -- but they check every inserted row by a query of its own: 3 s of a
 -- 100,000-parcel build (500,000 rows), and a statement-level check over a

@@ -1,12 +1,13 @@
 #include "merge.h"
-#include "segtable.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
 #include <cstdio>
+#include <stdexcept>
 #include <tuple>
+#include <unordered_map>
 
 namespace ppc {
 
@@ -20,39 +21,58 @@ int32_t find(std::vector<int32_t>& p, int32_t x) {
   while (p[x] != x) x = p[x] = p[p[x]];
   return x;
 }
+
+// The ring walks of M4 are split into simple loops at repeated vertices
+// (where a region touches itself), as Model::face_polygons does for a CCB.
+void split_walk(const std::vector<Arrangement::Vertex_const_handle>& walk,
+                std::vector<std::vector<Arrangement::Vertex_const_handle>>& out) {
+  std::vector<Arrangement::Vertex_const_handle> stack;
+  std::unordered_map<const void*, size_t> pos;
+  for (auto v : walk) {
+    auto it = pos.find(&*v);
+    if (it != pos.end()) {
+      size_t j = it->second;
+      if (stack.size() - j >= 3) out.emplace_back(stack.begin() + static_cast<std::ptrdiff_t>(j), stack.end());
+      for (size_t i = j + 1; i < stack.size(); ++i) pos.erase(&*stack[i]);
+      stack.resize(j + 1);
+    } else {
+      pos.emplace(&*v, stack.size());
+      stack.push_back(v);
+    }
+  }
+  if (stack.size() >= 3) out.push_back(std::move(stack));
+}
 }  // namespace
 
 MergeResult merge(Model& m) {
   Stopwatch sw;
   MergeResult res;
+  using H = Arrangement::Halfedge_const_handle;
+  using V = Arrangement::Vertex_const_handle;
   const size_t n = m.faces.size();
+  // An edge is removed when the faces on its two sides have the same
+  // postcode set; the faces it joins are one part of their region (union
+  // find). The kept edges bound the regions: walking them with the region
+  // on the left, and turning at each vertex past the removed edges, traces
+  // every ring of every region straight from the face map (an arrangement
+  // of the kept edges, swept anew, gave the same rings at 20 s of a
+  // 1M-parcel build).
+  auto code_of = [&](int32_t fi) { return fi < 0 ? -2 : m.faces[fi].code; };
+  auto removed = [&](H h) {
+    int32_t a = h->face()->data().info, b = h->twin()->face()->data().info;
+    return a >= 0 && b >= 0 && code_of(a) == code_of(b);
+  };
   std::vector<int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
-  // Edges to keep: the ones with different postcode sets on their sides
-  // (or the outside). Removing the others one by one makes CGAL move holes
-  // between faces at every merge; one sweep over the kept edges into an
-  // empty arrangement builds the regions directly. The kept edges are edges
-  // of one arrangement, so they are disjoint but at their ends: the sweep
-  // need not look for crossings.
-  auto code_of = [&](int32_t fi) { return fi < 0 ? -2 : m.faces[fi].code; };
-  std::vector<Segment> kept;
-  SegmentTable<int32_t> left_face;  // directed kept edge -> the face on its left
   size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
     if ((++seen & 4095) == 0) m.poll();
-    int32_t a = e->face()->data().info, b = e->twin()->face()->data().info;
-    if (a >= 0 && b >= 0 && code_of(a) == code_of(b)) {
-      ++res.edges_removed;
-      int32_t ra = find(parent, a), rb = find(parent, b);
-      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
-      continue;
-    }
-    kept.emplace_back(e->source()->point(), e->target()->point());
-    if (a >= 0) left_face.add(e->source()->point(), e->target()->point(), a);
-    if (b >= 0) left_face.add(e->target()->point(), e->source()->point(), b);
+    e->data().mark = e->twin()->data().mark = 0;
+    if (!removed(e)) continue;
+    ++res.edges_removed;
+    int32_t ra = find(parent, e->face()->data().info), rb = find(parent, e->twin()->face()->data().info);
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
   }
-  m.poll();
-  left_face.build();
   m.poll();
   // Per region (postcode set): counts and Q over its faces.
   std::map<int32_t, Region> by_code;
@@ -68,35 +88,108 @@ MergeResult merge(Model& m) {
     q_sum += face_quality(f);
   }
   res.map_q = n ? q_sum / double(n) : 0;
-  Arrangement regions;
-  m.insert_polled<true>(regions, kept.begin(), kept.end());
-  std::vector<Segment>().swap(kept);
-  m.poll();
-  for (auto f = regions.faces_begin(); f != regions.faces_end(); ++f) {
-    if (f->is_unbounded()) continue;
-    m.poll();
-    int32_t fi = -1;
-    auto walk = [&](Arrangement::Ccb_halfedge_const_circulator first) {
-      auto c = first;
-      do {
-        if (const int32_t* lf = left_face.find(c->source()->point(), c->target()->point())) {
-          fi = *lf;
-          return;
-        }
-      } while (++c != first);
-    };
-    if (f->has_outer_ccb()) walk(f->outer_ccb());
-    if (fi < 0) continue;  // cannot happen: every region edge came from the face map
-    Region& r = by_code[m.faces[fi].code];
-    ++r.parts;
-    for (Polygon& p : m.face_polygons(f)) r.geom.push_back(std::move(p));
-    r.area += m.face_area(f);
+  // The loops of each part (union-find root), in the order found.
+  struct Loop {
+    Ring ring;    // global coordinates, from its smallest vertex
+    double area;  // signed, local grid units: > 0 a shell, < 0 a hole
+  };
+  std::unordered_map<int32_t, std::vector<Loop>> parts;
+  std::vector<int32_t> part_order;
+  std::vector<V> walk;
+  std::vector<std::vector<V>> loops;
+  const size_t max_steps = 2 * m.arr.number_of_edges() + 1;
+  for (auto h0 = m.arr.halfedges_begin(); h0 != m.arr.halfedges_end(); ++h0) {
+    if ((++seen & 4095) == 0) m.poll();
+    H h = h0;
+    if (h->data().mark || h->face()->data().info < 0 || removed(h)) continue;
+    walk.clear();
+    H g = h;
+    size_t steps = 0;
+    do {
+      g->data().mark = 1;
+      walk.push_back(g->source());
+      H nx = g->next();
+      while (removed(nx)) {
+        nx = nx->twin()->next();
+        if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
+      }
+      g = nx;
+      if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
+    } while (g != h);
+    const int32_t part = find(parent, h->face()->data().info);
+    auto [it, fresh] = parts.try_emplace(part);
+    if (fresh) part_order.push_back(part);
+    loops.clear();
+    split_walk(walk, loops);
+    for (const std::vector<V>& lp : loops) {
+      Loop l;
+      l.area = 0;
+      size_t lo = 0;
+      XY lo_xy = approx_xy(lp[0]->point());
+      for (size_t i = 0; i < lp.size(); ++i) {
+        const XY p = approx_xy(lp[i]->point()), q = approx_xy(lp[(i + 1) % lp.size()]->point());
+        l.area += p.x * q.y - q.x * p.y;
+        if (p.x < lo_xy.x || (p.x == lo_xy.x && p.y < lo_xy.y)) lo = i, lo_xy = p;
+      }
+      l.area /= 2;
+      l.ring.reserve(lp.size() + 1);
+      for (size_t i = 0; i < lp.size(); ++i) l.ring.push_back(m.to_global(lp[(lo + i) % lp.size()]->point()));
+      l.ring.push_back(l.ring.front());
+      it->second.push_back(std::move(l));
+    }
   }
-  // freed here, each with a poll after it, not in one stretch at the return
   m.poll();
-  left_face = SegmentTable<int32_t>();
+  // One part: its shells (normally one) and its holes.
+  for (int32_t part : part_order) {
+    std::vector<Loop>& ls = parts[part];
+    Region& r = by_code[m.faces[part].code];
+    ++r.parts;
+    MultiPolygon shells;
+    std::vector<double> shell_area;
+    std::vector<Ring> holes;
+    double area = 0;
+    for (Loop& l : ls) {
+      area += l.area;
+      if (l.area > 0) {
+        shells.push_back(Polygon{std::move(l.ring), {}});
+        shell_area.push_back(l.area);
+      } else {
+        holes.push_back(std::move(l.ring));
+      }
+    }
+    r.area += area * m.snap * m.snap;
+    if (shells.empty()) continue;  // cannot happen: a part has an outer boundary
+    if (shells.size() == 1) {
+      shells[0].holes = std::move(holes);
+    } else {
+      // Rare (a part touching itself): each hole to the smallest shell
+      // whose bounding box holds it, as Model::face_polygons does.
+      for (Ring& hr : holes) {
+        size_t best = 0;
+        double best_area = -1;
+        for (size_t i = 0; i < shells.size(); ++i) {
+          const Ring& sr = shells[i].shell;
+          double minx = sr[0].x, maxx = sr[0].x, miny = sr[0].y, maxy = sr[0].y;
+          for (const XY& p : sr) {
+            minx = std::min(minx, p.x), maxx = std::max(maxx, p.x);
+            miny = std::min(miny, p.y), maxy = std::max(maxy, p.y);
+          }
+          if (hr[0].x < minx || hr[0].x > maxx || hr[0].y < miny || hr[0].y > maxy) continue;
+          if (best_area < 0 || shell_area[i] < best_area) best = i, best_area = shell_area[i];
+        }
+        shells[best].holes.push_back(std::move(hr));
+      }
+    }
+    for (Polygon& p : shells) {
+      std::sort(p.holes.begin(), p.holes.end(), [](const Ring& a, const Ring& b) {
+        return std::tie(a[0].x, a[0].y) < std::tie(b[0].x, b[0].y);
+      });
+      r.geom.push_back(std::move(p));
+    }
+    std::vector<Loop>().swap(ls);
+  }
   m.poll();
-  regions.clear();
+  decltype(parts)().swap(parts);
   m.poll();
   // Sorted by postcode set; the unassigned region (-1) last.
   std::vector<Region> out;
