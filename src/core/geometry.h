@@ -23,6 +23,11 @@ struct Polygon {
 using MultiPolygon = std::vector<Polygon>;
 using LineString = std::vector<XY>;
 
+// Gives each hole to the polygon of `shells` it lies in: all to the only
+// shell, else (rare: a boundary that touches itself) to the smallest shell
+// whose bounding box holds the hole's first vertex. Empties `holes`.
+void attach_holes(MultiPolygon& shells, std::vector<Ring>& holes);
+
 // A problem with the user's input: reported to the user as an ERROR with a hint.
 class InputError : public std::runtime_error {
  public:

@@ -145,41 +145,17 @@ MergeResult merge(Model& m) {
     Region& r = by_code[m.faces[part].code];
     ++r.parts;
     MultiPolygon shells;
-    std::vector<double> shell_area;
     std::vector<Ring> holes;
     double area = 0;
     for (Loop& l : ls) {
       area += l.area;
-      if (l.area > 0) {
+      if (l.area > 0)
         shells.push_back(Polygon{std::move(l.ring), {}});
-        shell_area.push_back(l.area);
-      } else {
+      else
         holes.push_back(std::move(l.ring));
-      }
     }
     r.area += area * m.snap * m.snap;
-    if (shells.empty()) continue;  // cannot happen: a part has an outer boundary
-    if (shells.size() == 1) {
-      shells[0].holes = std::move(holes);
-    } else {
-      // Rare (a part touching itself): each hole to the smallest shell
-      // whose bounding box holds it, as Model::face_polygons does.
-      for (Ring& hr : holes) {
-        size_t best = 0;
-        double best_area = -1;
-        for (size_t i = 0; i < shells.size(); ++i) {
-          const Ring& sr = shells[i].shell;
-          double minx = sr[0].x, maxx = sr[0].x, miny = sr[0].y, maxy = sr[0].y;
-          for (const XY& p : sr) {
-            minx = std::min(minx, p.x), maxx = std::max(maxx, p.x);
-            miny = std::min(miny, p.y), maxy = std::max(maxy, p.y);
-          }
-          if (hr[0].x < minx || hr[0].x > maxx || hr[0].y < miny || hr[0].y > maxy) continue;
-          if (best_area < 0 || shell_area[i] < best_area) best = i, best_area = shell_area[i];
-        }
-        shells[best].holes.push_back(std::move(hr));
-      }
-    }
+    attach_holes(shells, holes);  // (shells is never empty: a part has an outer boundary)
     for (Polygon& p : shells) {
       std::sort(p.holes.begin(), p.holes.end(), [](const Ring& a, const Ring& b) {
         return std::tie(a[0].x, a[0].y) < std::tie(b[0].x, b[0].y);

@@ -172,22 +172,10 @@ void ccb_loops(const Model& m, Ccb first, std::vector<Ring>& out) {
 
 }  // namespace
 
-MultiPolygon Model::face_polygons(Arrangement::Face_const_handle f) const {
-  std::vector<Ring> loops;
-  if (f->has_outer_ccb()) ccb_loops(*this, f->outer_ccb(), loops);
-  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) ccb_loops(*this, *h, loops);
-  MultiPolygon shells;
-  std::vector<Ring> holes;
-  for (Ring& r : loops) {
-    if (signed_area(r) > 0)
-      shells.push_back(Polygon{std::move(r), {}});
-    else
-      holes.push_back(std::move(r));
-  }
+void attach_holes(MultiPolygon& shells, std::vector<Ring>& holes) {
   if (shells.size() == 1) {
-    shells[0].holes = std::move(holes);
+    for (Ring& h : holes) shells[0].holes.push_back(std::move(h));
   } else if (!shells.empty()) {
-    // Rare: give each hole to the smallest shell whose bounding box holds it.
     for (Ring& h : holes) {
       size_t best = 0;
       double best_area = -1;
@@ -205,6 +193,22 @@ MultiPolygon Model::face_polygons(Arrangement::Face_const_handle f) const {
       shells[best].holes.push_back(std::move(h));
     }
   }
+  holes.clear();
+}
+
+MultiPolygon Model::face_polygons(Arrangement::Face_const_handle f) const {
+  std::vector<Ring> loops;
+  if (f->has_outer_ccb()) ccb_loops(*this, f->outer_ccb(), loops);
+  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) ccb_loops(*this, *h, loops);
+  MultiPolygon shells;
+  std::vector<Ring> holes;
+  for (Ring& r : loops) {
+    if (signed_area(r) > 0)
+      shells.push_back(Polygon{std::move(r), {}});
+    else
+      holes.push_back(std::move(r));
+  }
+  attach_holes(shells, holes);
   return shells;
 }
 
