@@ -39,7 +39,8 @@ target_compile_options(ppc_core PRIVATE ${PPC_WARNINGS} -fvisibility=hidden -fvi
 # CGAL reports failed preconditions as exceptions (caught in capi.cpp);
 # keep them on: with NDEBUG bad input would corrupt silently.
 target_compile_definitions(ppc_core PUBLIC CGAL_HEADER_ONLY=1)
-target_link_libraries(ppc_core PUBLIC ${MPFR_LIB} ${GMP_LIB})
+find_package(Threads REQUIRED)
+target_link_libraries(ppc_core PUBLIC ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 
 if(PPC_SANITIZE)
   # vptr: CGAL downcasts DCEL records to their handle classes by design.

@@ -1,4 +1,8 @@
 // The C interface of the core: the one place where C++ exceptions stop.
+#include <pthread.h>
+#include <signal.h>
+
+#include <thread>
 #include <new>
 #include <string>
 #include <vector>
@@ -92,6 +96,7 @@ int guarded(ppc_ctx* c, F&& f) noexcept {
 extern "C" {
 
 ppc_ctx* ppc_ctx_new(double snap, int report_timings) {
+  ppc_ctx_reap();  // the last failed call's context is gone before this one measures memory
   try {
     ppc_ctx* c = new ppc_ctx();
     c->model.snap = snap;
@@ -103,6 +108,40 @@ ppc_ctx* ppc_ctx_new(double snap, int report_timings) {
 }
 
 void ppc_ctx_free(ppc_ctx* ctx) { delete ctx; }
+
+namespace {
+// The thread freeing the context of the last failed call (ppc_ctx_discard);
+// never destroyed, so that no static destructor can meet it running.
+std::thread* reaper = nullptr;
+}  // namespace
+
+void ppc_ctx_reap(void) {
+  if (reaper == nullptr) return;
+  reaper->join();
+  delete reaper;
+  reaper = nullptr;
+}
+
+void ppc_ctx_discard(ppc_ctx* ctx) {
+  if (ctx == nullptr) return;
+  ppc_ctx_reap();  // at most one context is being freed at a time
+  // The thread touches nothing but the context's own C++ objects (malloc,
+  // GMP, CGAL's atomic reference counts); it blocks every signal so that
+  // they keep going to the caller's thread.
+  sigset_t all, old;
+  sigfillset(&all);
+  bool started = false;
+  if (pthread_sigmask(SIG_BLOCK, &all, &old) == 0) {
+    try {
+      reaper = new std::thread([ctx] { delete ctx; });
+      started = true;
+    } catch (...) {
+      reaper = nullptr;
+    }
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  }
+  if (!started) delete ctx;
+}
 
 void ppc_ctx_set_callbacks(ppc_ctx* ctx, ppc_interrupt_fn interrupted, ppc_progress_fn progress, void* arg) {
   try {

@@ -69,7 +69,8 @@ struct HalfedgeData {
   // Edges made by M2's insertion are skeleton edges by default; M1 marks
   // every edge it builds as Boundary.
   EdgeKind kind = EdgeKind::Skeleton;
-  // scratch flag of one walk over the edges (output); cleared by whoever uses it
+  // scratch flag of one walk over the edges (edge chains, M4 ring walks),
+  // cleared by the walk that uses it
   mutable uint8_t mark = 0;
 };
 struct FaceData {
@@ -193,7 +194,7 @@ class Model {
   // CGAL::insert(a, first, last) into the empty arrangement a (one sweep),
   // polling every 256 sweep events, so that a long sweep stops promptly on
   // cancel or the memory ceiling (see detail::PollingVisitor).
-  template <bool Disjoint = false, class It>
+  template <class It>
   void insert_polled(Arrangement& a, It first, It last) const;
   // CGAL::locate(arr, first, last, out) (one batched point-location sweep),
   // polled the same way.
@@ -381,7 +382,7 @@ void Model::locate_polled(const Arrangement& arr, PIt first, PIt last, OutIt out
   if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
 }
 
-template <bool Disjoint, class It>
+template <class It>
 void Model::insert_polled(Arrangement& a, It first, It last) const {
   static_assert(std::is_same<typename std::iterator_traits<It>::value_type, Traits::X_monotone_curve_2>::value,
                 "insert_polled takes segments (x-monotone curves)");
@@ -395,9 +396,7 @@ void Model::insert_polled(Arrangement& a, It first, It last) const {
   using Visitor = detail::PollingVisitor<Helper>;
   static_assert(std::is_same<typename Visitor::Geometry_traits_2, Traits>::value, "sweep traits differ");
   Visitor visitor(&a, *this);
-  using Sweep = typename std::conditional<Disjoint, CGAL::Ss2::No_intersection_surface_sweep_2<Visitor>,
-                                          CGAL::Ss2::Surface_sweep_2<Visitor>>::type;
-  detail::PollingSweep<Sweep> sweep(a.geometry_traits(), &visitor);
+  detail::PollingSweep<CGAL::Ss2::Surface_sweep_2<Visitor>> sweep(a.geometry_traits(), &visitor);
   sweep.sweep_polled(first, last, *this);
   if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
 }

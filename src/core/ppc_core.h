@@ -34,6 +34,12 @@ typedef void (*ppc_progress_fn)(void *arg, const char *line);
 /* NULL when out of memory. snap: grid size in metres, > 0. */
 ppc_ctx *ppc_ctx_new(double snap, int report_timings);
 void ppc_ctx_free(ppc_ctx *ctx);
+/* Frees ctx in a thread of its own, for the error path of a large call: a
+ * cancel then returns at once instead of after freeing the arrangement
+ * (0.5 s at 60,000 parcels). ppc_ctx_reap() waits for that thread; it is
+ * called by ppc_ctx_new() and must be called before the process exits. */
+void ppc_ctx_discard(ppc_ctx *ctx);
+void ppc_ctx_reap(void);
 void ppc_ctx_set_callbacks(ppc_ctx *ctx, ppc_interrupt_fn interrupted, ppc_progress_fn progress, void *arg);
 /* The memory ceiling: bytes the process may allocate beyond what it had at
  * this call (0: no limit); checked while the steps run, at most every 10 ms. */

@@ -8,6 +8,7 @@
 
 #include "catalog/pg_type.h"
 #include "miscadmin.h"
+#include "storage/ipc.h"
 #include "utils/array.h"
 #include "utils/builtins.h"
 #include "utils/guc.h"
@@ -19,6 +20,7 @@ bool ppc_report_timings = true;
 static int ppc_max_memory_kb = 4 * 1024 * 1024; /* 4 GB */
 
 PGDLLEXPORT void _PG_init(void);
+static void ppc_at_exit(int code, Datum arg);
 
 void _PG_init(void) {
   DefineCustomBoolVariable("ppc.report_timings", "Progress notices of ppc carry elapsed seconds.",
@@ -31,6 +33,7 @@ void _PG_init(void) {
                           &ppc_max_memory_kb, 4 * 1024 * 1024, 0, INT_MAX, PGC_USERSET, GUC_UNIT_KB, NULL, NULL,
                           NULL);
   MarkGUCPrefixReserved("ppc");
+  on_proc_exit(ppc_at_exit, (Datum)0);
 }
 
 /* Called from inside C++ frames: must not longjmp. Reading the flags is
@@ -64,12 +67,24 @@ static void ppc_progress(void *arg, const char *line) {
   InterruptHoldoffCount = holdoff;
 }
 
+/* The error path (this callback runs when the call's memory context is
+ * reset by an ERROR; ppc_fail calls it before its ereport): the C++ objects
+ * are freed by a thread of the core's (ppc_ctx_discard), so that a cancel
+ * or statement_timeout returns without waiting for the free, which grows
+ * with the build (0.5 s at 60,000 parcels). The normal end frees in line. */
 static void ppc_handle_reset(void *arg) {
   PpcHandle *h = (PpcHandle *)arg;
   if (h->ctx) {
-    ppc_ctx_free(h->ctx);
+    ppc_ctx_discard(h->ctx);
     h->ctx = NULL;
   }
+}
+
+/* The last discarded context is freed before the backend exits. */
+static void ppc_at_exit(int code, Datum arg) {
+  (void)code;
+  (void)arg;
+  ppc_ctx_reap();
 }
 
 PpcHandle *ppc_handle_new(double snap) {
@@ -84,12 +99,17 @@ PpcHandle *ppc_handle_new(double snap) {
   return h;
 }
 
-void ppc_handle_free(PpcHandle *h) { ppc_handle_reset(h); }
+void ppc_handle_free(PpcHandle *h) {
+  if (h->ctx) {
+    ppc_ctx_free(h->ctx);
+    h->ctx = NULL;
+  }
+}
 
 void ppc_fail(PpcHandle *h, int status, const char *context) {
   char *msg = pstrdup(ppc_ctx_error(h->ctx));
   char *hint = pstrdup(ppc_ctx_hint(h->ctx));
-  ppc_handle_free(h); /* every C++ object is gone before ereport */
+  ppc_handle_reset(h); /* no C++ object of ours is left in this thread before ereport */
   switch (status) {
     case PPC_ECANCEL:
       CHECK_FOR_INTERRUPTS();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "helpers.h"
+#include "ppc_core.h"
 
 using namespace ppc;
 using namespace ppc::test;
@@ -123,4 +124,30 @@ TEST(Limits, CancelInsideTheBatchedPointLocation) {
   std::vector<std::pair<Point, CGAL::Arr_point_location_result<Arrangement>::Type>> found;
   m.locate_polled(a, pts.begin(), pts.end(), std::back_inserter(found));
   EXPECT_EQ(found.size(), pts.size());
+}
+
+// The error path of the PostgreSQL layer frees a failed call's context in a
+// thread (ppc_ctx_discard); ppc_ctx_reap and the next ppc_ctx_new wait for
+// it. LeakSanitizer checks that both contexts are freed.
+TEST(Limits, DiscardedContextsAreFreedByTheReaper) {
+  for (int round = 0; round < 2; ++round) {
+    ppc_ctx* ctx = ppc_ctx_new(0.001, 0);
+    ASSERT_NE(ctx, nullptr);
+    WkbWriter w(28992);
+    for (int i = 0; i <= 20; ++i) {
+      auto h = w.linestring({{0, 10.0 * i}, {200, 10.0 * i}});
+      auto v = w.linestring({{10.0 * i, 0}, {10.0 * i, 200}});
+      ASSERT_EQ(ppc_add_edge(ctx, h.data(), h.size(), "h"), PPC_OK);
+      ASSERT_EQ(ppc_add_edge(ctx, v.data(), v.size(), "v"), PPC_OK);
+    }
+    auto p = w.point({5, 5});
+    const char* pcs[] = {"1234AB"};
+    ASSERT_EQ(ppc_add_parcel(ctx, "A", p.data(), p.size(), nullptr, 0, pcs, 1, "p"), PPC_OK);
+    ASSERT_EQ(ppc_run_load(ctx), PPC_OK);
+    ppc_ctx_discard(ctx);
+    if (round == 0) ppc_ctx_reap();  // round 1: the next ppc_ctx_new reaps it
+  }
+  ppc_ctx* last = ppc_ctx_new(0.001, 0);
+  ppc_ctx_free(last);
+  ppc_ctx_reap();  // nothing left: a no-op
 }
