@@ -117,7 +117,15 @@ std::thread* reaper = nullptr;
 
 void ppc_ctx_reap(void) {
   if (reaper == nullptr) return;
-  reaper->join();
+  try {
+    reaper->join();
+  } catch (...) {  // (join cannot fail on a joinable thread; never throw into C)
+    try {
+      reaper->detach();
+    } catch (...) {
+      return;  // keep it: deleting a joinable std::thread would terminate
+    }
+  }
   delete reaper;
   reaper = nullptr;
 }

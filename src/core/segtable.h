@@ -1,6 +1,6 @@
 // ppc core: a flat hash table from directed segments (two exact points) to a
 // small value, for tracing the edges of a rebuilt arrangement back to the
-// segments they came from (S2.5, M4).
+// segments they came from (S2.5).
 //
 // Keys are the doubles of the two ends (key_xy). A point whose interval is a
 // single double is that double exactly, so for two such ends equal keys are
