@@ -69,8 +69,6 @@ class SegmentTable {
     return found;
   }
 
-  size_t size() const { return recs_.size(); }
-
  private:
   struct Key {
     double v[4];
