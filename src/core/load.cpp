@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
-#include <map>
 #include <unordered_set>
 
 namespace ppc {
@@ -227,28 +226,40 @@ void Loader::build() {
     // outer boundary is in the x-range of the walk; found by fuzzing.)
     // Parcel points are integer grid units, exact as doubles: they key the results.
     using Location = CGAL::Arr_point_location_result<Arrangement>::Type;
+    // The distinct points in sweep order (the sweep makes its events in
+    // input order: sorted input keeps them near each other in memory).
+    using Key = std::pair<double, double>;
+    std::vector<Key> keys;
+    keys.reserve(m.parcels.size());
+    for (const Parcel& p : m.parcels) keys.emplace_back(p.gx - double(m.ox), p.gy - double(m.oy));
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     std::vector<Point> queries;
-    queries.reserve(m.parcels.size());
-    for (const Parcel& p : m.parcels) queries.emplace_back(p.gx - double(m.ox), p.gy - double(m.oy));
+    queries.reserve(keys.size());
+    for (const Key& k : keys) queries.emplace_back(k.first, k.second);
     std::vector<std::pair<Point, Location>> found;
     found.reserve(queries.size());
     m.locate_polled(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
     std::vector<Point>().swap(queries);
-    std::map<std::pair<double, double>, Location> location;
+    std::vector<std::pair<Key, Location>> location;
+    location.reserve(found.size());
     for (const auto& [pt, res] : found) {
       const XY a = approx_xy(pt);
-      location.emplace(std::make_pair(a.x, a.y), res);
+      location.emplace_back(Key{a.x, a.y}, res);
     }
+    std::vector<std::pair<Point, Location>>().swap(found);
+    std::sort(location.begin(), location.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     m.poll();
     for (size_t i = 0; i < m.parcels.size(); ++i) {
       if ((i & 1023) == 0) m.poll();
       Parcel& p = m.parcels[i];
-      Point q(p.gx - double(m.ox), p.gy - double(m.oy));
-      auto it = location.find({p.gx - double(m.ox), p.gy - double(m.oy)});
-      if (it == location.end()) throw std::logic_error("batched point location lost a parcel point");
+      const Key k{p.gx - double(m.ox), p.gy - double(m.oy)};
+      auto it = std::lower_bound(location.begin(), location.end(), k,
+                                 [](const auto& a, const Key& b) { return a.first < b; });
+      if (it == location.end() || it->first != k) throw std::logic_error("batched point location lost a parcel point");
       const Location& res = it->second;
       const Arrangement::Face_const_handle* fh = boost::get<Arrangement::Face_const_handle>(&res);
-      XY g = m.to_global(q);
+      XY g = m.to_global(k.first, k.second);
       if (fh == nullptr) {
         ++on_boundary;
         m.add_anomaly("parcel_on_boundary", p.id, -1, w.point(g),

@@ -1,12 +1,17 @@
 #include "model.h"
 #include "segtable.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
 #include <string>
+#include <tuple>
 #if defined(__SANITIZE_ADDRESS__)
 // from <sanitizer/allocator_interface.h>, which GCC does not install
 extern "C" size_t __sanitizer_get_current_allocated_bytes(void);
@@ -15,6 +20,7 @@ extern "C" size_t __sanitizer_get_current_allocated_bytes(void);
 #include <unistd.h>
 #endif
 #include <unordered_map>
+#include <unordered_set>
 
 namespace ppc {
 
@@ -232,6 +238,34 @@ double Model::face_area(Arrangement::Face_const_handle f) const {
 
 namespace ppc {
 
+namespace {
+
+// Curves in sweep order (by their xy-smaller end, then the other end): the
+// sweep makes its events and subcurves in input order, so sorted input
+// keeps both near each other in memory (the input was in face order).
+void sort_for_sweep(std::vector<Segment>& curves) {
+  struct Key {
+    double x0, y0, x1, y1;
+    uint32_t i;
+  };
+  std::vector<Key> keys;
+  keys.reserve(curves.size());
+  for (size_t i = 0; i < curves.size(); ++i) {
+    XY a = approx_xy(curves[i].source()), b = approx_xy(curves[i].target());
+    if (b.x < a.x || (b.x == a.x && b.y < a.y)) std::swap(a, b);
+    keys.push_back({a.x, a.y, b.x, b.y, static_cast<uint32_t>(i)});
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& p, const Key& q) {
+    return std::tie(p.x0, p.y0, p.x1, p.y1, p.i) < std::tie(q.x0, q.y0, q.x1, q.y1, q.i);
+  });
+  std::vector<Segment> sorted;
+  sorted.reserve(curves.size());
+  for (const Key& k : keys) sorted.push_back(curves[k.i]);
+  curves.swap(sorted);
+}
+
+}  // namespace
+
 Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
   SplitOutcome out;
   // The old directed halfedges: old face and kind, so that the old
@@ -267,6 +301,8 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
   }
   poll();
   new_face.build();
+  poll();
+  sort_for_sweep(curves);
   poll();
   arr.clear();
   poll();
@@ -351,6 +387,355 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
     out.stubs += dangling.size();
   }
   return out;
+}
+
+}  // namespace ppc
+
+// ---- S2.5 in place ----
+
+namespace ppc {
+
+namespace {
+
+using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+// A point as its doubles, when the exact point is exactly that double pair.
+bool exact_double(const Point& p, XY& out) {
+  const auto ix = CGAL::approx(p.x()), iy = CGAL::approx(p.y());
+  if (ix.inf() != ix.sup() || iy.inf() != iy.sup()) return false;
+  out = {ix.inf(), iy.inf()};
+  return true;
+}
+
+struct XYHash {
+  size_t operator()(const std::pair<double, double>& k) const {
+    uint64_t a, b;
+    std::memcpy(&a, &k.first, 8);
+    std::memcpy(&b, &k.second, 8);
+    a ^= b + 0x9e3779b97f4a7c15ULL + (a << 6) + (a >> 2);
+    a ^= a >> 31;
+    a *= 0xbf58476d1ce4e5b9ULL;
+    return static_cast<size_t>(a ^ (a >> 29));
+  }
+};
+
+// One face's split: its nodes (boundary vertices and new points) and the
+// segments to insert, in insertion order.
+struct FacePlan {
+  struct Node {
+    XY p;
+    Arrangement::Vertex_handle v;  // null: a new point
+    int32_t ccb = -1;              // the boundary cycle (0 outer, 1.. inner); -1 new point
+  };
+  struct Edge {
+    int32_t u, w;
+    EdgeKind kind;
+  };
+  Arrangement::Face_handle f;
+  std::vector<Node> nodes;
+  std::vector<Edge> edges;
+  size_t stubs = 0;
+};
+
+// True when no segment of `segs` (indices >= first_new are new, the others
+// boundary) meets another one except at a common end node, and no two
+// overlap. Exact predicates on the doubles; a uniform grid finds the pairs.
+bool noded(const std::vector<std::array<int32_t, 2>>& segs, size_t first_new, const std::vector<FacePlan::Node>& nodes) {
+  const size_t n = segs.size();
+  if (n - first_new == 0) return true;
+  double minx = nodes[segs[0][0]].p.x, maxx = minx, miny = nodes[segs[0][0]].p.y, maxy = miny;
+  for (const auto& s : segs)
+    for (int32_t e : s) {
+      const XY& p = nodes[e].p;
+      minx = std::min(minx, p.x), maxx = std::max(maxx, p.x), miny = std::min(miny, p.y), maxy = std::max(maxy, p.y);
+    }
+  const int g = static_cast<int>(std::clamp(std::ceil(std::sqrt(double(n)) / 2), 1.0, 512.0));
+  const double cw = std::max((maxx - minx) / g, 1e-300), ch = std::max((maxy - miny) / g, 1e-300);
+  auto cell = [&](double v, double lo, double w) { return std::clamp(static_cast<int>((v - lo) / w), 0, g - 1); };
+  struct Box {
+    int x0, y0, x1, y1;
+  };
+  std::vector<Box> box(n);
+  std::vector<std::vector<uint32_t>> cells(static_cast<size_t>(g) * g);
+  for (size_t i = 0; i < n; ++i) {
+    const XY &a = nodes[segs[i][0]].p, &b = nodes[segs[i][1]].p;
+    Box& bx = box[i];
+    bx.x0 = cell(std::min(a.x, b.x), minx, cw), bx.x1 = cell(std::max(a.x, b.x), minx, cw);
+    bx.y0 = cell(std::min(a.y, b.y), miny, ch), bx.y1 = cell(std::max(a.y, b.y), miny, ch);
+    for (int y = bx.y0; y <= bx.y1; ++y)
+      for (int x = bx.x0; x <= bx.x1; ++x) cells[static_cast<size_t>(y) * g + x].push_back(static_cast<uint32_t>(i));
+  }
+  auto pt = [&](int32_t k) { return EK::Point_2(nodes[k].p.x, nodes[k].p.y); };
+  for (size_t c = 0; c < cells.size(); ++c) {
+    const auto& in = cells[c];
+    const int cx = static_cast<int>(c % g), cy = static_cast<int>(c / g);
+    for (size_t a = 0; a < in.size(); ++a)
+      for (size_t b = a + 1; b < in.size(); ++b) {
+        const uint32_t i = in[a], j = in[b];
+        if (i < first_new && j < first_new) continue;  // two boundary edges: the arrangement's
+        // test each pair once: in the first cell both boxes cover
+        if (std::max(box[i].x0, box[j].x0) != cx || std::max(box[i].y0, box[j].y0) != cy) continue;
+        const auto &s = segs[i], &t = segs[j];
+        int shared = 0, si = -1, ti = -1;
+        for (int x = 0; x < 2; ++x)
+          for (int y = 0; y < 2; ++y)
+            if (s[x] == t[y]) ++shared, si = x, ti = y;
+        if (shared == 2) return false;  // the same segment twice
+        if (shared == 0) {
+          if (CGAL::do_intersect(EK::Segment_2(pt(s[0]), pt(s[1])), EK::Segment_2(pt(t[0]), pt(t[1])))) return false;
+          continue;
+        }
+        // one common end p: they meet elsewhere only when collinear and on the same side of p
+        const EK::Point_2 p = pt(s[si]), q = pt(s[1 - si]), r = pt(t[1 - ti]);
+        if (CGAL::orientation(p, q, r) == CGAL::COLLINEAR && !CGAL::collinear_are_ordered_along_line(q, p, r))
+          return false;
+      }
+  }
+  return true;
+}
+
+// Bridges of a multigraph (iterative Tarjan); edges as node pairs.
+std::vector<bool> bridges(size_t n_nodes, const std::vector<std::array<int32_t, 2>>& edges) {
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> adj(n_nodes);  // (neighbour, edge)
+  for (size_t e = 0; e < edges.size(); ++e) {
+    adj[edges[e][0]].push_back({edges[e][1], static_cast<int32_t>(e)});
+    adj[edges[e][1]].push_back({edges[e][0], static_cast<int32_t>(e)});
+  }
+  std::vector<bool> bridge(edges.size(), false);
+  std::vector<int32_t> disc(n_nodes, -1), low(n_nodes, 0);
+  struct Frame {
+    int32_t v, via;  // node, the edge it was reached by
+    size_t next;
+  };
+  std::vector<Frame> stack;
+  int32_t t = 0;
+  for (size_t root = 0; root < n_nodes; ++root) {
+    if (disc[root] >= 0) continue;
+    disc[root] = low[root] = t++;
+    stack.push_back({static_cast<int32_t>(root), -1, 0});
+    while (!stack.empty()) {
+      Frame& fr = stack.back();
+      if (fr.next < adj[fr.v].size()) {
+        auto [w, e] = adj[fr.v][fr.next++];
+        if (e == fr.via) continue;
+        if (disc[w] < 0) {
+          disc[w] = low[w] = t++;
+          stack.push_back({w, e, 0});
+        } else {
+          low[fr.v] = std::min(low[fr.v], disc[w]);
+        }
+      } else {
+        const Frame done = fr;
+        stack.pop_back();
+        if (!stack.empty()) {
+          Frame& up = stack.back();
+          low[up.v] = std::min(low[up.v], low[done.v]);
+          if (low[done.v] > disc[up.v]) bridge[done.via] = true;
+        }
+      }
+    }
+  }
+  return bridge;
+}
+
+}  // namespace
+
+bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out) {
+  out = SplitOutcome{};
+  std::vector<FacePlan> plans;
+  std::unordered_set<const void*> seen_faces;
+  for (size_t i = 0; i < segs.size();) {
+    poll();
+    const Arrangement::Face_handle f = segs[i].fh;
+    if (f == Arrangement::Face_handle() || f->is_unbounded() || !seen_faces.insert(&*f).second) return false;
+    size_t j = i;
+    while (j < segs.size() && segs[j].fh == f) ++j;
+
+    FacePlan plan;
+    plan.f = f;
+    std::unordered_map<std::pair<double, double>, int32_t, XYHash> node_of;
+    std::vector<std::array<int32_t, 2>> check;  // boundary edges, then the new segments
+    std::vector<std::vector<int32_t>> cycles;   // the nodes of each boundary cycle, in order
+    auto walk = [&](Arrangement::Ccb_halfedge_circulator first, int32_t ccb) {
+      cycles.emplace_back();
+      auto c = first;
+      do {
+        XY a;
+        if (!exact_double(c->source()->point(), a)) return false;
+        auto [it, fresh] = node_of.emplace(std::make_pair(a.x, a.y), static_cast<int32_t>(plan.nodes.size()));
+        if (fresh) plan.nodes.push_back({a, c->source(), ccb});
+        cycles.back().push_back(it->second);
+      } while (++c != first);
+      const auto& cy = cycles.back();
+      for (size_t k = 0; k < cy.size(); ++k) check.push_back({cy[k], cy[(k + 1) % cy.size()]});
+      return true;
+    };
+    int32_t ccb = 0;
+    if (f->has_outer_ccb() && !walk(f->outer_ccb(), ccb++)) return false;
+    if (!f->has_outer_ccb()) ++ccb;
+    for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h)
+      if (!walk(*h, ccb++)) return false;
+    const size_t first_new = check.size();
+
+    std::unordered_set<uint64_t> pairs;
+    std::vector<EdgeKind> kinds;
+    for (size_t k = i; k < j; ++k) {
+      const NewSegment& s = segs[k];
+      int32_t end[2];
+      for (int e = 0; e < 2; ++e) {
+        const Arrangement::Vertex_handle v = e == 0 ? s.va : s.vb;
+        XY p;
+        if (!exact_double(v != Arrangement::Vertex_handle() ? v->point() : (e == 0 ? s.a : s.b), p)) return false;
+        auto [it, fresh] = node_of.emplace(std::make_pair(p.x, p.y), static_cast<int32_t>(plan.nodes.size()));
+        if (fresh) {
+          if (v != Arrangement::Vertex_handle()) return false;  // a vertex that is not on the face's boundary
+          plan.nodes.push_back({p, Arrangement::Vertex_handle(), -1});
+        }
+        end[e] = it->second;
+      }
+      if (end[0] == end[1]) continue;
+      const uint64_t key = (uint64_t(uint32_t(std::min(end[0], end[1]))) << 32) | uint32_t(std::max(end[0], end[1]));
+      if (!pairs.insert(key).second) continue;  // the same segment twice
+      check.push_back({end[0], end[1]});
+      kinds.push_back(s.kind);
+    }
+    if (!noded(check, first_new, plan.nodes)) return false;
+
+    // Bridges split nothing: the new segments with each boundary cycle
+    // reduced to a cycle through the nodes new segments touch.
+    std::vector<std::array<int32_t, 2>> graph(check.begin() + first_new, check.end());
+    const size_t n_new = graph.size();
+    std::vector<bool> touched(plan.nodes.size(), false);
+    for (const auto& e : graph) touched[e[0]] = touched[e[1]] = true;
+    for (const auto& cy : cycles) {
+      std::vector<int32_t> on;
+      for (int32_t v : cy)
+        if (touched[v] && (on.empty() || on.back() != v)) on.push_back(v);
+      if (on.size() >= 2 && on.front() == on.back()) on.pop_back();
+      for (size_t k = 0; on.size() >= 2 && k < on.size(); ++k) graph.push_back({on[k], on[(k + 1) % on.size()]});
+    }
+    const std::vector<bool> bridge = bridges(plan.nodes.size(), graph);
+
+    // Insertion order: first the components that touch no boundary (while
+    // the face is still whole: they go in as holes of it), then outwards
+    // from the outer boundary, then from the inner ones.
+    std::vector<std::vector<std::pair<int32_t, int32_t>>> adj(plan.nodes.size());
+    for (size_t e = 0; e < n_new; ++e) {
+      if (bridge[e]) {
+        ++plan.stubs;
+        continue;
+      }
+      adj[graph[e][0]].push_back({graph[e][1], static_cast<int32_t>(e)});
+      adj[graph[e][1]].push_back({graph[e][0], static_cast<int32_t>(e)});
+    }
+    std::vector<bool> reached(plan.nodes.size(), false), used(n_new, false);
+    auto bfs = [&](std::vector<int32_t> queue) {
+      for (size_t q = 0; q < queue.size(); ++q)
+        for (auto [w, e] : adj[queue[q]]) {
+          if (used[e]) continue;
+          used[e] = true;
+          plan.edges.push_back({queue[q], w, kinds[e]});
+          if (!reached[w]) reached[w] = true, queue.push_back(w);
+        }
+    };
+    std::vector<int32_t> comp(plan.nodes.size(), -1);
+    {
+      // components of the kept segments; those without a boundary node
+      std::vector<int32_t> stack;
+      int32_t nc = 0;
+      for (size_t v = 0; v < plan.nodes.size(); ++v) {
+        if (comp[v] >= 0 || adj[v].empty()) continue;
+        bool touches = false;
+        std::vector<int32_t> members;
+        stack.assign(1, static_cast<int32_t>(v));
+        comp[v] = nc;
+        while (!stack.empty()) {
+          int32_t x = stack.back();
+          stack.pop_back();
+          members.push_back(x);
+          touches |= plan.nodes[x].ccb >= 0;
+          for (auto [w, e] : adj[x])
+            if (comp[w] < 0) comp[w] = nc, stack.push_back(w);
+        }
+        ++nc;
+        if (touches) continue;
+        // the first segment goes into the face interior, then outwards from its ends
+        const int32_t a = members.front();
+        const auto [b, e] = adj[a].front();
+        used[e] = true;
+        plan.edges.push_back({a, b, kinds[e]});
+        reached[a] = reached[b] = true;
+        bfs({a, b});
+      }
+    }
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<int32_t> start;
+      for (const auto& cy : cycles)
+        for (int32_t v : cy)
+          if ((pass == 0) == (plan.nodes[v].ccb == 0) && !reached[v] && !adj[v].empty())
+            reached[v] = true, start.push_back(v);
+      bfs(std::move(start));
+    }
+    for (size_t e = 0; e < n_new; ++e)
+      if (!bridge[e] && !used[e]) throw std::logic_error("S2.5 in place: a segment was not ordered");
+    plans.push_back(std::move(plan));
+    i = j;
+  }
+
+  // All faces passed: split them.
+  out.part_of.resize(faces.size());
+  std::iota(out.part_of.begin(), out.part_of.end(), 0);
+  size_t done = 0;
+  for (FacePlan& plan : plans) {
+    poll();
+    std::vector<Point> points(plan.nodes.size());
+    std::vector<bool> made(plan.nodes.size(), false);
+    for (size_t k = 0; k < plan.nodes.size(); ++k) {
+      if (plan.nodes[k].v != Arrangement::Vertex_handle()) {
+        points[k] = plan.nodes[k].v->point();
+        made[k] = true;
+      } else {
+        points[k] = Point(plan.nodes[k].p.x, plan.nodes[k].p.y);
+      }
+    }
+    auto left_of = [&](int32_t a, int32_t b) {
+      const XY &p = plan.nodes[a].p, &q = plan.nodes[b].p;
+      return p.x < q.x || (p.x == q.x && p.y < q.y);
+    };
+    for (const FacePlan::Edge& e : plan.edges) {
+      if ((++done & 1023) == 0) poll();
+      const Segment seg(points[e.u], points[e.w]);
+      Arrangement::Halfedge_handle h;
+      if (!made[e.u] && !made[e.w]) {
+        h = arr.insert_in_face_interior(seg, plan.f);  // directed left to right
+        const bool u_left = left_of(e.u, e.w);
+        plan.nodes[e.u].v = u_left ? h->source() : h->target();
+        plan.nodes[e.w].v = u_left ? h->target() : h->source();
+        made[e.u] = made[e.w] = true;
+      } else if (made[e.u] != made[e.w]) {
+        const int32_t from = made[e.u] ? e.u : e.w, to = made[e.u] ? e.w : e.u;
+        h = left_of(from, to) ? arr.insert_from_left_vertex(seg, plan.nodes[from].v)
+                              : arr.insert_from_right_vertex(seg, plan.nodes[from].v);
+        plan.nodes[to].v = h->target();
+        made[to] = true;
+      } else {
+        h = arr.insert_at_vertices(seg, plan.nodes[e.u].v, plan.nodes[e.w].v);
+        const Arrangement::Face_handle fa = h->face(), fb = h->twin()->face();
+        if (fa != fb) {
+          const bool a_new = fa->data().info < 0, b_new = fb->data().info < 0;
+          if (a_new == b_new) throw std::logic_error("S2.5 in place: cannot tell the new face of a split");
+          const Arrangement::Face_handle nf = a_new ? fa : fb, of = a_new ? fb : fa;
+          const int32_t src = out.part_of[of->data().info];
+          nf->data().info = static_cast<int32_t>(faces.size());
+          faces.push_back(faces[src]);
+          out.part_of.push_back(src);
+        }
+      }
+      h->data().kind = h->twin()->data().kind = e.kind;
+    }
+    out.stubs += plan.stubs;
+  }
+  return true;
 }
 
 }  // namespace ppc

@@ -207,6 +207,10 @@ class Model {
     Point a, b;
     int32_t face;
     EdgeKind kind;
+    // For split_faces_in_place: the arrangement vertices at the ends (null
+    // where an end is a new point) and the face the segment lies in.
+    Arrangement::Vertex_handle va{}, vb{};
+    Arrangement::Face_handle fh{};
   };
   struct SplitOutcome {
     // for every face index after the split, the index it is a part of
@@ -224,6 +228,15 @@ class Model {
   // FaceInfo and the index; the other parts get copies with new indices.
   // Old edges keep their kind; pieces of old edges keep Boundary.
   SplitOutcome split_faces(const std::vector<NewSegment>& segs);
+  // The same result without a sweep, face by face in place: segments that
+  // split nothing (bridges) are left out, the others are inserted at their
+  // vertices, each face's from its boundary inwards. Needs segments grouped
+  // by face, with va/vb/fh set, that meet each other and the face boundary
+  // only at common ends; checks that exactly first (exact predicates on the
+  // doubles) and returns false, the arrangement untouched, when it does
+  // not hold (or a boundary point is not a double), so that the caller can
+  // fall back to split_faces().
+  bool split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out);
 
   void add_anomaly(std::string kind, std::string parcel_id, int32_t face, std::vector<uint8_t> wkb,
                    std::string detail = {}) {

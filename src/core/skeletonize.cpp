@@ -481,6 +481,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
 
   std::vector<Seg> segs;
   std::vector<int32_t> segs_face;
+  std::vector<Arrangement::Face_handle> segs_fh;
   std::vector<Arrangement::Vertex_handle> verts;
   size_t triangles = 0, branches = 0, false2 = 0, skipped = 0;
   size_t counts[4] = {0, 0, 0, 0};
@@ -498,6 +499,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
     false2 += fs.false2;
     for (int i = 0; i < 4; ++i) counts[i] += fs.counts[i];
     segs_face.resize(segs.size(), fi);
+    segs_fh.resize(segs.size(), infra[k]);
     for (size_t i = first; i < segs.size(); ++i) {
       const Seg& s = segs[i];
       res.segments.push_back(SkeletonSegment{fi, s.kind, s.type, s.a.p.x, s.a.p.y, s.b.p.x, s.b.p.y});
@@ -510,15 +512,25 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   news.reserve(segs.size());
   for (size_t i = 0; i < segs.size(); ++i) {
     const Seg& g = segs[i];
-    news.push_back({g.a.vertex >= 0 ? verts[g.a.vertex]->point() : Point(g.a.p.x, g.a.p.y),
-                    g.b.vertex >= 0 ? verts[g.b.vertex]->point() : Point(g.b.p.x, g.b.p.y), segs_face[i],
-                    EdgeKind::Skeleton});
+    Model::NewSegment n{g.a.vertex >= 0 ? verts[g.a.vertex]->point() : Point(g.a.p.x, g.a.p.y),
+                        g.b.vertex >= 0 ? verts[g.b.vertex]->point() : Point(g.b.p.x, g.b.p.y), segs_face[i],
+                        EdgeKind::Skeleton};
+    if (g.a.vertex >= 0) n.va = verts[g.a.vertex];
+    if (g.b.vertex >= 0) n.vb = verts[g.b.vertex];
+    n.fh = segs_fh[i];
+    news.push_back(std::move(n));
   }
+  std::vector<Arrangement::Face_handle>().swap(segs_fh);
   const size_t n_segments = segs.size();
   std::vector<Seg>().swap(segs);
-  verts.clear();  // handles into the arrangement that split_faces clears
+  verts.clear();
   size_t faces_before = m.faces.size();
-  Model::SplitOutcome split = m.split_faces(news);
+  // In place when the segments are cleanly noded (the usual case); else
+  // one sweep over everything (split_faces clears the arrangement, so the
+  // handles in news are not used there).
+  Model::SplitOutcome split;
+  const bool in_place = opt.split_in_place && m.split_faces_in_place(news, split);
+  if (!in_place) split = m.split_faces(news);
   std::vector<Model::NewSegment>().swap(news);
   size_t boundary_splits = split.boundary_pieces, lost = split.lost, stubs = split.stubs;
   if (lost)
@@ -545,13 +557,15 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   m.stat("new_faces", double(m.faces.size() - faces_before));
   m.stat("stub_edges_removed", double(stubs));
   m.stat("boundary_edges_split", double(boundary_splits));
+  m.stat("split_in_place", in_place ? 1 : 0);
   m.stat("seconds_S2", t_skel);
   m.stat("seconds_S25", t_all - t_skel);
   m.note("M2 skeletonize: " + std::to_string(infra.size()) + " infrastructure faces, " + std::to_string(triangles) +
          " triangles (" + std::to_string(counts[0]) + " 0-, " + std::to_string(counts[1]) + " 1-, " +
          std::to_string(counts[2]) + " 2-triangles, " + std::to_string(false2) + " false 2-triangles ignored), " +
          std::to_string(n_segments) + " skeleton segments incl. " + std::to_string(branches) + " branches" +
-         m.secs(t_skel) + "; split into " + std::to_string(parts) + " parts" + m.secs(t_all - t_skel));
+         m.secs(t_skel) + "; split into " + std::to_string(parts) + " parts" +
+         (in_place ? " in place" : " by a sweep") + m.secs(t_all - t_skel));
   return res;
 }
 

@@ -28,6 +28,9 @@ struct SkeletonOptions {
   Branches branches = Branches::ClosestPoint;
   bool branches_at_postcode_boundaries_only = false;
   bool keep_triangles = false;  // return the triangles (for pictures)
+  // S2.5 in place (Model::split_faces_in_place) when the segments allow it;
+  // false: always the sweep (the tests compare the two).
+  bool split_in_place = true;
 };
 
 // A computed piece of skeleton, in local grid units.

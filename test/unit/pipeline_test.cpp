@@ -327,3 +327,115 @@ TEST(Skeletonize, DegenerateFacesAreSplitOrKeptNeverLost) {
   for (const Region& r : mr.regions) total += r.area;
   EXPECT_NEAR(total, all_faces, 1e-9 * all_faces);  // 2400 m2 less the 1 mm notch
 }
+
+namespace {
+
+// The infrastructure parts of a skeletonized model: (source id, area), sorted.
+std::vector<std::pair<int32_t, double>> parts_of(const Model& m) {
+  std::vector<std::pair<int32_t, double>> out;
+  for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
+    if (f->data().info >= 0 && m.faces[f->data().info].infrastructure)
+      out.push_back({m.faces[f->data().info].source_id, std::round(m.face_area(f) * 1e6) / 1e6});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(Skeletonize, InPlaceSplitEqualsTheSweep) {
+  for (int town = 0; town < 2; ++town)
+    for (Branches b : {Branches::ClosestPoint, Branches::ShortestEdge, Branches::None})
+      for (double spacing : {0.0, 5.0}) {
+        std::vector<std::pair<int32_t, double>> parts[2];
+        size_t edges[2], faces[2];
+        for (int in_place = 0; in_place < 2; ++in_place) {
+          Model m;
+          Loader l(m);
+          town == 0 ? grid(l) : street(l);
+          l.build();
+          assign_face_ids(m);
+          freeze_source_ids(m);
+          SkeletonOptions opt;
+          opt.branches = b;
+          opt.steiner_spacing = spacing;
+          opt.split_in_place = in_place == 1;
+          skeletonize(m, opt);
+          EXPECT_EQ(stat(m, "split_in_place"), in_place);
+          EXPECT_TRUE(m.arr.is_valid());
+          parts[in_place] = parts_of(m);
+          edges[in_place] = m.arr.number_of_edges();
+          faces[in_place] = m.faces.size();
+        }
+        EXPECT_EQ(parts[1], parts[0]) << "town " << town << " spacing " << spacing;
+        EXPECT_EQ(edges[1], edges[0]);
+        EXPECT_EQ(faces[1], faces[0]);
+      }
+}
+
+TEST(Skeletonize, InPlaceRefusesSegmentsThatAreNotNoded) {
+  auto square = [](Model& m) {
+    Loader l(m);
+    add_rect(l, 0, 0, 10, 10);
+    add_parcel(l, "road", 5, 5, {}, true, "41");
+    l.build();
+    assign_face_ids(m);
+    freeze_source_ids(m);
+  };
+  auto vertex_at = [](Model& m, double x, double y) {
+    for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
+      XY p = m.to_global(v->point());
+      if (p.x == x && p.y == y) return Arrangement::Vertex_handle(v);
+    }
+    return Arrangement::Vertex_handle();
+  };
+  auto local = [](const Model& m, double x, double y) {
+    return Point(x / m.snap - double(m.ox), y / m.snap - double(m.oy));
+  };
+  auto face = [](Model& m) {
+    for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
+      if (!f->is_unbounded()) return Arrangement::Face_handle(f);
+    return Arrangement::Face_handle();
+  };
+  auto seg = [&](Model& m, XY a, XY b) {
+    Model::NewSegment s{local(m, a.x, a.y), local(m, b.x, b.y), face(m)->data().info, EdgeKind::Skeleton};
+    s.va = vertex_at(m, a.x, a.y);
+    s.vb = vertex_at(m, b.x, b.y);
+    s.fh = face(m);
+    return s;
+  };
+  {
+    // the two diagonals cross at (5,5)
+    Model m;
+    square(m);
+    Model::SplitOutcome out;
+    EXPECT_FALSE(m.split_faces_in_place({seg(m, {0, 0}, {10, 10}), seg(m, {10, 0}, {0, 10})}, out));
+    EXPECT_EQ(m.arr.number_of_edges(), 4u);
+    out = m.split_faces({seg(m, {0, 0}, {10, 10}), seg(m, {10, 0}, {0, 10})});
+    EXPECT_EQ(m.arr.number_of_faces(), 5u);
+  }
+  {
+    // a segment ending inside a boundary edge, one along a boundary edge
+    Model m;
+    square(m);
+    Model::SplitOutcome out;
+    EXPECT_FALSE(m.split_faces_in_place({seg(m, {0, 0}, {10, 5})}, out));
+    EXPECT_FALSE(m.split_faces_in_place({seg(m, {0, 0}, {5, 0})}, out));
+    EXPECT_EQ(m.arr.number_of_edges(), 4u);
+  }
+  {
+    // noded: a diagonal splits, a stub into the face is left out, a
+    // floating triangle becomes a face of its own
+    Model m;
+    square(m);
+    Model::SplitOutcome out;
+    EXPECT_TRUE(m.split_faces_in_place({seg(m, {0, 0}, {10, 10}), seg(m, {10, 0}, {7, 2}), seg(m, {1, 6}, {2, 8}),
+                                        seg(m, {2, 8}, {3, 6}), seg(m, {3, 6}, {1, 6})},
+                                       out));
+    EXPECT_TRUE(m.arr.is_valid());
+    EXPECT_EQ(out.stubs, 1u);
+    EXPECT_EQ(m.arr.number_of_faces(), 4u);  // unbounded, two halves, the triangle
+    EXPECT_EQ(m.arr.number_of_edges(), 8u);
+    EXPECT_EQ(m.faces.size(), 3u);
+    EXPECT_EQ(out.part_of, (std::vector<int32_t>{0, 0, 0}));
+  }
+}
