@@ -401,11 +401,59 @@ using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
 
 // A point as its doubles, when the exact point is exactly that double pair.
 bool exact_double(const Point& p, XY& out) {
-  const auto ix = CGAL::approx(p.x()), iy = CGAL::approx(p.y());
-  if (ix.inf() != ix.sup() || iy.inf() != iy.sup()) return false;
-  out = {ix.inf(), iy.inf()};
+  const auto& a = p.approx();  // (p.x() would allocate a lazy number)
+  if (!a.x().is_point() || !a.y().is_point()) return false;
+  out = {a.x().inf(), a.y().inf()};
   return true;
 }
+
+// Open-addressing tables reused from face to face (no node allocations).
+class FlatU64Set {
+ public:
+  void reset(size_t n) {
+    size_t cap = 16;
+    while (cap < 2 * n) cap <<= 1;
+    slots_.assign(cap, 0);
+  }
+  bool insert(uint64_t k) {  // k != 0
+    const size_t mask = slots_.size() - 1;
+    for (size_t i = mix(k) & mask;; i = (i + 1) & mask) {
+      if (slots_[i] == k) return false;
+      if (slots_[i] == 0) return slots_[i] = k, true;
+    }
+  }
+  static uint64_t mix(uint64_t a) {
+    a ^= a >> 31;
+    a *= 0xbf58476d1ce4e5b9ULL;
+    return a ^ (a >> 29);
+  }
+
+ private:
+  std::vector<uint64_t> slots_;
+};
+
+// Compressed adjacency (one allocation, not one per node).
+struct Csr {
+  std::vector<uint32_t> start;
+  std::vector<std::pair<int32_t, int32_t>> to;  // (neighbour, edge)
+  Csr(size_t n_nodes, const std::vector<std::array<int32_t, 2>>& edges, const std::vector<bool>* skip = nullptr)
+      : start(n_nodes + 1, 0) {
+    for (size_t e = 0; e < edges.size(); ++e)
+      if (!skip || !(*skip)[e]) ++start[edges[e][0] + 1], ++start[edges[e][1] + 1];
+    for (size_t v = 0; v < n_nodes; ++v) start[v + 1] += start[v];
+    to.resize(start[n_nodes]);
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t e = 0; e < edges.size(); ++e) {
+      if (skip && (*skip)[e]) continue;
+      const int32_t a = edges[e][0], b = edges[e][1];
+      to[fill[a]++] = {b, static_cast<int32_t>(e)};
+      to[fill[b]++] = {a, static_cast<int32_t>(e)};
+    }
+  }
+  size_t begin(int32_t v) const { return start[v]; }
+  size_t end(int32_t v) const { return start[v + 1]; }
+  bool empty(int32_t v) const { return start[v] == start[v + 1]; }
+};
 
 struct XYHash {
   size_t operator()(const std::pair<double, double>& k) const {
@@ -440,9 +488,10 @@ struct FacePlan {
 // True when no segment of `segs` (indices >= first_new are new, the others
 // boundary) meets another one except at a common end node, and no two
 // overlap. Exact predicates on the doubles; a uniform grid finds the pairs.
-bool noded(const std::vector<std::array<int32_t, 2>>& segs, size_t first_new, const std::vector<FacePlan::Node>& nodes) {
+const char* not_noded(const std::vector<std::array<int32_t, 2>>& segs, size_t first_new,
+                      const std::vector<FacePlan::Node>& nodes) {
   const size_t n = segs.size();
-  if (n - first_new == 0) return true;
+  if (n - first_new == 0) return nullptr;
   double minx = nodes[segs[0][0]].p.x, maxx = minx, miny = nodes[segs[0][0]].p.y, maxy = miny;
   for (const auto& s : segs)
     for (int32_t e : s) {
@@ -456,21 +505,32 @@ bool noded(const std::vector<std::array<int32_t, 2>>& segs, size_t first_new, co
     int x0, y0, x1, y1;
   };
   std::vector<Box> box(n);
-  std::vector<std::vector<uint32_t>> cells(static_cast<size_t>(g) * g);
+  const size_t n_cells = static_cast<size_t>(g) * g;
+  std::vector<uint32_t> cell_start(n_cells + 1, 0);
   for (size_t i = 0; i < n; ++i) {
     const XY &a = nodes[segs[i][0]].p, &b = nodes[segs[i][1]].p;
     Box& bx = box[i];
     bx.x0 = cell(std::min(a.x, b.x), minx, cw), bx.x1 = cell(std::max(a.x, b.x), minx, cw);
     bx.y0 = cell(std::min(a.y, b.y), miny, ch), bx.y1 = cell(std::max(a.y, b.y), miny, ch);
     for (int y = bx.y0; y <= bx.y1; ++y)
-      for (int x = bx.x0; x <= bx.x1; ++x) cells[static_cast<size_t>(y) * g + x].push_back(static_cast<uint32_t>(i));
+      for (int x = bx.x0; x <= bx.x1; ++x) ++cell_start[static_cast<size_t>(y) * g + x + 1];
+  }
+  for (size_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<uint32_t> in_cell(cell_start[n_cells]);
+  {
+    std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (size_t i = 0; i < n; ++i)
+      for (int y = box[i].y0; y <= box[i].y1; ++y)
+        for (int x = box[i].x0; x <= box[i].x1; ++x)
+          in_cell[fill[static_cast<size_t>(y) * g + x]++] = static_cast<uint32_t>(i);
   }
   auto pt = [&](int32_t k) { return EK::Point_2(nodes[k].p.x, nodes[k].p.y); };
-  for (size_t c = 0; c < cells.size(); ++c) {
-    const auto& in = cells[c];
+  for (size_t c = 0; c < n_cells; ++c) {
+    const uint32_t* in = in_cell.data() + cell_start[c];
+    const size_t n_in = cell_start[c + 1] - cell_start[c];
     const int cx = static_cast<int>(c % g), cy = static_cast<int>(c / g);
-    for (size_t a = 0; a < in.size(); ++a)
-      for (size_t b = a + 1; b < in.size(); ++b) {
+    for (size_t a = 0; a < n_in; ++a)
+      for (size_t b = a + 1; b < n_in; ++b) {
         const uint32_t i = in[a], j = in[b];
         if (i < first_new && j < first_new) continue;  // two boundary edges: the arrangement's
         // test each pair once: in the first cell both boxes cover
@@ -480,27 +540,25 @@ bool noded(const std::vector<std::array<int32_t, 2>>& segs, size_t first_new, co
         for (int x = 0; x < 2; ++x)
           for (int y = 0; y < 2; ++y)
             if (s[x] == t[y]) ++shared, si = x, ti = y;
-        if (shared == 2) return false;  // the same segment twice
+        if (shared == 2) return "two segments join the same two points";
         if (shared == 0) {
-          if (CGAL::do_intersect(EK::Segment_2(pt(s[0]), pt(s[1])), EK::Segment_2(pt(t[0]), pt(t[1])))) return false;
+          if (CGAL::do_intersect(EK::Segment_2(pt(s[0]), pt(s[1])), EK::Segment_2(pt(t[0]), pt(t[1]))))
+            return j < first_new || i < first_new ? "a new segment meets the boundary away from a vertex"
+                                                  : "two new segments cross";
           continue;
         }
         // one common end p: they meet elsewhere only when collinear and on the same side of p
         const EK::Point_2 p = pt(s[si]), q = pt(s[1 - si]), r = pt(t[1 - ti]);
         if (CGAL::orientation(p, q, r) == CGAL::COLLINEAR && !CGAL::collinear_are_ordered_along_line(q, p, r))
-          return false;
+          return "two segments overlap";
       }
   }
-  return true;
+  return nullptr;
 }
 
 // Bridges of a multigraph (iterative Tarjan); edges as node pairs.
 std::vector<bool> bridges(size_t n_nodes, const std::vector<std::array<int32_t, 2>>& edges) {
-  std::vector<std::vector<std::pair<int32_t, int32_t>>> adj(n_nodes);  // (neighbour, edge)
-  for (size_t e = 0; e < edges.size(); ++e) {
-    adj[edges[e][0]].push_back({edges[e][1], static_cast<int32_t>(e)});
-    adj[edges[e][1]].push_back({edges[e][0], static_cast<int32_t>(e)});
-  }
+  const Csr adj(n_nodes, edges);
   std::vector<bool> bridge(edges.size(), false);
   std::vector<int32_t> disc(n_nodes, -1), low(n_nodes, 0);
   struct Frame {
@@ -512,15 +570,15 @@ std::vector<bool> bridges(size_t n_nodes, const std::vector<std::array<int32_t, 
   for (size_t root = 0; root < n_nodes; ++root) {
     if (disc[root] >= 0) continue;
     disc[root] = low[root] = t++;
-    stack.push_back({static_cast<int32_t>(root), -1, 0});
+    stack.push_back({static_cast<int32_t>(root), -1, adj.begin(static_cast<int32_t>(root))});
     while (!stack.empty()) {
       Frame& fr = stack.back();
-      if (fr.next < adj[fr.v].size()) {
-        auto [w, e] = adj[fr.v][fr.next++];
+      if (fr.next < adj.end(fr.v)) {
+        auto [w, e] = adj.to[fr.next++];
         if (e == fr.via) continue;
         if (disc[w] < 0) {
           disc[w] = low[w] = t++;
-          stack.push_back({w, e, 0});
+          stack.push_back({w, e, adj.begin(w)});
         } else {
           low[fr.v] = std::min(low[fr.v], disc[w]);
         }
@@ -542,18 +600,48 @@ std::vector<bool> bridges(size_t n_nodes, const std::vector<std::array<int32_t, 
 
 bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out) {
   out = SplitOutcome{};
+  Stopwatch sw;
   std::vector<FacePlan> plans;
   std::unordered_set<const void*> seen_faces;
+  FlatU64Set pairs;
   for (size_t i = 0; i < segs.size();) {
     poll();
     const Arrangement::Face_handle f = segs[i].fh;
-    if (f == Arrangement::Face_handle() || f->is_unbounded() || !seen_faces.insert(&*f).second) return false;
+    auto refuse = [&](const std::string& why) {
+      out.refused = "face " + std::to_string(segs[i].face) + ": " + why;
+      return false;
+    };
+    if (f == Arrangement::Face_handle() || f->is_unbounded()) return refuse("no face given");
+    if (!seen_faces.insert(&*f).second) return refuse("segments not grouped by face");
     size_t j = i;
     while (j < segs.size() && segs[j].fh == f) ++j;
 
     FacePlan plan;
     plan.f = f;
-    std::unordered_map<std::pair<double, double>, int32_t, XYHash> node_of;
+    // node of a point: open addressing over plan.nodes
+    std::vector<int32_t> node_slots;
+    size_t cap = 16;
+    auto node_of = [&](XY p, Arrangement::Vertex_handle v, int32_t ccb_of, bool& fresh) -> int32_t {
+      if (2 * (plan.nodes.size() + 1) > cap || node_slots.empty()) {
+        while (2 * (plan.nodes.size() + 1) > cap) cap <<= 1;
+        node_slots.assign(cap, -1);
+        for (size_t k = 0; k < plan.nodes.size(); ++k) {
+          size_t h = XYHash()({plan.nodes[k].p.x, plan.nodes[k].p.y}) & (cap - 1);
+          while (node_slots[h] >= 0) h = (h + 1) & (cap - 1);
+          node_slots[h] = static_cast<int32_t>(k);
+        }
+      }
+      size_t h = XYHash()({p.x, p.y}) & (cap - 1);
+      for (;; h = (h + 1) & (cap - 1)) {
+        const int32_t k = node_slots[h];
+        if (k < 0) break;
+        if (plan.nodes[k].p.x == p.x && plan.nodes[k].p.y == p.y) return fresh = false, k;
+      }
+      fresh = true;
+      node_slots[h] = static_cast<int32_t>(plan.nodes.size());
+      plan.nodes.push_back({p, v, ccb_of});
+      return node_slots[h];
+    };
     std::vector<std::array<int32_t, 2>> check;  // boundary edges, then the new segments
     std::vector<std::vector<int32_t>> cycles;   // the nodes of each boundary cycle, in order
     auto walk = [&](Arrangement::Ccb_halfedge_circulator first, int32_t ccb) {
@@ -562,22 +650,27 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       do {
         XY a;
         if (!exact_double(c->source()->point(), a)) return false;
-        auto [it, fresh] = node_of.emplace(std::make_pair(a.x, a.y), static_cast<int32_t>(plan.nodes.size()));
-        if (fresh) plan.nodes.push_back({a, c->source(), ccb});
-        cycles.back().push_back(it->second);
+        bool fresh;
+        cycles.back().push_back(node_of(a, c->source(), ccb, fresh));
       } while (++c != first);
       const auto& cy = cycles.back();
       for (size_t k = 0; k < cy.size(); ++k) check.push_back({cy[k], cy[(k + 1) % cy.size()]});
       return true;
     };
     int32_t ccb = 0;
-    if (f->has_outer_ccb() && !walk(f->outer_ccb(), ccb++)) return false;
+    if (f->has_outer_ccb() && !walk(f->outer_ccb(), ccb++)) return refuse("a boundary vertex is no double");
     if (!f->has_outer_ccb()) ++ccb;
     for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h)
-      if (!walk(*h, ccb++)) return false;
+      if (!walk(*h, ccb++)) return refuse("a boundary vertex is no double");
     const size_t first_new = check.size();
 
-    std::unordered_set<uint64_t> pairs;
+    // Node pairs already joined: the boundary edges (a new segment along
+    // one is that edge, as the sweep would make it), then the new segments.
+    auto pair_key = [](int32_t a, int32_t b) {
+      return (uint64_t(uint32_t(std::min(a, b))) << 32) | uint32_t(std::max(a, b));
+    };
+    pairs.reset(check.size() + (j - i));
+    for (const auto& e : check) pairs.insert(pair_key(e[0], e[1]));
     std::vector<EdgeKind> kinds;
     for (size_t k = i; k < j; ++k) {
       const NewSegment& s = segs[k];
@@ -585,21 +678,19 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       for (int e = 0; e < 2; ++e) {
         const Arrangement::Vertex_handle v = e == 0 ? s.va : s.vb;
         XY p;
-        if (!exact_double(v != Arrangement::Vertex_handle() ? v->point() : (e == 0 ? s.a : s.b), p)) return false;
-        auto [it, fresh] = node_of.emplace(std::make_pair(p.x, p.y), static_cast<int32_t>(plan.nodes.size()));
-        if (fresh) {
-          if (v != Arrangement::Vertex_handle()) return false;  // a vertex that is not on the face's boundary
-          plan.nodes.push_back({p, Arrangement::Vertex_handle(), -1});
-        }
-        end[e] = it->second;
+        if (!exact_double(v != Arrangement::Vertex_handle() ? v->point() : (e == 0 ? s.a : s.b), p))
+          return refuse("a segment end is no double");
+        bool fresh;
+        end[e] = node_of(p, Arrangement::Vertex_handle(), -1, fresh);
+        if (fresh && v != Arrangement::Vertex_handle())
+          return refuse("a segment ends at a vertex off the face's boundary");
       }
       if (end[0] == end[1]) continue;
-      const uint64_t key = (uint64_t(uint32_t(std::min(end[0], end[1]))) << 32) | uint32_t(std::max(end[0], end[1]));
-      if (!pairs.insert(key).second) continue;  // the same segment twice
+      if (!pairs.insert(pair_key(end[0], end[1]))) continue;  // a boundary edge, or a segment twice
       check.push_back({end[0], end[1]});
       kinds.push_back(s.kind);
     }
-    if (!noded(check, first_new, plan.nodes)) return false;
+    if (const char* why = not_noded(check, first_new, plan.nodes)) return refuse(why);
 
     // Bridges split nothing: the new segments with each boundary cycle
     // reduced to a cycle through the nodes new segments touch.
@@ -619,19 +710,15 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
     // Insertion order: first the components that touch no boundary (while
     // the face is still whole: they go in as holes of it), then outwards
     // from the outer boundary, then from the inner ones.
-    std::vector<std::vector<std::pair<int32_t, int32_t>>> adj(plan.nodes.size());
-    for (size_t e = 0; e < n_new; ++e) {
-      if (bridge[e]) {
-        ++plan.stubs;
-        continue;
-      }
-      adj[graph[e][0]].push_back({graph[e][1], static_cast<int32_t>(e)});
-      adj[graph[e][1]].push_back({graph[e][0], static_cast<int32_t>(e)});
-    }
+    graph.resize(n_new);  // the new segments only; bridges left out
+    std::vector<bool> skip(bridge.begin(), bridge.begin() + n_new);
+    for (size_t e = 0; e < n_new; ++e) plan.stubs += bridge[e] ? 1 : 0;
+    const Csr adj(plan.nodes.size(), graph, &skip);
     std::vector<bool> reached(plan.nodes.size(), false), used(n_new, false);
     auto bfs = [&](std::vector<int32_t> queue) {
       for (size_t q = 0; q < queue.size(); ++q)
-        for (auto [w, e] : adj[queue[q]]) {
+        for (size_t k = adj.begin(queue[q]); k < adj.end(queue[q]); ++k) {
+          const auto [w, e] = adj.to[k];
           if (used[e]) continue;
           used[e] = true;
           plan.edges.push_back({queue[q], w, kinds[e]});
@@ -644,7 +731,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       std::vector<int32_t> stack;
       int32_t nc = 0;
       for (size_t v = 0; v < plan.nodes.size(); ++v) {
-        if (comp[v] >= 0 || adj[v].empty()) continue;
+        if (comp[v] >= 0 || adj.empty(static_cast<int32_t>(v))) continue;
         bool touches = false;
         std::vector<int32_t> members;
         stack.assign(1, static_cast<int32_t>(v));
@@ -654,14 +741,14 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
           stack.pop_back();
           members.push_back(x);
           touches |= plan.nodes[x].ccb >= 0;
-          for (auto [w, e] : adj[x])
-            if (comp[w] < 0) comp[w] = nc, stack.push_back(w);
+          for (size_t k = adj.begin(x); k < adj.end(x); ++k)
+            if (comp[adj.to[k].first] < 0) comp[adj.to[k].first] = nc, stack.push_back(adj.to[k].first);
         }
         ++nc;
         if (touches) continue;
         // the first segment goes into the face interior, then outwards from its ends
         const int32_t a = members.front();
-        const auto [b, e] = adj[a].front();
+        const auto [b, e] = adj.to[adj.begin(a)];
         used[e] = true;
         plan.edges.push_back({a, b, kinds[e]});
         reached[a] = reached[b] = true;
@@ -672,7 +759,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       std::vector<int32_t> start;
       for (const auto& cy : cycles)
         for (int32_t v : cy)
-          if ((pass == 0) == (plan.nodes[v].ccb == 0) && !reached[v] && !adj[v].empty())
+          if ((pass == 0) == (plan.nodes[v].ccb == 0) && !reached[v] && !adj.empty(v))
             reached[v] = true, start.push_back(v);
       bfs(std::move(start));
     }
@@ -683,6 +770,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
   }
 
   // All faces passed: split them.
+  const double t_plan = sw.seconds();
   out.part_of.resize(faces.size());
   std::iota(out.part_of.begin(), out.part_of.end(), 0);
   size_t done = 0;
@@ -735,6 +823,8 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
     }
     out.stubs += plan.stubs;
   }
+  stat("seconds_S25_check", t_plan);
+  stat("seconds_S25_insert", sw.seconds() - t_plan);
   return true;
 }
 

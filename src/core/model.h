@@ -219,6 +219,7 @@ class Model {
     size_t boundary_pieces = 0;  // boundary edges a new segment ended on (split there)
     size_t lost = 0;             // faces that could not be traced back (anomaly)
     size_t stubs = 0;            // new pieces that split nothing, removed
+    std::string refused;         // split_faces_in_place: why it could not
   };
   // Splits faces by new segments: one sweep over the current edges and the
   // new segments into the cleared arrangement (splitting the existing one

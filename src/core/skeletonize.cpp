@@ -530,6 +530,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   // handles in news are not used there).
   Model::SplitOutcome split;
   const bool in_place = opt.split_in_place && m.split_faces_in_place(news, split);
+  const std::string refused = split.refused;
   if (!in_place) split = m.split_faces(news);
   std::vector<Model::NewSegment>().swap(news);
   size_t boundary_splits = split.boundary_pieces, lost = split.lost, stubs = split.stubs;
@@ -565,7 +566,8 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
          std::to_string(counts[2]) + " 2-triangles, " + std::to_string(false2) + " false 2-triangles ignored), " +
          std::to_string(n_segments) + " skeleton segments incl. " + std::to_string(branches) + " branches" +
          m.secs(t_skel) + "; split into " + std::to_string(parts) + " parts" +
-         (in_place ? " in place" : " by a sweep") + m.secs(t_all - t_skel));
+         (in_place ? " in place" : " by a sweep" + (refused.empty() ? "" : " (" + refused + ")")) +
+         m.secs(t_all - t_skel));
   return res;
 }
 
