@@ -127,6 +127,16 @@ double signed_area(const Ring& r) {
   return a / 2;
 }
 
+bool xy_less(const XY& a, const XY& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+
+// A closed ring rotated to start at its lexicographically smallest vertex:
+// the same face gives the same bytes whichever halfedge CGAL starts at.
+void start_at_smallest(Ring& r) {
+  r.pop_back();
+  std::rotate(r.begin(), std::min_element(r.begin(), r.end(), xy_less), r.end());
+  r.push_back(r.front());
+}
+
 // Splits the closed walk of a CCB into simple loops at repeated vertices.
 void ccb_loops(const Model& m, Ccb first, std::vector<Ring>& out) {
   {
@@ -145,6 +155,7 @@ void ccb_loops(const Model& m, Ccb first, std::vector<Ring>& out) {
         do r.push_back(m.to_global(c->source()->point()));
         while (++c != first);
         r.push_back(r.front());
+        start_at_smallest(r);
         out.push_back(std::move(r));
         return;
       }
@@ -157,6 +168,7 @@ void ccb_loops(const Model& m, Ccb first, std::vector<Ring>& out) {
     r.reserve(stack.size() - from + 1);
     for (size_t i = from; i < stack.size(); ++i) r.push_back(m.to_global(stack[i]->point()));
     r.push_back(r.front());
+    start_at_smallest(r);
     if (r.size() >= 4) out.push_back(std::move(r));
   };
   Ccb c = first;
@@ -206,6 +218,8 @@ MultiPolygon Model::face_polygons(Arrangement::Face_const_handle f) const {
   std::vector<Ring> loops;
   if (f->has_outer_ccb()) ccb_loops(*this, f->outer_ccb(), loops);
   for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) ccb_loops(*this, *h, loops);
+  // shells and holes in the order of their first vertex, not CGAL's
+  std::sort(loops.begin(), loops.end(), [](const Ring& a, const Ring& b) { return xy_less(a[0], b[0]); });
   MultiPolygon shells;
   std::vector<Ring> holes;
   for (Ring& r : loops) {
@@ -604,6 +618,10 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
   std::vector<FacePlan> plans;
   std::unordered_set<const void*> seen_faces;
   FlatU64Set pairs;
+  // splits times edges of a face above which the sweep is used (Cambridge's
+  // largest road face: ~1e8; the generated towns' at most ~1e6)
+  constexpr double kMaxSplitCost = 2e7;
+  double max_cost = 0;
   for (size_t i = 0; i < segs.size();) {
     poll();
     const Arrangement::Face_handle f = segs[i].fh;
@@ -765,6 +783,41 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
     }
     for (size_t e = 0; e < n_new; ++e)
       if (!bridge[e] && !used[e]) throw std::logic_error("S2.5 in place: a segment was not ordered");
+    // First the segments that join two pieces (a new point, or another
+    // boundary cycle: a hole becomes part of the outer boundary), then the
+    // ones that close a cycle and split the face. A split moves every hole
+    // the face still has into whichever part contains it, at a cost of the
+    // part's boundary per hole: on a road face with thousands of blocks as
+    // holes that made splitting quadratic; joined first, few holes remain.
+    {
+      std::vector<int32_t> uf(plan.nodes.size());
+      std::iota(uf.begin(), uf.end(), 0);
+      auto find = [&](int32_t x) {
+        while (uf[x] != x) x = uf[x] = uf[uf[x]];
+        return x;
+      };
+      for (const auto& cy : cycles)
+        for (int32_t v : cy) uf[find(v)] = find(cy.front());
+      std::vector<FacePlan::Edge> joins, closes;
+      for (const FacePlan::Edge& e : plan.edges) {
+        const int32_t a = find(e.u), b = find(e.w);
+        if (a != b)
+          uf[a] = b, joins.push_back(e);
+        else
+          closes.push_back(e);
+      }
+      // Each split walks the boundary of one of its two parts (CGAL picks
+      // it by direction, not by size): many splits of a long boundary, as on
+      // Cambridge's road faces (thousands of holes, 15,000 parts), are
+      // quadratic; the sweep is the faster way there.
+      const double cost = double(closes.size()) * double(check.size());
+      max_cost = std::max(max_cost, cost);
+      if (cost > kMaxSplitCost)
+        return refuse(std::to_string(closes.size()) + " splits of a face of " + std::to_string(check.size()) +
+                      " edges");
+      plan.edges = std::move(joins);
+      plan.edges.insert(plan.edges.end(), closes.begin(), closes.end());
+    }
     plans.push_back(std::move(plan));
     i = j;
   }
@@ -823,6 +876,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
     }
     out.stubs += plan.stubs;
   }
+  stat("S25_max_split_cost", max_cost);
   stat("seconds_S25_check", t_plan);
   stat("seconds_S25_insert", sw.seconds() - t_plan);
   return true;
