@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <unordered_map>
 
 namespace ppc {
@@ -10,15 +11,19 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
   Stopwatch sw;
   AssignStats st;
   const size_t n = m.faces.size();
-  // Adjacency with shared boundary length (metres), summed over edges.
-  std::vector<std::unordered_map<int32_t, double>> adj(n);
+  // Adjacency with shared boundary length, summed over edges in whole
+  // nanometres: integer sums do not depend on the order of the edges (a
+  // sum of doubles does in its last bits, and so could a tie), so the
+  // same faces and edges give the same assignment however the arrangement
+  // was built.
+  std::vector<std::unordered_map<int32_t, int64_t>> adj(n);
   size_t seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
     if ((++seen & 4095) == 0) m.poll();
     int32_t a = e->face()->data().info, b = e->twin()->face()->data().info;
     if (a < 0 || b < 0 || a == b) continue;
     XY p = m.to_global(e->source()->point()), q = m.to_global(e->target()->point());
-    double len = std::hypot(p.x - q.x, p.y - q.y);
+    const int64_t len = std::llround(std::hypot(p.x - q.x, p.y - q.y) * 1e9);
     adj[a][b] += len;
     adj[b][a] += len;
   }
@@ -39,7 +44,7 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
       todo.push_back(static_cast<int32_t>(i));
   }
   std::vector<std::pair<int32_t, int32_t>> decided;
-  std::unordered_map<int32_t, double> sum;
+  std::unordered_map<int32_t, int64_t> sum;
   while (!todo.empty()) {
     m.poll();
     decided.clear();
@@ -55,7 +60,7 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
         continue;
       }
       int32_t best = -1;
-      double best_len = -1;
+      int64_t best_len = -1;
       bool tie = false;
       for (auto& [c, len] : sum) {
         if (len > best_len || (len == best_len && rank[c] < rank[best])) {
@@ -88,6 +93,10 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
            std::to_string(st.rounds) + " rounds" + m.secs(t1));
     return st;
   }
+  // by M1 face (the id the anomaly shows), not by index: parts of a split
+  // face get their indices in the order the split made them
+  std::stable_sort(todo.begin(), todo.end(),
+                   [&](int32_t a, int32_t b) { return m.faces[a].source_id < m.faces[b].source_id; });
   for (int32_t f : todo) {
     const FaceInfo& info = m.faces[f];
     m.add_anomaly("face_unassigned", info.parcel >= 0 ? m.parcels[info.parcel].id : std::string(), f, {},

@@ -207,6 +207,7 @@ int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
                                       : ppc::Branches::ClosestPoint;
     opt.branches_at_postcode_boundaries_only = o->branches_at_postcode_boundaries_only != 0;
     opt.keep_triangles = o->keep_triangles != 0;
+    opt.split_in_place = o->force_sweep == 0;
     ppc::SkeletonResult r = ppc::skeletonize(m, opt);
     ppc::WkbWriter w(m.srid);
     ctx->skeleton.clear();

@@ -75,8 +75,17 @@ MergeResult merge(Model& m) {
   }
   m.poll();
   // Per region (postcode set): counts and Q over its faces.
+  // Q from the number of faces per round (sum n_i / sqrt(i + 1) in round
+  // order): the same faces in any order give the same bits.
   std::map<int32_t, Region> by_code;
-  double q_sum = 0;
+  std::map<int32_t, std::vector<int64_t>> rounds_of;  // code -> faces per iteration
+  std::vector<int64_t> rounds;
+  auto q_of = [](const std::vector<int64_t>& per_round) {
+    double q = 0;
+    for (size_t i = 0; i < per_round.size(); ++i)
+      if (per_round[i]) q += double(per_round[i]) / std::sqrt(double(i) + 1.0);
+    return q;
+  };
   for (size_t i = 0; i < n; ++i) {
     const FaceInfo& f = m.faces[i];
     Region& r = by_code[f.code];
@@ -84,10 +93,15 @@ MergeResult merge(Model& m) {
     ++r.faces;
     if (f.iteration == 0) ++r.addressed;
     if (f.iteration > 0) ++r.assigned;
-    r.q += face_quality(f);
-    q_sum += face_quality(f);
+    if (f.code < 0 || f.iteration < 0) continue;  // counts 0 (face_quality)
+    std::vector<int64_t>& rr = rounds_of[f.code];
+    const size_t it = static_cast<size_t>(f.iteration);
+    if (rr.size() <= it) rr.resize(it + 1, 0);
+    if (rounds.size() <= it) rounds.resize(it + 1, 0);
+    ++rr[it], ++rounds[it];
   }
-  res.map_q = n ? q_sum / double(n) : 0;
+  for (auto& [code, rr] : rounds_of) by_code[code].q = q_of(rr);
+  res.map_q = n ? q_of(rounds) / double(n) : 0;
   // The loops of each part (union-find root), in the order found.
   struct Loop {
     Ring ring;    // global coordinates, from its smallest vertex
@@ -126,10 +140,15 @@ MergeResult merge(Model& m) {
       l.area = 0;
       size_t lo = 0;
       XY lo_xy = approx_xy(lp[0]->point());
-      for (size_t i = 0; i < lp.size(); ++i) {
-        const XY p = approx_xy(lp[i]->point()), q = approx_xy(lp[(i + 1) % lp.size()]->point());
-        l.area += p.x * q.y - q.x * p.y;
+      for (size_t i = 1; i < lp.size(); ++i) {
+        const XY p = approx_xy(lp[i]->point());
         if (p.x < lo_xy.x || (p.x == lo_xy.x && p.y < lo_xy.y)) lo = i, lo_xy = p;
+      }
+      // summed from the smallest vertex, as the ring starts there
+      for (size_t k = 0; k < lp.size(); ++k) {
+        const XY p = approx_xy(lp[(lo + k) % lp.size()]->point()),
+                 q = approx_xy(lp[(lo + k + 1) % lp.size()]->point());
+        l.area += p.x * q.y - q.x * p.y;
       }
       l.area /= 2;
       l.ring.reserve(lp.size() + 1);
@@ -139,6 +158,9 @@ MergeResult merge(Model& m) {
     }
   }
   m.poll();
+  // The area of a region: its loops' areas (local units) added in the order
+  // of their first vertex, not in the order the walks found them.
+  std::unordered_map<Region*, std::vector<std::pair<XY, double>>> loop_areas;
   // One part: its shells (normally one) and its holes.
   for (int32_t part : part_order) {
     std::vector<Loop>& ls = parts[part];
@@ -146,15 +168,13 @@ MergeResult merge(Model& m) {
     ++r.parts;
     MultiPolygon shells;
     std::vector<Ring> holes;
-    double area = 0;
     for (Loop& l : ls) {
-      area += l.area;
+      loop_areas[&r].push_back({l.ring[0], l.area});
       if (l.area > 0)
         shells.push_back(Polygon{std::move(l.ring), {}});
       else
         holes.push_back(std::move(l.ring));
     }
-    r.area += area * m.snap * m.snap;
     attach_holes(shells, holes);  // (shells is never empty: a part has an outer boundary)
     for (Polygon& p : shells) {
       std::sort(p.holes.begin(), p.holes.end(), [](const Ring& a, const Ring& b) {
@@ -166,6 +186,15 @@ MergeResult merge(Model& m) {
   }
   m.poll();
   decltype(parts)().swap(parts);
+  for (auto& [r, la] : loop_areas) {
+    std::sort(la.begin(), la.end(), [](const auto& a, const auto& b) {
+      return std::tie(a.first.x, a.first.y, a.second) < std::tie(b.first.x, b.first.y, b.second);
+    });
+    double area = 0;
+    for (const auto& x : la) area += x.second;
+    r->area = area * m.snap * m.snap;
+  }
+  decltype(loop_areas)().swap(loop_areas);
   m.poll();
   // Sorted by postcode set; the unassigned region (-1) last.
   std::vector<Region> out;

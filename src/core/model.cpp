@@ -233,18 +233,32 @@ MultiPolygon Model::face_polygons(Arrangement::Face_const_handle f) const {
 }
 
 double Model::face_area(Arrangement::Face_const_handle f) const {
-  // Shoelace in local grid units (small numbers, little cancellation).
+  // Shoelace in local grid units (small numbers, little cancellation), each
+  // boundary cycle summed from its smallest vertex and the cycles added in
+  // the order of those vertices: the last bits do not depend on where CGAL
+  // starts a cycle or in which order it keeps the holes.
   auto ccb_area = [](Ccb first) {
+    Ccb start = first, c = first;
+    XY lo = approx_xy(first->source()->point());
+    while (++c != first) {
+      const XY p = approx_xy(c->source()->point());
+      if (xy_less(p, lo)) lo = p, start = c;
+    }
     double a = 0;
-    Ccb c = first;
+    c = start;
     do {
       const XY p = approx_xy(c->source()->point()), q = approx_xy(c->target()->point());
       a += p.x * q.y - q.x * p.y;
-    } while (++c != first);
-    return a / 2;
+    } while (++c != start);
+    return std::make_pair(lo, a / 2);
   };
-  double a = f->has_outer_ccb() ? ccb_area(f->outer_ccb()) : 0;
-  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) a += ccb_area(*h);
+  if (f->number_of_inner_ccbs() == 0) return f->has_outer_ccb() ? ccb_area(f->outer_ccb()).second * snap * snap : 0;
+  std::vector<std::pair<XY, double>> parts;
+  if (f->has_outer_ccb()) parts.push_back(ccb_area(f->outer_ccb()));
+  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) parts.push_back(ccb_area(*h));
+  std::sort(parts.begin(), parts.end(), [](const auto& x, const auto& y) { return xy_less(x.first, y.first); });
+  double a = 0;
+  for (const auto& p : parts) a += p.second;
   return a * snap * snap;
 }
 
@@ -615,6 +629,20 @@ std::vector<bool> bridges(size_t n_nodes, const std::vector<std::array<int32_t, 
 bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out) {
   out = SplitOutcome{};
   Stopwatch sw;
+  // Only on an arrangement whose every vertex is a pair of doubles: with a
+  // constructed crossing point anywhere (M1 noded crossings) the sweep is
+  // used, which rebuilds and traces everything exactly.
+  {
+    size_t k = 0;
+    XY p;
+    for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
+      if ((++k & 4095) == 0) poll();
+      if (!exact_double(v->point(), p)) {
+        out.refused = "the arrangement has constructed crossing points";
+        return false;
+      }
+    }
+  }
   std::vector<FacePlan> plans;
   std::unordered_set<const void*> seen_faces;
   FlatU64Set pairs;

@@ -13,6 +13,7 @@ void assign_face_ids(Model& m) {
     bool no_parcel;
     const std::string* parcel;
     double minx, miny, area;
+    double nx, ny;  // the vertex after (minx, miny) on the outer boundary: two faces never share both
     int32_t info;
   };
   static const std::string none;
@@ -24,22 +25,22 @@ void assign_face_ids(Model& m) {
     int32_t fi = f->data().info;
     if (fi < 0) continue;
     const FaceInfo& info = m.faces[fi];
-    double minx = 0, miny = 0;
+    double minx = 0, miny = 0, nx = 0, ny = 0;
     bool first = true;
     if (f->has_outer_ccb()) {
       auto c = f->outer_ccb(), e = c;
       do {
-        const XY a = approx_xy(c->source()->point());
-        const double x = a.x, y = a.y;
-        if (first || x < minx || (x == minx && y < miny)) minx = x, miny = y, first = false;
+        const XY a = approx_xy(c->source()->point()), b = approx_xy(c->target()->point());
+        if (first || std::tie(a.x, a.y, b.x, b.y) < std::tie(minx, miny, nx, ny))
+          minx = a.x, miny = a.y, nx = b.x, ny = b.y, first = false;
       } while (++c != e);
     }
     const std::string* pid = info.parcel >= 0 ? &m.parcels[info.parcel].id : &none;
-    keys.push_back({info.parcel < 0, pid, minx, miny, m.face_area(f), fi});
+    keys.push_back({info.parcel < 0, pid, minx, miny, m.face_area(f), nx, ny, fi});
   }
   std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-    return std::tie(a.no_parcel, *a.parcel, a.minx, a.miny, a.area, a.info) <
-           std::tie(b.no_parcel, *b.parcel, b.minx, b.miny, b.area, b.info);
+    return std::tie(a.no_parcel, *a.parcel, a.minx, a.miny, a.area, a.nx, a.ny, a.info) <
+           std::tie(b.no_parcel, *b.parcel, b.minx, b.miny, b.area, b.nx, b.ny, b.info);
   });
   m.poll();
   for (size_t i = 0; i < keys.size(); ++i) m.faces[keys[i].info].id = static_cast<int32_t>(i + 1);

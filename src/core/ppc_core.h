@@ -69,6 +69,7 @@ typedef struct ppc_skeleton_options {
   int branches;            /* 0 none, 1 shortest triangle edge, 2 closest skeleton point */
   int branches_at_postcode_boundaries_only;
   int keep_triangles;
+  int force_sweep; /* 1: split the faces by one sweep even where in place works (tests) */
 } ppc_skeleton_options;
 
 int ppc_run_skeletonize(ppc_ctx *ctx, const ppc_skeleton_options *opt);

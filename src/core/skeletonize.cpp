@@ -529,7 +529,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   // one sweep over everything (split_faces clears the arrangement, so the
   // handles in news are not used there).
   Model::SplitOutcome split;
-  const bool in_place = opt.split_in_place && m.split_faces_in_place(news, split);
+  const bool in_place = (opt.split_in_place || news.empty()) && m.split_faces_in_place(news, split);
   const std::string refused = split.refused;
   if (!in_place) split = m.split_faces(news);
   std::vector<Model::NewSegment>().swap(news);

@@ -706,6 +706,10 @@ inline Run run_case(const Case& c, bool reversed) {
     put(d, r.face_id), put(d, r.parcel_id ? r.parcel_id : "-"), put(d, r.culture ? r.culture : "-"), put(d, set);
     put(d, origin), put(d, r.iteration), put(d, r.parent), put(d, r.source_face_id), put(d, r.q), put(d, r.area);
     put(d, r.wkb, r.wkb_len);
+    if (verbose() && !g.polygons.empty() && !g.polygons[0].shell.empty())
+      std::fprintf(stderr, "  face %d %s %s iteration %d source %d area %.17g from (%g %g), %zu points\n", r.face_id,
+                   r.parcel_id ? r.parcel_id : "-", set.c_str(), r.iteration, r.source_face_id, r.area,
+                   g.polygons[0].shell[0].x, g.polygons[0].shell[0].y, g.polygons[0].shell.size());
   }
   if (n_faces != static_cast<size_t>(m1_faces) && !c.skeletonize && !c.split_multi)
     return fail("faces appeared without M2 or a split", n_faces);
@@ -841,8 +845,10 @@ inline Run run_case(const Case& c, bool reversed) {
     double val;
     ppc_stat_get(ctx, i, &name, &val);
     if (!name || !name[0] || !std::isfinite(val) || val < 0) return fail("bad statistic", i);
-    // timings (seconds_*, max_poll_gap_*) differ from run to run
-    const bool timing = std::strncmp(name, "seconds", 7) == 0 || std::strncmp(name, "max_poll_gap", 12) == 0;
+    // timings (seconds_*, max_poll_gap_*) differ from run to run; how S2.5
+    // split the faces (split_in_place, S25_*) differs between its two ways
+    const bool timing = std::strncmp(name, "seconds", 7) == 0 || std::strncmp(name, "max_poll_gap", 12) == 0 ||
+                        std::strcmp(name, "split_in_place") == 0 || std::strncmp(name, "S25_", 4) == 0;
     if (!timing) put(d, name), put(d, val);
     if (verbose() && val != 0 && !timing) std::fprintf(stderr, "  %s = %g\n", name, val);
   }
@@ -857,7 +863,8 @@ inline Run run_case(const Case& c, bool reversed) {
 
 // fuzz_pipeline: decode, run; with bit 7 of b0, run again on the reversed
 // rows and demand the same output (README: "the same rows in any order give
-// byte-identical output").
+// byte-identical output"); with M2, run again with S2.5 by the sweep and
+// demand the same output as in place.
 inline std::string check_pipeline(const uint8_t* data, size_t size) {
   Case c = decode(data, size);
   Run a = run_case(c, false);
@@ -875,6 +882,33 @@ inline std::string check_pipeline(const uint8_t* data, size_t size) {
                      b.dump.substr(from, 160).c_str());
       }
       return "reversed rows give a different output";
+    }
+  }
+  if (c.skeletonize && !c.cancel && a.complete) {
+    // S2.5 in place and by the sweep: the same faces, edges and regions
+    Case s = c;
+    s.opt.force_sweep = 1;
+    Run b = run_case(s, false);
+    if (!b.violation.empty()) return "S2.5 by the sweep: " + b.violation;
+    if (!b.complete) return "S2.5 by the sweep: a step failed that passed in place";
+    if (a.dump != b.dump) {
+      if (verbose()) {
+        size_t i = 0;
+        while (i < a.dump.size() && i < b.dump.size() && a.dump[i] == b.dump[i]) ++i;
+        size_t from = i > 80 ? i - 80 : 0;
+        auto shown = [&](const std::string& d) {
+          std::string out;
+          char buf[8];
+          for (unsigned char ch : d.substr(from, 160)) {
+            if (ch >= 32 && ch < 127) out += char(ch);
+            else std::snprintf(buf, sizeof buf, "\\x%02x", ch), out += buf;
+          }
+          return out;
+        };
+        std::fprintf(stderr, "first difference at byte %zu:\n  %s\n  %s\n", i, shown(a.dump).c_str(),
+                     shown(b.dump).c_str());
+      }
+      return "S2.5 in place and by the sweep give different output";
     }
   }
   return {};

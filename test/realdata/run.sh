@@ -119,6 +119,8 @@ pipeline() {
             round((stats->>'seconds_S2')::numeric, 2), round((stats->>'seconds_S25')::numeric, 2),
             round((stats->>'seconds_M3')::numeric, 2), round((stats->>'seconds_M4')::numeric, 2),
             round((stats->>'seconds_total')::numeric, 2)) FROM ppc.map WHERE name = '$map'"
+  fact "$1: S2.5 in place (1) or by a sweep (0) / largest splits x edges of a face in place" \
+    "SELECT concat_ws(' / ', stats->>'split_in_place', coalesce(stats->>'S25_max_split_cost', '-')) FROM ppc.map WHERE name = '$map'"
   fact "$1: faces / infrastructure faces / parts / branches / regions / disjoint regions / Q" \
     "SELECT concat_ws(' / ', stats->>'faces', stats->>'infrastructure_faces', stats->>'infrastructure_parts', stats->>'branches',
             stats->>'regions', stats->>'regions_with_several_parts', round(q::numeric, 4)) FROM ppc.map WHERE name = '$map'"
