@@ -48,6 +48,15 @@ void grid(Loader& l) {
   add_parcel(l, "d", 75, 75, {"1000AE"});
 }
 
+// A town loaded (M1) with its ids frozen, ready for M2.
+void load_town(Model& m, void (*town)(Loader&)) {
+  Loader l(m);
+  town(l);
+  l.build();
+  assign_face_ids(m);
+  freeze_source_ids(m);
+}
+
 double infra_area(const Model& m) {
   double a = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
@@ -94,11 +103,7 @@ TEST(Skeletonize, GridWithHolesAllOptions) {
     for (Branches b : {Branches::ClosestPoint, Branches::ShortestEdge, Branches::None})
       for (double spacing : {0.0, 15.0}) {
         Model m;
-        Loader l(m);
-        grid(l);
-        l.build();
-        assign_face_ids(m);
-        freeze_source_ids(m);
+        load_town(m, grid);
         SkeletonOptions opt;
         opt.junctions = j;
         opt.branches = b;
@@ -350,11 +355,7 @@ TEST(Skeletonize, InPlaceSplitEqualsTheSweep) {
         size_t edges[2], faces[2];
         for (int in_place = 0; in_place < 2; ++in_place) {
           Model m;
-          Loader l(m);
-          town == 0 ? grid(l) : street(l);
-          l.build();
-          assign_face_ids(m);
-          freeze_source_ids(m);
+          load_town(m, town == 0 ? grid : street);
           SkeletonOptions opt;
           opt.branches = b;
           opt.steiner_spacing = spacing;
