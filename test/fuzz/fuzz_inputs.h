@@ -865,6 +865,26 @@ inline Run run_case(const Case& c, bool reversed) {
 // rows and demand the same output (README: "the same rows in any order give
 // byte-identical output"); with M2, run again with S2.5 by the sweep and
 // demand the same output as in place.
+// With PPC_FUZZ_VERBOSE: where two dumps first differ (bytes escaped).
+inline void show_difference(const std::string& a, const std::string& b) {
+  if (!verbose()) return;
+  size_t i = 0;
+  while (i < a.size() && i < b.size() && a[i] == b[i]) ++i;
+  const size_t from = i > 80 ? i - 80 : 0;
+  auto shown = [&](const std::string& d) {
+    std::string out;
+    char buf[8];
+    for (unsigned char ch : d.substr(from, 160)) {
+      if (ch >= 32 && ch < 127)
+        out += char(ch);
+      else
+        std::snprintf(buf, sizeof buf, "\\x%02x", ch), out += buf;
+    }
+    return out;
+  };
+  std::fprintf(stderr, "first difference at byte %zu:\n  %s\n  %s\n", i, shown(a).c_str(), shown(b).c_str());
+}
+
 inline std::string check_pipeline(const uint8_t* data, size_t size) {
   Case c = decode(data, size);
   Run a = run_case(c, false);
@@ -874,13 +894,7 @@ inline std::string check_pipeline(const uint8_t* data, size_t size) {
     if (!b.violation.empty()) return "reversed rows: " + b.violation;
     if (a.complete != b.complete) return "reversed rows: a step failed in one order only";
     if (a.dump != b.dump) {
-      if (verbose()) {
-        size_t i = 0;
-        while (i < a.dump.size() && i < b.dump.size() && a.dump[i] == b.dump[i]) ++i;
-        size_t from = i > 80 ? i - 80 : 0;
-        std::fprintf(stderr, "first difference at byte %zu:\n  %s\n  %s\n", i, a.dump.substr(from, 160).c_str(),
-                     b.dump.substr(from, 160).c_str());
-      }
+      show_difference(a.dump, b.dump);
       return "reversed rows give a different output";
     }
   }
@@ -892,22 +906,7 @@ inline std::string check_pipeline(const uint8_t* data, size_t size) {
     if (!b.violation.empty()) return "S2.5 by the sweep: " + b.violation;
     if (!b.complete) return "S2.5 by the sweep: a step failed that passed in place";
     if (a.dump != b.dump) {
-      if (verbose()) {
-        size_t i = 0;
-        while (i < a.dump.size() && i < b.dump.size() && a.dump[i] == b.dump[i]) ++i;
-        size_t from = i > 80 ? i - 80 : 0;
-        auto shown = [&](const std::string& d) {
-          std::string out;
-          char buf[8];
-          for (unsigned char ch : d.substr(from, 160)) {
-            if (ch >= 32 && ch < 127) out += char(ch);
-            else std::snprintf(buf, sizeof buf, "\\x%02x", ch), out += buf;
-          }
-          return out;
-        };
-        std::fprintf(stderr, "first difference at byte %zu:\n  %s\n  %s\n", i, shown(a.dump).c_str(),
-                     shown(b.dump).c_str());
-      }
+      show_difference(a.dump, b.dump);
       return "S2.5 in place and by the sweep give different output";
     }
   }
