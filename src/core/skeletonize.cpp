@@ -480,7 +480,6 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
             [&](auto a, auto b) { return m.faces[a->data().info].id < m.faces[b->data().info].id; });
 
   std::vector<Seg> segs;
-  std::vector<int32_t> segs_face;
   std::vector<Arrangement::Face_handle> segs_fh;
   std::vector<Arrangement::Vertex_handle> verts;
   size_t triangles = 0, branches = 0, false2 = 0, skipped = 0;
@@ -498,7 +497,6 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
     branches += fs.branches;
     false2 += fs.false2;
     for (int i = 0; i < 4; ++i) counts[i] += fs.counts[i];
-    segs_face.resize(segs.size(), fi);
     segs_fh.resize(segs.size(), infra[k]);
     for (size_t i = first; i < segs.size(); ++i) {
       const Seg& s = segs[i];
@@ -513,7 +511,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   for (size_t i = 0; i < segs.size(); ++i) {
     const Seg& g = segs[i];
     Model::NewSegment n{g.a.vertex >= 0 ? verts[g.a.vertex]->point() : Point(g.a.p.x, g.a.p.y),
-                        g.b.vertex >= 0 ? verts[g.b.vertex]->point() : Point(g.b.p.x, g.b.p.y), segs_face[i],
+                        g.b.vertex >= 0 ? verts[g.b.vertex]->point() : Point(g.b.p.x, g.b.p.y), segs_fh[i]->data().info,
                         EdgeKind::Skeleton};
     if (g.a.vertex >= 0) n.va = verts[g.a.vertex];
     if (g.b.vertex >= 0) n.vb = verts[g.b.vertex];
