@@ -58,6 +58,8 @@ for n in $sizes; do
   printf '| %s | M1-M4 ppc_build_map (stored) | %.2f | %.0f | %s |\n' "$actual" "$dt" "$(echo "$actual / $dt" | awk '{printf "%f", $1/$3}')" "$hwm" >>"$out"
   core=$(psql -XAt -c "SELECT round(((stats->>'seconds_L1')::numeric + (stats->>'seconds_L2')::numeric + coalesce((stats->>'seconds_S2')::numeric, 0) + coalesce((stats->>'seconds_S25')::numeric, 0) + (stats->>'seconds_M3')::numeric + (stats->>'seconds_M4')::numeric), 2) || ' s (L1 ' || round((stats->>'seconds_L1')::numeric, 2) || ', L2 ' || round((stats->>'seconds_L2')::numeric, 2) || ', S2 ' || round((stats->>'seconds_S2')::numeric, 2) || ', S2.5 ' || round((stats->>'seconds_S25')::numeric, 2) || ', M3 ' || round((stats->>'seconds_M3')::numeric, 2) || ', M4 ' || round((stats->>'seconds_M4')::numeric, 2) || ')' FROM ppc.map WHERE name = 'b$n'")
   echo "| $actual | of which in the core | $core | | |" >>"$out"
+  built=$(psql -XAt -c "SELECT round((stats->>'seconds_build')::numeric, 2) FROM ppc.map WHERE name = 'b$n'")
+  echo "| $actual | of which before storing (read, M1-M4, rows made) | $built | | |" >>"$out"
 done
 
 # growth exponents between consecutive sizes
@@ -117,5 +119,47 @@ SQL
   echo "| bare GiST: SELECT postcode FROM ppc.map_region WHERE ST_Intersects(...) | $t_gist |"
   printf '| ppc_locate_many(%s parcel points), first call (builds the grid) | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt" 'BEGIN{print n/t}')"
   printf '| ppc_locate_many(%s parcel points), next call | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt_warm" 'BEGIN{print n/t}')"
+} >>"$out"
+# The floor of storing a map: the largest map's finished rows, copied to
+# plain tables first, inserted again (1) into tables like the schema's, whose
+# GiST and primary-key indexes are maintained row by row as ppc_build_map
+# stores; (2) the same without the GiST indexes; (3) into bare tables whose
+# indexes are built afterwards, in bulk (sorted GiST build).
+store_floor() { # variant -> seconds
+  psql -qXAt -v ON_ERROR_STOP=1 <<SQL | tail -1
+DROP TABLE IF EXISTS fl_face, fl_edge, fl_region;
+CREATE TABLE fl_face (LIKE ppc.map_face INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
+CREATE TABLE fl_edge (LIKE ppc.map_edge INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
+CREATE TABLE fl_region (LIKE ppc.map_region INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
+$([ "$1" = nogist ] && echo "DROP INDEX fl_face_geom_idx, fl_edge_geom_idx, fl_region_geom_idx;")
+CHECKPOINT;
+SELECT extract(epoch FROM clock_timestamp()) AS t0 \gset
+INSERT INTO fl_face SELECT * FROM src_face;
+INSERT INTO fl_edge SELECT * FROM src_edge;
+INSERT INTO fl_region SELECT * FROM src_region;
+$([ "$1" = bulk ] && echo "CREATE INDEX ON fl_face USING gist (geom); CREATE INDEX ON fl_edge USING gist (geom);
+CREATE INDEX ON fl_region USING gist (geom); CREATE INDEX ON fl_region (map, postcode);
+ALTER TABLE fl_face ADD PRIMARY KEY (map, face_id); ALTER TABLE fl_edge ADD PRIMARY KEY (map, edge_id);
+ALTER TABLE fl_region ADD PRIMARY KEY (map, region_id);")
+SELECT round((extract(epoch FROM clock_timestamp()) - :t0)::numeric, 2);
+SQL
+}
+psql -qX -v ON_ERROR_STOP=1 -c "CREATE TABLE src_face AS SELECT * FROM ppc.map_face WHERE map = 'b$big'" \
+  -c "CREATE TABLE src_edge AS SELECT * FROM ppc.map_edge WHERE map = 'b$big'" \
+  -c "CREATE TABLE src_region AS SELECT * FROM ppc.map_region WHERE map = 'b$big'"
+rows=$(psql -XAt -c "SELECT (SELECT count(*) FROM src_face) || ' faces, ' || (SELECT count(*) FROM src_edge) || ' edges, ' || (SELECT count(*) FROM src_region) || ' regions'")
+s_row=$(store_floor row)
+s_nogist=$(store_floor nogist)
+s_bulk=$(store_floor bulk)
+psql -qX -c "DROP TABLE fl_face, fl_edge, fl_region, src_face, src_edge, src_region"
+{
+  echo
+  echo "Storing the $big-parcel map's rows ($rows) again from plain tables, without running the core:"
+  echo
+  echo "| how | seconds |"
+  echo "|---|---:|"
+  echo "| indexes maintained row by row (GiST and primary keys, as ppc_build_map stores) | $s_row |"
+  echo "| the same without the GiST indexes | $s_nogist |"
+  echo "| bare tables, indexes built afterwards in bulk | $s_bulk |"
 } >>"$out"
 cat "$out"

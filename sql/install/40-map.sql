@@ -136,17 +136,41 @@ BEGIN
 END
 $ppc$;
 
-CREATE FUNCTION _ppc_build_map(
+-- The build in steps (src/pg/build_map.c): _ppc_build_map_run() runs M1-M4
+-- and keeps the result as the backend's pending build, returning its
+-- statistics; the _ppc_pending_*() functions return its rows, one per call
+-- (called in a target list they stream into INSERT without being
+-- materialized); _ppc_pending_release() frees it. A pending build is also
+-- freed when its (sub)transaction ends and by the next build.
+CREATE FUNCTION _ppc_build_map_run(
   edges regclass, parcels regclass, edge_geom_column name, parcel_id_column name, location_column name,
   culture_column name, postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[],
   steiner_spacing float8, false2_max_area float8, junctions text, branches text,
   branches_at_postcode_boundaries_only boolean, with_triangles boolean, skeletonize boolean, two_phase boolean,
-  split_multi boolean, OUT kind text, OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text,
-  OUT postcodes text[], OUT iteration integer, OUT left_face integer, OUT right_face integer,
-  OUT n_faces integer, OUT n_addressed integer, OUT n_assigned integer, OUT n_parts integer,
-  OUT q float8, OUT area float8, OUT wkb bytea, OUT region integer)
+  split_multi boolean, OUT stat text, OUT value float8)
 RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_build_map_raw' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+AS 'MODULE_PATHNAME', 'ppc_build_map_run' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+CREATE FUNCTION _ppc_pending_srid() RETURNS integer
+AS 'MODULE_PATHNAME', 'ppc_pending_srid' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+CREATE FUNCTION _ppc_pending_faces(
+  OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text, OUT postcodes text[],
+  OUT iteration integer, OUT q float8, OUT area float8, OUT region integer, OUT wkb bytea)
+RETURNS SETOF record
+AS 'MODULE_PATHNAME', 'ppc_pending_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 100000;
+CREATE FUNCTION _ppc_pending_edges(OUT id integer, OUT left_face integer, OUT right_face integer, OUT kind text,
+                                   OUT wkb bytea)
+RETURNS SETOF record
+AS 'MODULE_PATHNAME', 'ppc_pending_edges' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 250000;
+CREATE FUNCTION _ppc_pending_regions(
+  OUT id integer, OUT postcodes text[], OUT n_faces integer, OUT n_addressed integer, OUT n_assigned integer,
+  OUT n_parts integer, OUT q float8, OUT area float8, OUT wkb bytea)
+RETURNS SETOF record
+AS 'MODULE_PATHNAME', 'ppc_pending_regions' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 5000;
+CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT face_id integer, OUT wkb bytea)
+RETURNS SETOF record
+AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 100;
+CREATE FUNCTION _ppc_pending_release() RETURNS void
+AS 'MODULE_PATHNAME', 'ppc_pending_release' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- The name a build stores its map under: non-empty, and not a map of
 -- another role (the caller may replace only its own maps).
@@ -179,65 +203,64 @@ LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE
 AS $$
 DECLARE
   t0 timestamptz := clock_timestamp();
-  v_rows bigint;
+  t1 timestamptz;
+  v_stats jsonb;
+  v_q float8;
+  n_face bigint;
+  n_edge bigint;
+  n_region bigint;
+  n_anomaly bigint;
 BEGIN
   PERFORM _ppc_check_new_map_name(map_name, 'amsterdam-2015');
   -- The old map goes first; if the build below fails, the transaction (or
   -- the caller's savepoint) rolls this back and the old map is still there.
   DELETE FROM ppc.map m WHERE m.name = map_name;
-  -- One statement: the core's rows are materialized once and distributed to
-  -- the tables by data-modifying CTEs (no temporary table: creating one per
-  -- call grows the backend's caches by ~3 kB a call; and it is faster).
-  WITH r AS MATERIALIZED (
-    SELECT * FROM _ppc_build_map(edges, parcels, edge_geom_column, parcel_id_column, location_column,
-                                 culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes,
-                                 steiner_spacing, false2_max_area, junctions, branches,
-                                 branches_at_postcode_boundaries_only, false, skeletonize, two_phase, split_multi)
-  ), ins_map AS (
-    INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
-    SELECT map_name,
-           (SELECT ST_SRID(ST_GeomFromEWKB(x.wkb)) FROM r x WHERE x.kind = 'face' LIMIT 1),
-           edges::text, parcels::text,
-           jsonb_build_object('edge_geom_column', edge_geom_column, 'parcel_id_column', parcel_id_column,
-                              'location_column', location_column, 'culture_column', culture_column,
-                              'postcode_column', postcode_column, 'snap', snap, 'arc_tolerance', arc_tolerance,
-                              'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
-                              'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
-                              'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only,
-                              'skeletonize', skeletonize, 'two_phase', two_phase, 'split_multi', split_multi),
-           coalesce((SELECT jsonb_object_agg(x.parcel_id, x.q) FROM r x WHERE x.kind = 'stat'), '{}')
-             || jsonb_build_object('seconds_total', extract(epoch FROM clock_timestamp() - t0)),
-           coalesce((SELECT x.q FROM r x WHERE x.kind = 'stat' AND x.parcel_id = 'map_q'), 0)
-    RETURNING 1
-  ), ins_face AS (
-    INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area,
-                             region_id, geom)
-    SELECT map_name, f.id, f.parcel_id, f.source_face_id, f.origin, f.postcodes, f.iteration, f.q, f.area, f.region,
-           ST_GeomFromEWKB(f.wkb)
-    FROM r f WHERE f.kind = 'face'
-    RETURNING 1
-  ), ins_edge AS (
-    INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
-    SELECT map_name, e.id, e.left_face, e.right_face, e.origin, ST_GeomFromEWKB(e.wkb)
-    FROM r e WHERE e.kind = 'edge'
-    RETURNING 1
-  ), ins_region AS (
-    INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q,
-                               area, geom)
-    SELECT map_name, g.id, array_to_string(g.postcodes, ','), g.postcodes, g.n_faces, g.n_addressed, g.n_assigned,
-           g.n_parts, g.q, g.area, ST_GeomFromEWKB(g.wkb)
-    FROM r g WHERE g.kind = 'region'
-    RETURNING 1
-  ), ins_anomaly AS (
-    INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
-    SELECT map_name, a.origin, a.parcel_id, a.source_face_id, ST_GeomFromEWKB(a.wkb)
-    FROM r a WHERE a.kind = 'anomaly'
-    RETURNING 1
-  )
-  SELECT (SELECT count(*) FROM ins_map) + (SELECT count(*) FROM ins_face) + (SELECT count(*) FROM ins_edge)
-         + (SELECT count(*) FROM ins_region) + (SELECT count(*) FROM ins_anomaly)
-    INTO v_rows;
-  RAISE NOTICE 'ppc: map "%" stored in ppc.map_region', map_name;
+  SELECT coalesce(jsonb_object_agg(s.stat, s.value), '{}'), coalesce(max(s.value) FILTER (WHERE s.stat = 'map_q'), 0)
+    INTO v_stats, v_q
+    FROM _ppc_build_map_run(edges, parcels, edge_geom_column, parcel_id_column, location_column,
+                            culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes,
+                            steiner_spacing, false2_max_area, junctions, branches,
+                            branches_at_postcode_boundaries_only, false, skeletonize, two_phase, split_multi) s;
+  t1 := clock_timestamp();
+  -- The map row first: the row-level security policies of the other tables
+  -- let a role add rows only to an existing map of its own.
+  INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
+  VALUES (map_name, _ppc_pending_srid(), edges::text, parcels::text,
+          jsonb_build_object('edge_geom_column', edge_geom_column, 'parcel_id_column', parcel_id_column,
+                             'location_column', location_column, 'culture_column', culture_column,
+                             'postcode_column', postcode_column, 'snap', snap, 'arc_tolerance', arc_tolerance,
+                             'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
+                             'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
+                             'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only,
+                             'skeletonize', skeletonize, 'two_phase', two_phase, 'split_multi', split_multi),
+          v_stats || jsonb_build_object('seconds_build', extract(epoch FROM t1 - t0)), v_q);
+  -- The rows stream from the pending build: the row function sits in the
+  -- target list of a subquery (a value-per-call function there is called
+  -- once per row; in FROM it would be materialized first).
+  INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area,
+                           region_id, geom)
+  SELECT map_name, (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, (f).iteration, (f).q,
+         (f).area, (f).region, ST_GeomFromEWKB((f).wkb)
+  FROM (SELECT _ppc_pending_faces() AS f) x;
+  GET DIAGNOSTICS n_face = ROW_COUNT;
+  INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
+  SELECT map_name, (e).id, (e).left_face, (e).right_face, (e).kind, ST_GeomFromEWKB((e).wkb)
+  FROM (SELECT _ppc_pending_edges() AS e) x;
+  GET DIAGNOSTICS n_edge = ROW_COUNT;
+  INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q,
+                             area, geom)
+  SELECT map_name, (g).id, array_to_string((g).postcodes, ','), (g).postcodes, (g).n_faces, (g).n_addressed,
+         (g).n_assigned, (g).n_parts, (g).q, (g).area, ST_GeomFromEWKB((g).wkb)
+  FROM (SELECT _ppc_pending_regions() AS g) x;
+  GET DIAGNOSTICS n_region = ROW_COUNT;
+  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
+  SELECT map_name, (a).kind, (a).parcel_id, (a).face_id, ST_GeomFromEWKB((a).wkb)
+  FROM (SELECT _ppc_pending_anomalies() AS a) x;
+  GET DIAGNOSTICS n_anomaly = ROW_COUNT;
+  PERFORM _ppc_pending_release();
+  RAISE NOTICE 'ppc: map "%" stored: % faces, % edges, % regions, % anomalies%', map_name, n_face, n_edge, n_region,
+    n_anomaly, CASE WHEN current_setting('ppc.report_timings')::boolean
+                    THEN format(' (%s s)', round(extract(epoch FROM clock_timestamp() - t1)::numeric, 2)) ELSE '' END;
   RETURN QUERY
     SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom
     FROM ppc.map_region g WHERE g.map = map_name ORDER BY g.region_id;

@@ -1,13 +1,23 @@
 /*
- * ppc PostgreSQL layer: M1 to M4 in one call. _ppc_build_map() returns the
- * face map (faces and edges after the skeleton split, with postcodes and
- * iterations), the regions and the run's statistics as one row set, which
- * ppc_build_map() (SQL) stores in the ppc schema.
+ * ppc PostgreSQL layer: M1 to M4 in one call, and the rows of the result.
+ *
+ * ppc_build_map() (SQL) stores a map in four statements without copying
+ * its rows through a tuplestore:
+ *   1. _ppc_build_map_run() reads the input, runs M1-M4 and keeps the core
+ *      context as this backend's pending build; it returns the statistics;
+ *   2. INSERT ... SELECT FROM (SELECT _ppc_pending_faces()) streams the
+ *      faces one row per call (a value-per-call function in the target
+ *      list is not materialized), and likewise the edges, regions and
+ *      anomalies;
+ *   3. _ppc_pending_release() frees the pending build.
+ * A pending build left behind by an error (or by a caller that never
+ * releases it) is freed at the end of the transaction, and by the next
+ * _ppc_build_map_run() of the backend.
  */
 #include "ppc_pg.h"
 
-#include <math.h>
-
+#include "access/htup_details.h"
+#include "access/xact.h"
 #include "catalog/pg_type.h"
 #include "funcapi.h"
 #include "miscadmin.h"
@@ -16,26 +26,67 @@
 #include "utils/memutils.h"
 #include "utils/tuplestore.h"
 
-PPC_FUNCTION(ppc_build_map_raw);
+PPC_FUNCTION(ppc_build_map_run);
+PPC_FUNCTION(ppc_pending_srid);
+PPC_FUNCTION(ppc_pending_faces);
+PPC_FUNCTION(ppc_pending_edges);
+PPC_FUNCTION(ppc_pending_regions);
+PPC_FUNCTION(ppc_pending_anomalies);
+PPC_FUNCTION(ppc_pending_release);
 
-enum { C_KIND, C_ID, C_PARCEL, C_SOURCE, C_ORIGIN, C_POSTCODES, C_ITER, C_LEFT, C_RIGHT, C_NFACES, C_NADDR, C_NASSIGNED,
-       C_NPARTS, C_Q, C_AREA, C_WKB, C_REGION, C_NCOLS };
+/* The build whose rows are being stored (at most one per backend). */
+static ppc_ctx *pending = NULL;
+static SubTransactionId pending_subxact = InvalidSubTransactionId;
+static bool pending_callbacks = false;
 
-static void put(ReturnSetInfo *rsinfo, Datum *values, bool *nulls) {
-  tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
+/* The error path frees in a thread (as ppc_handle_reset does), so that an
+ * aborting transaction does not wait for the arrangement's free. */
+static void pending_discard(void) {
+  if (pending) {
+    ppc_ctx_discard(pending);
+    pending = NULL;
+  }
 }
 
-Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
+static void pending_at_xact_end(XactEvent event, void *arg) {
+  (void)arg;
+  switch (event) {
+    case XACT_EVENT_COMMIT:
+    case XACT_EVENT_PARALLEL_COMMIT:
+    case XACT_EVENT_ABORT:
+    case XACT_EVENT_PARALLEL_ABORT:
+    case XACT_EVENT_PREPARE:
+      pending_discard();
+      break;
+    default:
+      break;
+  }
+}
+
+/* A subtransaction that aborts takes the build made inside it along (a
+ * build made later than the aborting subtransaction began is inside it). */
+static void pending_at_subxact_abort(SubXactEvent event, SubTransactionId subxact, SubTransactionId parent,
+                                     void *arg) {
+  (void)parent;
+  (void)arg;
+  if (event == SUBXACT_EVENT_ABORT_SUB && pending && pending_subxact >= subxact) pending_discard();
+}
+
+static ppc_ctx *pending_or_error(void) {
+  if (pending == NULL)
+    ereport(ERROR, (errcode(ERRCODE_OBJECT_NOT_IN_PREREQUISITE_STATE),
+                    errmsg("ppc: no map build is pending in this transaction"),
+                    errhint("This is an internal function of ppc_build_map(); call ppc_build_map().")));
+  return pending;
+}
+
+Datum ppc_build_map_run(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcInputArgs a;
   ppc_skeleton_options o;
   bool do_skeleton, two_phase, split_multi;
   PpcHandle *h;
   size_t i, n;
-  Datum values[C_NCOLS];
-  bool nulls[C_NCOLS];
-  Datum k_face, k_edge, k_region, k_stat, k_anomaly;
-  MemoryContext row_ctx, old;
 
   InitMaterializedSRF(fcinfo, 0);
   ppc_read_input_args(fcinfo, &a);
@@ -55,6 +106,12 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
      * then branch only where the merged areas have different postcodes. */
     o.branches_at_postcode_boundaries_only = 1;
   }
+  if (!pending_callbacks) {
+    RegisterXactCallback(pending_at_xact_end, NULL);
+    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
+    pending_callbacks = true;
+  }
+  pending_discard(); /* one left by a failed build in a subtransaction */
 
   h = ppc_handle_new(a.snap);
   ppc_read_input(h, &a);
@@ -68,96 +125,140 @@ Datum ppc_build_map_raw(PG_FUNCTION_ARGS) {
   PPC_CALL(h, ppc_run_merge(h->ctx), NULL);
   ppc_debug_stats(h);
 
-  /* Each row's values are made in row_ctx, which is reset once the row is in
-   * the tuplestore (it copies them): the output of a large map no longer
-   * piles up in the query's memory (100 MB at 100,000 parcels). */
-  k_face = CStringGetTextDatum("face");
-  k_edge = CStringGetTextDatum("edge");
-  k_region = CStringGetTextDatum("region");
-  k_stat = CStringGetTextDatum("stat");
-  k_anomaly = CStringGetTextDatum("anomaly");
-  row_ctx = AllocSetContextCreate(CurrentMemoryContext, "ppc output row", ALLOCSET_DEFAULT_SIZES);
-  old = MemoryContextSwitchTo(row_ctx);
-  n = ppc_face_count(h->ctx);
-  for (i = 0; i < n; ++i) {
-    ppc_face_row r;
-    memset(nulls, true, sizeof nulls);
-    if ((i & 4095) == 0) CHECK_FOR_INTERRUPTS();
-    ppc_face_get(h->ctx, i, &r);
-    values[C_KIND] = k_face, nulls[C_KIND] = false;
-    values[C_ID] = Int32GetDatum(r.face_id), nulls[C_ID] = false;
-    if (r.parcel_id) values[C_PARCEL] = CStringGetTextDatum(r.parcel_id), nulls[C_PARCEL] = false;
-    values[C_SOURCE] = Int32GetDatum(r.source_face_id), nulls[C_SOURCE] = false;
-    values[C_ORIGIN] = CStringGetTextDatum(r.origin), nulls[C_ORIGIN] = false;
-    if (r.n_postcodes > 0) values[C_POSTCODES] = ppc_text_array(r.postcodes, r.n_postcodes), nulls[C_POSTCODES] = false;
-    if (r.iteration >= 0) values[C_ITER] = Int32GetDatum(r.iteration), nulls[C_ITER] = false;
-    values[C_Q] = Float8GetDatum(r.q), nulls[C_Q] = false;
-    values[C_AREA] = Float8GetDatum(r.area), nulls[C_AREA] = false;
-    values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
-    if (r.region_id > 0) values[C_REGION] = Int32GetDatum(r.region_id), nulls[C_REGION] = false;
-    put(rsinfo, values, nulls);
-    MemoryContextReset(row_ctx);
-  }
-  n = ppc_edge_count(h->ctx);
-  for (i = 0; i < n; ++i) {
-    ppc_edge_row r;
-    memset(nulls, true, sizeof nulls);
-    if ((i & 4095) == 0) CHECK_FOR_INTERRUPTS();
-    ppc_edge_get(h->ctx, i, &r);
-    values[C_KIND] = k_edge, nulls[C_KIND] = false;
-    values[C_ID] = Int32GetDatum((int32)(i + 1)), nulls[C_ID] = false;
-    values[C_ORIGIN] = CStringGetTextDatum(r.kind), nulls[C_ORIGIN] = false;
-    values[C_LEFT] = Int32GetDatum(r.left_face), nulls[C_LEFT] = false;
-    values[C_RIGHT] = Int32GetDatum(r.right_face), nulls[C_RIGHT] = false;
-    values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
-    put(rsinfo, values, nulls);
-    MemoryContextReset(row_ctx);
-  }
-  n = ppc_region_count(h->ctx);
-  for (i = 0; i < n; ++i) {
-    ppc_region_row r;
-    memset(nulls, true, sizeof nulls);
-    ppc_region_get(h->ctx, i, &r);
-    values[C_KIND] = k_region, nulls[C_KIND] = false;
-    values[C_ID] = Int32GetDatum(r.region_id), nulls[C_ID] = false;
-    if (r.n_postcodes > 0) values[C_POSTCODES] = ppc_text_array(r.postcodes, r.n_postcodes), nulls[C_POSTCODES] = false;
-    values[C_NFACES] = Int32GetDatum(r.n_faces), nulls[C_NFACES] = false;
-    values[C_NADDR] = Int32GetDatum(r.n_addressed), nulls[C_NADDR] = false;
-    values[C_NASSIGNED] = Int32GetDatum(r.n_assigned), nulls[C_NASSIGNED] = false;
-    values[C_NPARTS] = Int32GetDatum(r.n_parts), nulls[C_NPARTS] = false;
-    values[C_Q] = Float8GetDatum(r.q), nulls[C_Q] = false;
-    values[C_AREA] = Float8GetDatum(r.area), nulls[C_AREA] = false;
-    values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
-    put(rsinfo, values, nulls);
-    MemoryContextReset(row_ctx);
-  }
   n = ppc_stat_count(h->ctx);
   for (i = 0; i < n; ++i) {
     const char *name;
     double v;
-    memset(nulls, true, sizeof nulls);
+    Datum values[2];
+    bool nulls[2] = {false, false};
     ppc_stat_get(h->ctx, i, &name, &v);
-    values[C_KIND] = k_stat, nulls[C_KIND] = false;
-    values[C_PARCEL] = CStringGetTextDatum(name), nulls[C_PARCEL] = false;
-    values[C_Q] = Float8GetDatum(v), nulls[C_Q] = false;
-    put(rsinfo, values, nulls);
-    MemoryContextReset(row_ctx);
+    values[0] = CStringGetTextDatum(name);
+    values[1] = Float8GetDatum(v);
+    tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
-  n = ppc_anomaly_count(h->ctx);
-  for (i = 0; i < n; ++i) {
-    ppc_anomaly_row r;
-    memset(nulls, true, sizeof nulls);
-    ppc_anomaly_get(h->ctx, i, &r);
-    values[C_KIND] = k_anomaly, nulls[C_KIND] = false;
-    values[C_ORIGIN] = CStringGetTextDatum(r.kind), nulls[C_ORIGIN] = false;
-    if (r.parcel_id) values[C_PARCEL] = CStringGetTextDatum(r.parcel_id), nulls[C_PARCEL] = false;
-    if (r.face_id > 0) values[C_SOURCE] = Int32GetDatum(r.face_id), nulls[C_SOURCE] = false;
-    if (r.wkb) values[C_WKB] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nulls[C_WKB] = false;
-    put(rsinfo, values, nulls);
-    MemoryContextReset(row_ctx);
-  }
-  MemoryContextSwitchTo(old);
-  MemoryContextDelete(row_ctx);
-  ppc_handle_free(h);
+  /* From here the transaction owns the context, not the call. */
+  pending = h->ctx;
+  pending_subxact = GetCurrentSubTransactionId();
+  h->ctx = NULL;
   return (Datum)0;
+}
+
+Datum ppc_pending_srid(PG_FUNCTION_ARGS) {
+  (void)fcinfo;
+  PG_RETURN_INT32(ppc_ctx_srid(pending_or_error()));
+}
+
+/* The first call of a value-per-call row function: n rows of the result
+ * type declared in SQL. */
+static FuncCallContext *rows_first_call(FunctionCallInfo fcinfo, size_t (*count)(const ppc_ctx *)) {
+  FuncCallContext *fc = SRF_FIRSTCALL_INIT();
+  MemoryContext old = MemoryContextSwitchTo(fc->multi_call_memory_ctx);
+  TupleDesc td;
+  if (get_call_result_type(fcinfo, NULL, &td) != TYPEFUNC_COMPOSITE)
+    ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: row function called in a wrong context")));
+  fc->tuple_desc = BlessTupleDesc(td);
+  fc->max_calls = count(pending_or_error());
+  MemoryContextSwitchTo(old);
+  return fc;
+}
+
+/* Row values are made in the caller's per-row memory (reset before the
+ * next call). */
+static Datum row_datum(FuncCallContext *fc, Datum *values, bool *nulls) {
+  if ((fc->call_cntr & 4095) == 0) CHECK_FOR_INTERRUPTS();
+  return HeapTupleGetDatum(heap_form_tuple(fc->tuple_desc, values, nulls));
+}
+
+Datum ppc_pending_faces(PG_FUNCTION_ARGS) {
+  FuncCallContext *fc;
+  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_face_count);
+  fc = SRF_PERCALL_SETUP();
+  if (fc->call_cntr < fc->max_calls) {
+    ppc_face_row r;
+    Datum v[10];
+    bool nl[10] = {false, true, false, false, true, true, false, false, true, false};
+    ppc_face_get(pending_or_error(), fc->call_cntr, &r);
+    v[0] = Int32GetDatum(r.face_id);
+    if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id), nl[1] = false;
+    v[2] = Int32GetDatum(r.source_face_id);
+    v[3] = CStringGetTextDatum(r.origin);
+    if (r.n_postcodes > 0) v[4] = ppc_text_array(r.postcodes, r.n_postcodes), nl[4] = false;
+    if (r.iteration >= 0) v[5] = Int32GetDatum(r.iteration), nl[5] = false;
+    v[6] = Float8GetDatum(r.q);
+    v[7] = Float8GetDatum(r.area);
+    if (r.region_id > 0) v[8] = Int32GetDatum(r.region_id), nl[8] = false;
+    v[9] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
+    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
+  }
+  SRF_RETURN_DONE(fc);
+}
+
+Datum ppc_pending_edges(PG_FUNCTION_ARGS) {
+  FuncCallContext *fc;
+  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_edge_count);
+  fc = SRF_PERCALL_SETUP();
+  if (fc->call_cntr < fc->max_calls) {
+    ppc_edge_row r;
+    Datum v[5];
+    bool nl[5] = {false, false, false, false, false};
+    ppc_edge_get(pending_or_error(), fc->call_cntr, &r);
+    v[0] = Int32GetDatum((int32)(fc->call_cntr + 1));
+    v[1] = Int32GetDatum(r.left_face);
+    v[2] = Int32GetDatum(r.right_face);
+    v[3] = CStringGetTextDatum(r.kind);
+    v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
+    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
+  }
+  SRF_RETURN_DONE(fc);
+}
+
+Datum ppc_pending_regions(PG_FUNCTION_ARGS) {
+  FuncCallContext *fc;
+  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_region_count);
+  fc = SRF_PERCALL_SETUP();
+  if (fc->call_cntr < fc->max_calls) {
+    ppc_region_row r;
+    Datum v[9];
+    bool nl[9] = {false, true, false, false, false, false, false, false, false};
+    ppc_region_get(pending_or_error(), fc->call_cntr, &r);
+    v[0] = Int32GetDatum(r.region_id);
+    if (r.n_postcodes > 0) v[1] = ppc_text_array(r.postcodes, r.n_postcodes), nl[1] = false;
+    v[2] = Int32GetDatum(r.n_faces);
+    v[3] = Int32GetDatum(r.n_addressed);
+    v[4] = Int32GetDatum(r.n_assigned);
+    v[5] = Int32GetDatum(r.n_parts);
+    v[6] = Float8GetDatum(r.q);
+    v[7] = Float8GetDatum(r.area);
+    v[8] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
+    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
+  }
+  SRF_RETURN_DONE(fc);
+}
+
+Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) {
+  FuncCallContext *fc;
+  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_anomaly_count);
+  fc = SRF_PERCALL_SETUP();
+  if (fc->call_cntr < fc->max_calls) {
+    ppc_anomaly_row r;
+    Datum v[4];
+    bool nl[4] = {false, true, true, true};
+    ppc_anomaly_get(pending_or_error(), fc->call_cntr, &r);
+    v[0] = CStringGetTextDatum(r.kind);
+    if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id), nl[1] = false;
+    if (r.face_id > 0) v[2] = Int32GetDatum(r.face_id), nl[2] = false;
+    if (r.wkb) v[3] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nl[3] = false;
+    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
+  }
+  SRF_RETURN_DONE(fc);
+}
+
+/* The normal end: frees the pending build in line. */
+Datum ppc_pending_release(PG_FUNCTION_ARGS) {
+  (void)fcinfo;
+  if (pending) {
+    ppc_ctx_free(pending);
+    pending = NULL;
+  }
+  PG_RETURN_VOID();
 }

@@ -4,7 +4,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(43);
+SELECT plan(51);
 CREATE SCHEMA t_bad;
 SET LOCAL search_path = t_bad, public;
 
@@ -52,6 +52,20 @@ SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, '
 -- map names with quotes and semicolons are just names
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'it''s; DROP TABLE ppc.map; --')$$, 'a map name with quotes and semicolons');
 SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'it''s; DROP TABLE ppc.map; --'), 1::bigint, 'stored under that name');
+-- the internal steps of ppc_build_map: rows only of a pending build
+SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_faces()$$, '55000', NULL, 'no rows without a pending build');
+SELECT lives_ok($$SELECT count(*) FROM _ppc_build_map_run('e', 'p', 'geom', 'parcel_id', 'geom', 'culture_code',
+                  'postcode', 0.001, 0.01, NULL, 25, 0, 'jones', 'closest', false, false, true, false, false)$$,
+                'a pending build is made');
+SELECT is((SELECT count(*) FROM _ppc_pending_faces()), (SELECT count(*) FROM ppc.map_face WHERE map = 'keep'),
+          'its faces are those of the same map stored');
+SELECT lives_ok($$SELECT _ppc_pending_release()$$, 'released');
+SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_edges()$$, '55000', NULL, 'released: no rows');
+SELECT throws_ok($$SELECT (SELECT count(*) FROM _ppc_build_map_run('e', 'p', 'geom', 'parcel_id', 'geom',
+                   'culture_code', 'postcode', 0.001, 0.01, NULL, 25, 0, 'jones', 'closest', false, false, true,
+                   false, false)) / 0$$, '22012', NULL, 'a build in a subtransaction that fails');
+SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_regions()$$, '55000', NULL,
+                 'goes with the subtransaction');
 -- locate / geocode
 SELECT throws_ok($$SELECT ppc_locate('SRID=28992;POINT(5 5)'::geometry, 'no such map')$$, '42704', NULL, 'locate in a missing map');
 SELECT throws_ok($$SELECT ppc_locate('POINT(5 5)'::geometry, 'keep')$$, '22023', NULL, 'locate a point without SRID');
@@ -69,6 +83,10 @@ SET LOCAL ROLE regress_ppc_other;
 SELECT throws_ok($$SELECT * FROM ppc_faces('e', 'p')$$, '42501', NULL, 'a role without SELECT cannot read the input');
 SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, 'every role can read stored maps');
 SELECT throws_ok($$SELECT * FROM ppc_build_map('e', 'p', 'keep')$$, '42501', NULL, 'nobody replaces another role''s map');
+RESET ROLE;
+GRANT SELECT ON t_bad.e, t_bad.p TO regress_ppc_other;
+SET LOCAL ROLE regress_ppc_other;
+SELECT is((SELECT count(*) FROM ppc_build_map('e', 'p', 'other''s')), 1::bigint, 'another role builds a map of its own');
 SELECT is(ppc_drop_map('keep'), false, 'nor drops it');
 DELETE FROM ppc.map WHERE name = 'keep';
 DELETE FROM ppc.map_region WHERE map = 'keep';

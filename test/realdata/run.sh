@@ -114,11 +114,11 @@ pipeline() {
     bad "$1: ppc_build_map runs without error" "$out"; return
   fi
   ok "$1: ppc_build_map runs ($(secs "$t") s, $out regions)"
-  fact "$1: stage seconds (L1 L2 S2 S2.5 M3 M4, total incl. storing)" \
+  fact "$1: stage seconds (L1 L2 S2 S2.5 M3 M4, build before storing)" \
     "SELECT concat_ws(' ', round((stats->>'seconds_L1')::numeric, 2), round((stats->>'seconds_L2')::numeric, 2),
             round((stats->>'seconds_S2')::numeric, 2), round((stats->>'seconds_S25')::numeric, 2),
             round((stats->>'seconds_M3')::numeric, 2), round((stats->>'seconds_M4')::numeric, 2),
-            round((stats->>'seconds_total')::numeric, 2)) FROM ppc.map WHERE name = '$map'"
+            round((stats->>'seconds_build')::numeric, 2)) FROM ppc.map WHERE name = '$map'"
   fact "$1: S2.5 in place (1) or by a sweep (0) / largest splits x edges of a face in place" \
     "SELECT concat_ws(' / ', stats->>'split_in_place', coalesce(stats->>'S25_max_split_cost', '-')) FROM ppc.map WHERE name = '$map'"
   fact "$1: faces / infrastructure faces / parts / branches / regions / disjoint regions / Q" \

@@ -61,5 +61,12 @@ SELECT count(*) AS maps FROM ppc.map WHERE name = 'demo';
 SELECT ppc_drop_map('demo'), ppc_drop_map('demo');
 SELECT count(*) AS faces_left FROM ppc.map_face WHERE map = 'demo';
 
+-- ppc_build_map's steps (internal): a pending build lives until its rows
+-- are released or its transaction ends.
+SELECT count(*) > 0 AS has_stats
+FROM _ppc_build_map_run('edges', 'parcels', 'geom', 'parcel_id', 'geom', 'culture_code', 'postcode', 0.001, 0.01,
+                        NULL, 25, 0, 'jones', 'closest', false, false, true, false, false);
+SELECT count(*) FROM _ppc_pending_faces();
+
 RESET search_path;
 DROP SCHEMA t_map CASCADE;
