@@ -72,8 +72,10 @@ for n in $sizes; do
   prev=$n
 done
 
-# reverse geocoding on the largest map
+# reverse geocoding on the largest map, after autovacuum's work on the new
+# rows is done (it would otherwise run during the measurement)
 big=$prev
+psql -qX -c "VACUUM ANALYZE"
 read -r xmin ymin xmax ymax < <(psql -XAt -F' ' -c "SELECT round(ST_XMin(e)), round(ST_YMin(e)), round(ST_XMax(e)), round(ST_YMax(e)) FROM (SELECT ST_Extent(geom)::geometry e FROM ppc.map_region WHERE map = 'b$big') x")
 cat >"$dir/locate.sql" <<SQL
 \set x random($xmin, $xmax)
@@ -127,6 +129,7 @@ SQL
 # indexes are built afterwards, in bulk (sorted GiST build).
 store_floor() { # variant -> seconds
   psql -qXAt -v ON_ERROR_STOP=1 <<SQL | tail -1
+SET client_min_messages = warning;
 DROP TABLE IF EXISTS fl_face, fl_edge, fl_region;
 CREATE TABLE fl_face (LIKE ppc.map_face INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
 CREATE TABLE fl_edge (LIKE ppc.map_edge INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));

@@ -165,6 +165,10 @@ const char* ppc_ctx_error(const ppc_ctx* ctx) { return ctx->error.c_str(); }
 const char* ppc_ctx_hint(const ppc_ctx* ctx) { return ctx->hint.c_str(); }
 int32_t ppc_ctx_srid(const ppc_ctx* ctx) { return ctx->model.srid; }
 
+int ppc_ctx_add_stat(ppc_ctx* ctx, const char* name, double value) {
+  return guarded(ctx, [&] { ctx->model.stat(name, value); });
+}
+
 int ppc_add_edge(ppc_ctx* ctx, const uint8_t* wkb, size_t len, const char* rowref) {
   return guarded(ctx, [&] { ctx->loader.add_edge(wkb, len, rowref ? rowref : "?"); });
 }
@@ -232,12 +236,17 @@ int ppc_run_assign_phase1(ppc_ctx* ctx) {
 }
 
 int ppc_prepare_edges(ppc_ctx* ctx) {
-  return guarded(ctx, [&] { ctx->edges = ppc::edge_rows(ctx->model); });
+  return guarded(ctx, [&] {
+    ppc::Stopwatch sw;
+    ctx->edges = ppc::edge_rows(ctx->model);
+    ctx->model.stat("seconds_rows_edges", sw.seconds());
+  });
 }
 
 int ppc_run_merge(ppc_ctx* ctx) {
   return guarded(ctx, [&] {
     ctx->merged = ppc::merge(ctx->model);
+    ppc::Stopwatch sw;
     ppc::WkbWriter w(ctx->model.srid);
     ctx->region_wkb.clear();
     ctx->region_postcodes.clear();
@@ -256,8 +265,11 @@ int ppc_run_merge(ppc_ctx* ctx) {
     // The rows and regions are made: the arrangement is not needed any more.
     // Freeing it now keeps it out of the output's peak memory and out of the
     // free that follows a cancel during the output (0.3 s at 40,000 parcels).
+    ctx->model.stat("seconds_rows_regions", sw.seconds());
     ctx->model.poll();
+    ppc::Stopwatch sw_free;
     ctx->model.arr.clear();
+    ctx->model.stat("seconds_free_arrangement", sw_free.seconds());
   });
 }
 
@@ -304,12 +316,14 @@ void ppc_skeleton_get(const ppc_ctx* ctx, size_t i, ppc_skeleton_row* out) {
 
 int ppc_prepare_faces(ppc_ctx* ctx) {
   return guarded(ctx, [&] {
+    ppc::Stopwatch sw;
     ppc::assign_face_ids(ctx->model);
     if (!ctx->ids_frozen) ppc::freeze_source_ids(ctx->model);
     ctx->faces = ppc::face_rows(ctx->model);
     ctx->face_postcodes.resize(ctx->faces.size());
     for (size_t i = 0; i < ctx->faces.size(); ++i)
       for (const std::string& s : ctx->faces[i].postcodes) ctx->face_postcodes[i].push_back(s.c_str());
+    ctx->model.stat("seconds_rows_faces", sw.seconds());
   });
 }
 

@@ -47,6 +47,9 @@ void ppc_ctx_set_memory_limit(ppc_ctx *ctx, int64_t bytes);
 const char *ppc_ctx_error(const ppc_ctx *ctx);
 const char *ppc_ctx_hint(const ppc_ctx *ctx);
 int32_t ppc_ctx_srid(const ppc_ctx *ctx);
+/* Adds a statistic of the caller's (e.g. the seconds it took to read the
+ * input) to those the steps record. */
+int ppc_ctx_add_stat(ppc_ctx *ctx, const char *name, double value);
 
 /* Input. wkb: (E)WKB of a LINESTRING/MULTILINESTRING (edges) or a POINT
  * (parcel location). rowref names the row in messages, e.g. "row (0,3)". */

@@ -21,6 +21,7 @@
 #include "catalog/pg_type.h"
 #include "funcapi.h"
 #include "miscadmin.h"
+#include "portability/instr_time.h"
 #include "utils/array.h"
 #include "utils/builtins.h"
 #include "utils/memutils.h"
@@ -87,6 +88,7 @@ Datum ppc_build_map_run(PG_FUNCTION_ARGS) {
   bool do_skeleton, two_phase, split_multi;
   PpcHandle *h;
   size_t i, n;
+  instr_time t_read, t_now;
 
   InitMaterializedSRF(fcinfo, 0);
   ppc_read_input_args(fcinfo, &a);
@@ -114,7 +116,11 @@ Datum ppc_build_map_run(PG_FUNCTION_ARGS) {
   pending_discard(); /* one left by a failed build in a subtransaction */
 
   h = ppc_handle_new(a.snap);
+  INSTR_TIME_SET_CURRENT(t_read);
   ppc_read_input(h, &a);
+  INSTR_TIME_SET_CURRENT(t_now);
+  INSTR_TIME_SUBTRACT(t_now, t_read);
+  PPC_CALL(h, ppc_ctx_add_stat(h->ctx, "seconds_read", INSTR_TIME_GET_DOUBLE(t_now)), NULL);
   PPC_CALL(h, ppc_run_load(h->ctx), NULL);
   if (split_multi) PPC_CALL(h, ppc_run_split_multi(h->ctx), NULL);
   if (two_phase) PPC_CALL(h, ppc_run_assign_phase1(h->ctx), NULL);
