@@ -33,7 +33,7 @@ SELECT count(*) AS regions, sum(n_parts) AS parts, round(avg(q)::numeric, 3) AS 
 FROM ppc_build_map('town_edges', 'town_parcels', 'demo');
 SELECT name, round(q::numeric, 4) AS map_q, (stats->>'faces')::int AS parcels,
        (stats->>'infrastructure_parts')::int AS infrastructure_parts, (stats->>'regions')::int AS regions,
-       round((stats->>'seconds_total')::numeric, 2) AS seconds
+       round((stats->>'seconds_build')::numeric, 2) AS seconds_before_storing
 FROM ppc.map WHERE name = 'demo';
 SELECT postcode, (ppc_locate(ST_PointOnSurface(geom), 'demo')).postcode AS located_back
 FROM ppc.map_region WHERE map = 'demo' ORDER BY region_id LIMIT 3;

@@ -557,7 +557,14 @@ BEGIN
       CASE WHEN s.g IS NULL THEN ST_Boundary(f.geom) ELSE ST_Difference(ST_Boundary(f.geom), s.g) END, 2))) d
     WHERE ST_Length(d.geom) > 1e-6;
 
-  -- store: replace an older map of that name in this transaction
+  -- regions: the cells merged per postcode
+  IF to_regclass('pg_temp._ppc_vor_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_region; END IF;
+  CREATE TEMPORARY TABLE _ppc_vor_region ON COMMIT DROP AS
+    SELECT f.region_id, f.postcodes, count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
+    FROM _ppc_vor_face f GROUP BY f.region_id, f.postcodes;
+
+  -- store: replace an older map of that name in this transaction; the map
+  -- row is complete when written (the callers may insert but not update it)
   DELETE FROM ppc.map m WHERE m.name = map_name;
   INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
   SELECT map_name, v_srid, '', parcels::text,
@@ -573,9 +580,10 @@ BEGIN
            'cells_outside_clip', v_sites - (SELECT count(*) FROM _ppc_vor_face),
            'faces', (SELECT count(*) FROM _ppc_vor_face),
            'edges', (SELECT count(*) FROM _ppc_vor_edge),
-           'regions', (SELECT count(DISTINCT f.region_id) FROM _ppc_vor_face f),
+           'regions', (SELECT count(*) FROM _ppc_vor_region),
+           'regions_with_several_parts', (SELECT count(*) FROM _ppc_vor_region r WHERE ST_NumGeometries(r.geom) > 1),
            'map_q', 1.0,
-           'seconds_total', extract(epoch FROM clock_timestamp() - t0)),
+           'seconds_build', extract(epoch FROM clock_timestamp() - t0)),
          1.0;
   INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom)
   SELECT map_name, f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0, ST_Area(f.geom), f.region_id,
@@ -598,8 +606,7 @@ BEGIN
   INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
   SELECT map_name, r.region_id, array_to_string(r.postcodes, ','), r.postcodes, r.n, r.n, 0,
          ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom
-  FROM (SELECT f.region_id, f.postcodes, count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
-        FROM _ppc_vor_face f GROUP BY f.region_id, f.postcodes) r
+  FROM _ppc_vor_region r
   ORDER BY r.region_id;
   INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
   SELECT map_name, 'several_parcels_at_point', u.pid, f.face_id, s.geom
@@ -611,11 +618,7 @@ BEGIN
   FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
   LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
   WHERE NOT ST_Intersects(s.geom, v_clip);
-  UPDATE ppc.map m SET stats = m.stats || jsonb_build_object(
-           'regions_with_several_parts', (SELECT count(*) FROM ppc.map_region r WHERE r.map = map_name AND r.n_parts > 1),
-           'seconds_total', extract(epoch FROM clock_timestamp() - t0))
-  WHERE m.name = map_name;
-  DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge;
+  DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge, _ppc_vor_region;
   RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored in ppc.map_region',
     map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.name = map_name), v_sites,
     (SELECT count(*) FROM ppc.map_region r WHERE r.map = map_name);

@@ -4,7 +4,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(51);
+SELECT plan(52);
 CREATE SCHEMA t_bad;
 SET LOCAL search_path = t_bad, public;
 
@@ -87,6 +87,9 @@ RESET ROLE;
 GRANT SELECT ON t_bad.e, t_bad.p TO regress_ppc_other;
 SET LOCAL ROLE regress_ppc_other;
 SELECT is((SELECT count(*) FROM ppc_build_map('e', 'p', 'other''s')), 1::bigint, 'another role builds a map of its own');
+SELECT is((SELECT count(*) FROM ppc_voronoi_map('p', 'SRID=28992;POLYGON((0 0,20 0,20 10,0 10,0 0))'::geometry,
+                                                'other''s voronoi')), 1::bigint,
+          'and a Voronoi map of its own');
 SELECT is(ppc_drop_map('keep'), false, 'nor drops it');
 DELETE FROM ppc.map WHERE name = 'keep';
 DELETE FROM ppc.map_region WHERE map = 'keep';
