@@ -156,19 +156,19 @@ CREATE FUNCTION _ppc_pending_faces(
   OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text, OUT postcodes text[],
   OUT iteration integer, OUT q float8, OUT area float8, OUT region integer, OUT wkb bytea)
 RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_pending_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 100000;
+AS 'MODULE_PATHNAME', 'ppc_pending_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 CREATE FUNCTION _ppc_pending_edges(OUT id integer, OUT left_face integer, OUT right_face integer, OUT kind text,
                                    OUT wkb bytea)
 RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_pending_edges' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 250000;
+AS 'MODULE_PATHNAME', 'ppc_pending_edges' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 CREATE FUNCTION _ppc_pending_regions(
   OUT id integer, OUT postcodes text[], OUT n_faces integer, OUT n_addressed integer, OUT n_assigned integer,
   OUT n_parts integer, OUT q float8, OUT area float8, OUT wkb bytea)
 RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_pending_regions' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 5000;
+AS 'MODULE_PATHNAME', 'ppc_pending_regions' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT face_id integer, OUT wkb bytea)
 RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE ROWS 100;
+AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 CREATE FUNCTION _ppc_pending_release() RETURNS void
 AS 'MODULE_PATHNAME', 'ppc_pending_release' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 

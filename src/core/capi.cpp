@@ -24,7 +24,7 @@ struct ppc_ctx {
   std::string error, hint;
   // results
   std::vector<ppc::FaceRow> faces;
-  std::vector<std::vector<const char*>> face_postcodes;
+  std::vector<std::vector<const char*>> code_postcodes;  // Model::codes as C strings
   struct SkelRow {
     int32_t source_id;
     const char* kind;
@@ -215,6 +215,7 @@ int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
     ppc::SkeletonResult r = ppc::skeletonize(m, opt);
     ppc::WkbWriter w(m.srid);
     ctx->skeleton.clear();
+    if (o->no_rows) return;
     ctx->skeleton.reserve(r.segments.size() + r.triangles.size());
     for (const auto& s : r.segments)
       ctx->skeleton.push_back({m.faces[s.face].source_id, s.kind == 2 ? "branch" : "skeleton", s.triangle_type,
@@ -320,9 +321,10 @@ int ppc_prepare_faces(ppc_ctx* ctx) {
     ppc::assign_face_ids(ctx->model);
     if (!ctx->ids_frozen) ppc::freeze_source_ids(ctx->model);
     ctx->faces = ppc::face_rows(ctx->model);
-    ctx->face_postcodes.resize(ctx->faces.size());
-    for (size_t i = 0; i < ctx->faces.size(); ++i)
-      for (const std::string& s : ctx->faces[i].postcodes) ctx->face_postcodes[i].push_back(s.c_str());
+    const auto& codes = ctx->model.codes;
+    ctx->code_postcodes.assign(codes.size(), {});
+    for (size_t k = 0; k < codes.size(); ++k)
+      for (const std::string& s : codes[k]) ctx->code_postcodes[k].push_back(s.c_str());
     ctx->model.stat("seconds_rows_faces", sw.seconds());
   });
 }
@@ -334,8 +336,14 @@ void ppc_face_get(const ppc_ctx* ctx, size_t i, ppc_face_row* out) {
   out->face_id = r.id;
   out->parcel_id = r.parcel_id.empty() ? nullptr : r.parcel_id.c_str();
   out->culture = r.culture.empty() ? nullptr : r.culture.c_str();
-  out->n_postcodes = static_cast<int32_t>(r.postcodes.size());
-  out->postcodes = ctx->face_postcodes[i].data();
+  if (r.code >= 0) {
+    const std::vector<const char*>& pcs = ctx->code_postcodes[static_cast<size_t>(r.code)];
+    out->n_postcodes = static_cast<int32_t>(pcs.size());
+    out->postcodes = pcs.data();
+  } else {
+    out->n_postcodes = 0;
+    out->postcodes = nullptr;
+  }
   out->is_infrastructure = r.infrastructure;
   out->origin = ppc::face_origin_name(r.origin);
   out->iteration = r.iteration;

@@ -109,6 +109,7 @@ struct FaceInfo {
   int32_t source_id = 0;          // public id of that M1 face
   FaceOrigin origin = FaceOrigin::NoParcel;
   bool infrastructure = false;
+  double area = 0;                // square metres, as of the last assign_face_ids (output.h)
 };
 
 // A finding about the input or a step, listable by the user.

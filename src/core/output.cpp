@@ -36,7 +36,9 @@ void assign_face_ids(Model& m) {
       } while (++c != e);
     }
     const std::string* pid = info.parcel >= 0 ? &m.parcels[info.parcel].id : &none;
-    keys.push_back({info.parcel < 0, pid, minx, miny, m.face_area(f), nx, ny, fi});
+    const double area = m.face_area(f);
+    m.faces[fi].area = area;
+    keys.push_back({info.parcel < 0, pid, minx, miny, area, nx, ny, fi});
   }
   std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
     return std::tie(a.no_parcel, *a.parcel, a.minx, a.miny, a.area, a.nx, a.ny, a.info) <
@@ -66,14 +68,13 @@ std::vector<FaceRow> face_rows(const Model& m) {
       r.parcel_id = p.id;
       r.culture = p.culture;
     }
-    if (info.code >= 0) r.postcodes = m.codes[info.code];
     r.code = info.code;
     r.infrastructure = info.infrastructure;
     r.origin = info.origin;
     r.iteration = info.iteration;
     r.parent = info.parent >= 0 ? m.faces[info.parent].id : 0;
     r.source_id = info.source_id;
-    r.area = m.face_area(f);
+    r.area = info.area;  // assign_face_ids computed it
     r.q = face_quality(info);
     MultiPolygon mp = m.face_polygons(f);
     r.wkb = mp.size() == 1 ? w.polygon(mp[0]) : w.multipolygon(mp);

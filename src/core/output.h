@@ -14,7 +14,6 @@ struct FaceRow {
   int32_t id = 0;
   std::string parcel_id;  // empty: none
   std::string culture;
-  std::vector<std::string> postcodes;
   int32_t code = -1;  // the postcode set (Model::codes), -1 none
   bool infrastructure = false;
   FaceOrigin origin = FaceOrigin::NoParcel;

@@ -73,6 +73,7 @@ typedef struct ppc_skeleton_options {
   int branches_at_postcode_boundaries_only;
   int keep_triangles;
   int force_sweep; /* 1: split the faces by one sweep even where in place works (tests) */
+  int no_rows;     /* 1: keep no skeleton rows (ppc_skeleton_count() is 0), for a build that stores only the map */
 } ppc_skeleton_options;
 
 int ppc_run_skeletonize(ppc_ctx *ctx, const ppc_skeleton_options *opt);

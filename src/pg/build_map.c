@@ -94,6 +94,7 @@ Datum ppc_build_map_run(PG_FUNCTION_ARGS) {
   ppc_read_input_args(fcinfo, &a);
   ppc_read_skeleton_options(fcinfo, 10, &o);
   o.keep_triangles = 0;
+  o.no_rows = 1; /* the map has the split faces; the skeleton's own rows would be made for nothing */
   if (PG_ARGISNULL(16))
     ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: skeletonize must not be NULL")));
   do_skeleton = PG_GETARG_BOOL(16);

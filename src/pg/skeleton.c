@@ -54,6 +54,7 @@ void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, ppc_skeleton_
   o->branches_at_postcode_boundaries_only = PG_GETARG_BOOL(first + 4);
   o->keep_triangles = PG_GETARG_BOOL(first + 5);
   o->force_sweep = 0;
+  o->no_rows = 0;
 }
 
 Datum ppc_skeletonize_raw(PG_FUNCTION_ARGS) {

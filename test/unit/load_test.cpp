@@ -32,7 +32,7 @@ TEST(Load, TwoSquaresTwoFaces) {
   EXPECT_EQ(rows[0].parcel_id, "A");  // ids follow parcel ids
   EXPECT_EQ(rows[0].origin, FaceOrigin::Unaddressed);
   EXPECT_EQ(rows[1].parcel_id, "B");
-  EXPECT_EQ(rows[1].postcodes, std::vector<std::string>{"1234AB"});
+  EXPECT_EQ(m.codes[rows[1].code], std::vector<std::string>{"1234AB"});
   EXPECT_NEAR(rows[0].area, 100.0, 1e-9);
 }
 
@@ -87,7 +87,7 @@ TEST(Load, ReportsOutsideOnBoundarySharedAndEmptyFaces) {
   auto rows = face_rows(m);
   // A's face carries the postcodes of both parcels in it
   EXPECT_EQ(rows[0].parcel_id, "A");
-  EXPECT_EQ(rows[0].postcodes, (std::vector<std::string>{"1111AA", "2222BB"}));
+  EXPECT_EQ(m.codes[rows[0].code], (std::vector<std::string>{"1111AA", "2222BB"}));
 }
 
 TEST(Load, HolesAreInnerRings) {

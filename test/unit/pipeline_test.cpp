@@ -188,7 +188,7 @@ TEST(Assign, LongestSharedBoundaryWinsAndTiesAreDeterministic) {
     assign_face_ids(m);
     auto rows = face_rows(m);
     EXPECT_EQ(rows[2].parcel_id, "X");
-    EXPECT_EQ(rows[2].postcodes, std::vector<std::string>{"1000AA"});
+    EXPECT_EQ(m.codes[rows[2].code], std::vector<std::string>{"1000AA"});
   }
   {
     Model m;
@@ -208,7 +208,7 @@ TEST(Assign, LongestSharedBoundaryWinsAndTiesAreDeterministic) {
     assign_face_ids(m);
     auto rows = face_rows(m);
     EXPECT_EQ(rows[4].parcel_id, "X");
-    EXPECT_EQ(rows[4].postcodes, std::vector<std::string>{"1000BB"});  // 20 m against 10 m
+    EXPECT_EQ(m.codes[rows[4].code], std::vector<std::string>{"1000BB"});  // 20 m against 10 m
   }
 }
 
