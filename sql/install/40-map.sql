@@ -68,6 +68,7 @@ CREATE TABLE ppc.map_anomaly (
   kind text NOT NULL,
   parcel_id text,
   face_id integer,
+  detail text,            -- what was found, in words (as ppc_load_anomalies)
   geom geometry
 );
 CREATE INDEX map_anomaly_map_idx ON ppc.map_anomaly (map, kind);
@@ -166,7 +167,8 @@ CREATE FUNCTION _ppc_pending_regions(
   OUT n_parts integer, OUT q float8, OUT area float8, OUT wkb bytea)
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_pending_regions' LANGUAGE C VOLATILE PARALLEL UNSAFE;
-CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT face_id integer, OUT wkb bytea)
+CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT face_id integer, OUT detail text,
+                                       OUT wkb bytea)
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 CREATE FUNCTION _ppc_pending_release() RETURNS void
@@ -253,8 +255,8 @@ BEGIN
          (g).n_assigned, (g).n_parts, (g).q, (g).area, ST_GeomFromEWKB((g).wkb)
   FROM (SELECT _ppc_pending_regions() AS g) x;
   GET DIAGNOSTICS n_region = ROW_COUNT;
-  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
-  SELECT map_name, (a).kind, (a).parcel_id, (a).face_id, ST_GeomFromEWKB((a).wkb)
+  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, detail, geom)
+  SELECT map_name, (a).kind, (a).parcel_id, (a).face_id, (a).detail, ST_GeomFromEWKB((a).wkb)
   FROM (SELECT _ppc_pending_anomalies() AS a) x;
   GET DIAGNOSTICS n_anomaly = ROW_COUNT;
   PERFORM _ppc_pending_release();

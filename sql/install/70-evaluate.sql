@@ -608,13 +608,14 @@ BEGIN
          ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom
   FROM _ppc_vor_region r
   ORDER BY r.region_id;
-  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, geom)
-  SELECT map_name, 'several_parcels_at_point', u.pid, f.face_id, s.geom
+  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, detail, geom)
+  SELECT map_name, 'several_parcels_at_point', u.pid, f.face_id,
+         format('%s parcels share this address point; one Voronoi cell serves them all', s.n_parcels), s.geom
   FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
   LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
   WHERE s.n_parcels > 1
   UNION ALL
-  SELECT map_name, 'parcel_outside_clip', u.pid, f.face_id, s.geom
+  SELECT map_name, 'parcel_outside_clip', u.pid, f.face_id, 'the address point lies outside the clip area', s.geom
   FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
   LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
   WHERE NOT ST_Intersects(s.geom, v_clip);

@@ -248,13 +248,14 @@ Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) {
   fc = SRF_PERCALL_SETUP();
   if (fc->call_cntr < fc->max_calls) {
     ppc_anomaly_row r;
-    Datum v[4];
-    bool nl[4] = {false, true, true, true};
+    Datum v[5];
+    bool nl[5] = {false, true, true, true, true};
     ppc_anomaly_get(pending_or_error(), fc->call_cntr, &r);
     v[0] = CStringGetTextDatum(r.kind);
     if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id), nl[1] = false;
     if (r.face_id > 0) v[2] = Int32GetDatum(r.face_id), nl[2] = false;
-    if (r.wkb) v[3] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nl[3] = false;
+    if (r.detail && r.detail[0]) v[3] = CStringGetTextDatum(r.detail), nl[3] = false;
+    if (r.wkb) v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nl[4] = false;
     SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
   }
   SRF_RETURN_DONE(fc);

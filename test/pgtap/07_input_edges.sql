@@ -5,7 +5,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(14);
+SELECT plan(15);
 CREATE SCHEMA t_more;
 SET LOCAL search_path = t_more, public;
 
@@ -50,6 +50,9 @@ SELECT is((SELECT count(*) FILTER (WHERE postcodes IS NOT NULL) || ' of ' || sig
 SELECT is((SELECT count(*) FROM ppc.map_anomaly WHERE map = 'more' AND kind = 'face_unassigned'),
           (SELECT count(*) FROM ppc.map_face WHERE map = 'more' AND parcel_id = 'R'),
           'each part is reported as face_unassigned');
+SELECT is((SELECT DISTINCT detail FROM ppc.map_anomaly WHERE map = 'more' AND kind = 'face_unassigned'),
+          'no face with a postcode can be reached from this face; it keeps no postcode',
+          'with the reason in words');
 SELECT is(ppc_postcode('SRID=28992;POINT(105 5)'::geometry, 'more'), NULL, 'locating in it gives NULL');
 
 -- a million parcel rows of one postcode in one face (a missing boundary)

@@ -42,7 +42,7 @@ SELECT abs((SELECT sum(ST_Length(geom)) FROM ppc.map_edge WHERE map = 'demo')
        AS edges_are_the_face_boundaries,
        (SELECT count(*) FROM ppc.map_edge a JOIN ppc.map_edge b ON a.map = b.map AND a.edge_id < b.edge_id
           AND ST_Relate(a.geom, b.geom, '1********') WHERE a.map = 'demo') AS overlapping_edges;
-SELECT kind, parcel_id FROM ppc.map_anomaly WHERE map = 'demo' ORDER BY 1, 2;
+SELECT kind, parcel_id, detail FROM ppc.map_anomaly WHERE map = 'demo' ORDER BY 1, 2;
 
 -- Reverse geocoding.
 SELECT (ppc_locate('SRID=28992;POINT(15 15)'::geometry, 'demo')).*;
