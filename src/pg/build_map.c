@@ -155,111 +155,96 @@ Datum ppc_pending_srid(PG_FUNCTION_ARGS) {
   PG_RETURN_INT32(ppc_ctx_srid(pending_or_error()));
 }
 
-/* The first call of a value-per-call row function: n rows of the result
- * type declared in SQL. */
-static FuncCallContext *rows_first_call(FunctionCallInfo fcinfo, size_t (*count)(const ppc_ctx *)) {
-  FuncCallContext *fc = SRF_FIRSTCALL_INIT();
-  MemoryContext old = MemoryContextSwitchTo(fc->multi_call_memory_ctx);
-  TupleDesc td;
-  if (get_call_result_type(fcinfo, NULL, &td) != TYPEFUNC_COMPOSITE)
-    ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: row function called in a wrong context")));
-  fc->tuple_desc = BlessTupleDesc(td);
-  fc->max_calls = count(pending_or_error());
-  MemoryContextSwitchTo(old);
-  return fc;
-}
+/* Fills the values (and nulls, preset to false) of row i. */
+typedef void (*row_fill)(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl);
 
-/* Row values are made in the caller's per-row memory (reset before the
- * next call). */
-static Datum row_datum(FuncCallContext *fc, Datum *values, bool *nulls) {
-  if ((fc->call_cntr & 4095) == 0) CHECK_FOR_INTERRUPTS();
-  return HeapTupleGetDatum(heap_form_tuple(fc->tuple_desc, values, nulls));
-}
+#define ROW_MAX_ATTS 10
 
-Datum ppc_pending_faces(PG_FUNCTION_ARGS) {
+/* A value-per-call row function: the rows of the pending build that count
+ * and fill give, in the result type declared in SQL. Row values are made
+ * in the caller's per-row memory (reset before the next call). */
+static Datum rows_srf(FunctionCallInfo fcinfo, size_t (*count)(const ppc_ctx *), row_fill fill) {
   FuncCallContext *fc;
-  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_face_count);
+  if (SRF_IS_FIRSTCALL()) {
+    MemoryContext old;
+    TupleDesc td;
+    fc = SRF_FIRSTCALL_INIT();
+    old = MemoryContextSwitchTo(fc->multi_call_memory_ctx);
+    if (get_call_result_type(fcinfo, NULL, &td) != TYPEFUNC_COMPOSITE || td->natts > ROW_MAX_ATTS)
+      ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: row function called in a wrong context")));
+    fc->tuple_desc = BlessTupleDesc(td);
+    fc->max_calls = count(pending_or_error());
+    MemoryContextSwitchTo(old);
+  }
   fc = SRF_PERCALL_SETUP();
   if (fc->call_cntr < fc->max_calls) {
-    ppc_face_row r;
-    Datum v[10];
-    bool nl[10] = {false, true, false, false, true, true, false, false, true, false};
-    ppc_face_get(pending_or_error(), fc->call_cntr, &r);
-    v[0] = Int32GetDatum(r.face_id);
-    if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id), nl[1] = false;
-    v[2] = Int32GetDatum(r.source_face_id);
-    v[3] = CStringGetTextDatum(r.origin);
-    if (r.n_postcodes > 0) v[4] = ppc_text_array(r.postcodes, r.n_postcodes), nl[4] = false;
-    if (r.iteration >= 0) v[5] = Int32GetDatum(r.iteration), nl[5] = false;
-    v[6] = Float8GetDatum(r.q);
-    v[7] = Float8GetDatum(r.area);
-    if (r.region_id > 0) v[8] = Int32GetDatum(r.region_id), nl[8] = false;
-    v[9] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
-    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
+    Datum v[ROW_MAX_ATTS];
+    bool nl[ROW_MAX_ATTS] = {false};
+    if ((fc->call_cntr & 4095) == 0) CHECK_FOR_INTERRUPTS();
+    fill(pending_or_error(), fc->call_cntr, v, nl);
+    SRF_RETURN_NEXT(fc, HeapTupleGetDatum(heap_form_tuple(fc->tuple_desc, v, nl)));
   }
   SRF_RETURN_DONE(fc);
 }
 
-Datum ppc_pending_edges(PG_FUNCTION_ARGS) {
-  FuncCallContext *fc;
-  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_edge_count);
-  fc = SRF_PERCALL_SETUP();
-  if (fc->call_cntr < fc->max_calls) {
-    ppc_edge_row r;
-    Datum v[5];
-    bool nl[5] = {false, false, false, false, false};
-    ppc_edge_get(pending_or_error(), fc->call_cntr, &r);
-    v[0] = Int32GetDatum((int32)(fc->call_cntr + 1));
-    v[1] = Int32GetDatum(r.left_face);
-    v[2] = Int32GetDatum(r.right_face);
-    v[3] = CStringGetTextDatum(r.kind);
-    v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
-    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
-  }
-  SRF_RETURN_DONE(fc);
+/* (id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region, wkb) */
+static void fill_face(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
+  ppc_face_row r;
+  ppc_face_get(ctx, i, &r);
+  v[0] = Int32GetDatum(r.face_id);
+  if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id); else nl[1] = true;
+  v[2] = Int32GetDatum(r.source_face_id);
+  v[3] = CStringGetTextDatum(r.origin);
+  if (r.n_postcodes > 0) v[4] = ppc_text_array(r.postcodes, r.n_postcodes); else nl[4] = true;
+  if (r.iteration >= 0) v[5] = Int32GetDatum(r.iteration); else nl[5] = true;
+  v[6] = Float8GetDatum(r.q);
+  v[7] = Float8GetDatum(r.area);
+  if (r.region_id > 0) v[8] = Int32GetDatum(r.region_id); else nl[8] = true;
+  v[9] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
 }
 
-Datum ppc_pending_regions(PG_FUNCTION_ARGS) {
-  FuncCallContext *fc;
-  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_region_count);
-  fc = SRF_PERCALL_SETUP();
-  if (fc->call_cntr < fc->max_calls) {
-    ppc_region_row r;
-    Datum v[9];
-    bool nl[9] = {false, true, false, false, false, false, false, false, false};
-    ppc_region_get(pending_or_error(), fc->call_cntr, &r);
-    v[0] = Int32GetDatum(r.region_id);
-    if (r.n_postcodes > 0) v[1] = ppc_text_array(r.postcodes, r.n_postcodes), nl[1] = false;
-    v[2] = Int32GetDatum(r.n_faces);
-    v[3] = Int32GetDatum(r.n_addressed);
-    v[4] = Int32GetDatum(r.n_assigned);
-    v[5] = Int32GetDatum(r.n_parts);
-    v[6] = Float8GetDatum(r.q);
-    v[7] = Float8GetDatum(r.area);
-    v[8] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
-    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
-  }
-  SRF_RETURN_DONE(fc);
+/* (id, left_face, right_face, kind, wkb) */
+static void fill_edge(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
+  ppc_edge_row r;
+  (void)nl;
+  ppc_edge_get(ctx, i, &r);
+  v[0] = Int32GetDatum((int32)(i + 1));
+  v[1] = Int32GetDatum(r.left_face);
+  v[2] = Int32GetDatum(r.right_face);
+  v[3] = CStringGetTextDatum(r.kind);
+  v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
 }
 
-Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) {
-  FuncCallContext *fc;
-  if (SRF_IS_FIRSTCALL()) rows_first_call(fcinfo, ppc_anomaly_count);
-  fc = SRF_PERCALL_SETUP();
-  if (fc->call_cntr < fc->max_calls) {
-    ppc_anomaly_row r;
-    Datum v[5];
-    bool nl[5] = {false, true, true, true, true};
-    ppc_anomaly_get(pending_or_error(), fc->call_cntr, &r);
-    v[0] = CStringGetTextDatum(r.kind);
-    if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id), nl[1] = false;
-    if (r.face_id > 0) v[2] = Int32GetDatum(r.face_id), nl[2] = false;
-    if (r.detail && r.detail[0]) v[3] = CStringGetTextDatum(r.detail), nl[3] = false;
-    if (r.wkb) v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)), nl[4] = false;
-    SRF_RETURN_NEXT(fc, row_datum(fc, v, nl));
-  }
-  SRF_RETURN_DONE(fc);
+/* (id, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, wkb) */
+static void fill_region(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
+  ppc_region_row r;
+  ppc_region_get(ctx, i, &r);
+  v[0] = Int32GetDatum(r.region_id);
+  if (r.n_postcodes > 0) v[1] = ppc_text_array(r.postcodes, r.n_postcodes); else nl[1] = true;
+  v[2] = Int32GetDatum(r.n_faces);
+  v[3] = Int32GetDatum(r.n_addressed);
+  v[4] = Int32GetDatum(r.n_assigned);
+  v[5] = Int32GetDatum(r.n_parts);
+  v[6] = Float8GetDatum(r.q);
+  v[7] = Float8GetDatum(r.area);
+  v[8] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
 }
+
+/* (kind, parcel_id, face_id, detail, wkb) */
+static void fill_anomaly(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
+  ppc_anomaly_row r;
+  ppc_anomaly_get(ctx, i, &r);
+  v[0] = CStringGetTextDatum(r.kind);
+  if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id); else nl[1] = true;
+  if (r.face_id > 0) v[2] = Int32GetDatum(r.face_id); else nl[2] = true;
+  if (r.detail && r.detail[0]) v[3] = CStringGetTextDatum(r.detail); else nl[3] = true;
+  if (r.wkb) v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)); else nl[4] = true;
+}
+
+Datum ppc_pending_faces(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_face_count, fill_face); }
+Datum ppc_pending_edges(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_edge_count, fill_edge); }
+Datum ppc_pending_regions(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_region_count, fill_region); }
+Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_anomaly_count, fill_anomaly); }
 
 /* The normal end: frees the pending build in line. */
 Datum ppc_pending_release(PG_FUNCTION_ARGS) {
