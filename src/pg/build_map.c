@@ -158,20 +158,26 @@ Datum ppc_pending_srid(PG_FUNCTION_ARGS) {
 /* Fills the values (and nulls, preset to false) of row i. */
 typedef void (*row_fill)(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl);
 
-#define ROW_MAX_ATTS 10
+#define ROW_MAX_ATTS 10 /* the most columns of a row function below */
 
 /* A value-per-call row function: the rows of the pending build that count
  * and fill give, in the result type declared in SQL. Row values are made
  * in the caller's per-row memory (reset before the next call). */
-static Datum rows_srf(FunctionCallInfo fcinfo, size_t (*count)(const ppc_ctx *), row_fill fill) {
+static Datum rows_srf(FunctionCallInfo fcinfo, size_t (*count)(const ppc_ctx *), row_fill fill, int natts) {
   FuncCallContext *fc;
   if (SRF_IS_FIRSTCALL()) {
     MemoryContext old;
     TupleDesc td;
     fc = SRF_FIRSTCALL_INIT();
     old = MemoryContextSwitchTo(fc->multi_call_memory_ctx);
-    if (get_call_result_type(fcinfo, NULL, &td) != TYPEFUNC_COMPOSITE || td->natts > ROW_MAX_ATTS)
+    if (get_call_result_type(fcinfo, NULL, &td) != TYPEFUNC_COMPOSITE)
       ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: row function called in a wrong context")));
+    if (td->natts != natts)
+      ereport(ERROR, (errcode(ERRCODE_OBJECT_NOT_IN_PREREQUISITE_STATE),
+                      errmsg("ppc: the SQL definition of this function has %d columns, the library makes %d",
+                             td->natts, natts),
+                      errhint("The installed library and the extension's SQL differ: reinstall ppc and run "
+                              "ALTER EXTENSION ppc UPDATE (or drop and create the extension).")));
     fc->tuple_desc = BlessTupleDesc(td);
     fc->max_calls = count(pending_or_error());
     MemoryContextSwitchTo(old);
@@ -241,10 +247,10 @@ static void fill_anomaly(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
   if (r.wkb) v[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)); else nl[4] = true;
 }
 
-Datum ppc_pending_faces(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_face_count, fill_face); }
-Datum ppc_pending_edges(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_edge_count, fill_edge); }
-Datum ppc_pending_regions(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_region_count, fill_region); }
-Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_anomaly_count, fill_anomaly); }
+Datum ppc_pending_faces(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_face_count, fill_face, 10); }
+Datum ppc_pending_edges(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_edge_count, fill_edge, 5); }
+Datum ppc_pending_regions(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_region_count, fill_region, 9); }
+Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_anomaly_count, fill_anomaly, 5); }
 
 /* The normal end: frees the pending build in line. */
 Datum ppc_pending_release(PG_FUNCTION_ARGS) {
