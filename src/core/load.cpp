@@ -51,17 +51,20 @@ void Loader::check_srid(int32_t srid, const std::string& what, const std::string
 }
 
 namespace {
-WkbGeometry read_row(const uint8_t* wkb, size_t len, const std::string& what) {
+// what() names the row in the message; it is called only on an error (this
+// runs for every input row).
+template <class What>
+WkbGeometry read_row(const uint8_t* wkb, size_t len, What what) {
   try {
     return read_wkb(wkb, len);
   } catch (const InputError& e) {
-    throw InputError(what + ": " + e.what(), e.hint());
+    throw InputError(what() + ": " + e.what(), e.hint());
   }
 }
 }  // namespace
 
 void Loader::add_edge(const uint8_t* wkb, size_t len, const std::string& rowref) {
-  WkbGeometry g = read_row(wkb, len, "edge at " + rowref);
+  WkbGeometry g = read_row(wkb, len, [&] { return "edge at " + rowref; });
   if (g.type != static_cast<uint32_t>(WkbType::LineString) &&
       g.type != static_cast<uint32_t>(WkbType::MultiLineString))
     throw InputError(std::string("edge at ") + rowref + " is a " + wkb_type_name(g.type) +
@@ -70,7 +73,7 @@ void Loader::add_edge(const uint8_t* wkb, size_t len, const std::string& rowref)
                              g.type == static_cast<uint32_t>(WkbType::MultiPolygon)
                          ? "For polygon parcels derive the edges first with ppc_edges_from_polygons()."
                          : "Edges are boundary polylines; extract the lines with ST_CollectionExtract(geom, 2).");
-  check_srid(g.srid, "edge", rowref);
+  if (!srid_known(g.srid)) check_srid(g.srid, "edge", rowref);
   if (g.empty())
     throw InputError("edge at " + rowref + " is empty", "Filter empty edges out: WHERE NOT ST_IsEmpty(geom).");
   if (g.has_z || g.has_m) ++in_.three_d;
@@ -89,11 +92,11 @@ void Loader::add_edge(const uint8_t* wkb, size_t len, const std::string& rowref)
 }
 
 void Loader::add_parcel(Parcel p, const uint8_t* wkb, size_t len) {
-  WkbGeometry g = read_row(wkb, len, "parcel " + p.id + " location");
+  WkbGeometry g = read_row(wkb, len, [&] { return "parcel " + p.id + " location"; });
   if (g.type != static_cast<uint32_t>(WkbType::Point))
     throw InputError(std::string("parcel ") + p.id + " location is a " + wkb_type_name(g.type) + ", not a POINT",
                      "The location must be one point inside the parcel, e.g. ST_PointOnSurface(polygon).");
-  check_srid(g.srid, "parcel " + p.id + " location", p.rowref);
+  if (!srid_known(g.srid)) check_srid(g.srid, "parcel " + p.id + " location", p.rowref);
   if (g.points.empty())
     throw InputError("parcel " + p.id + " location is an empty point",
                      "Give every parcel a location point inside it, e.g. ST_PointOnSurface(polygon).");

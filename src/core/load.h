@@ -40,6 +40,8 @@ class Loader {
  private:
   int64_t grid(double v) const;
   void check_srid(int32_t srid, const std::string& what, const std::string& rowref);
+  // The row's SRID is the one already seen (the common case: no message is made).
+  bool srid_known(int32_t srid) const { return srid != 0 && m_.srid_set && srid == m_.srid; }
 
   Model& m_;
   LoadInput in_;

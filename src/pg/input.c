@@ -151,11 +151,18 @@ static void check_srid_projected(PpcHandle *h) {
   }
 }
 
-static char *rowref(const PpcRel *r, HeapTuple tup, TupleDesc td, uint64 n) {
+/* "row (block,offset)" from the row's ctid (column 1, as tidout writes
+ * it), or "row n" where the relation has none (a view); in buf, without a
+ * palloc: this runs for every input row. */
+static const char *rowref(char *buf, size_t size, HeapTuple tup, TupleDesc td, uint64 n) {
   bool isnull;
   Datum d = SPI_getbinval(tup, td, 1, &isnull);
-  if (!isnull) return psprintf("row %s", TextDatumGetCString(d));
-  return psprintf("row %llu", (unsigned long long)n);
+  if (!isnull) {
+    ItemPointer tid = (ItemPointer)DatumGetPointer(d);
+    snprintf(buf, size, "row (%u,%u)", ItemPointerGetBlockNumberNoCheck(tid), ItemPointerGetOffsetNumberNoCheck(tid));
+  } else
+    snprintf(buf, size, "row %llu", (unsigned long long)n);
+  return buf;
 }
 
 /* Opens a cursor for the query; callers fetch in batches. */
@@ -174,12 +181,13 @@ static void read_edges(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, Mem
   Datum values[1];
   Portal portal;
   uint64 n = 0;
+  char refbuf[64];
   char *context = psprintf("table %s, column %s", r->display, quote_identifier(a->edge_geom));
   values[0] = Float8GetDatum(a->arc_tolerance);
   sql = psprintf(
       "SELECT %s, CASE WHEN g IS NULL THEN NULL WHEN ST_HasArc(g) THEN ST_AsEWKB(ST_CurveToLine(g, $1, 1, 1)) "
       "ELSE ST_AsEWKB(g) END FROM (SELECT %s%s AS g FROM %s) s",
-      r->has_ctid ? "c::text" : "NULL::text", r->has_ctid ? "ctid AS c, " : "", quote_identifier(a->edge_geom), r->qualname);
+      r->has_ctid ? "c" : "NULL::tid", r->has_ctid ? "ctid AS c, " : "", quote_identifier(a->edge_geom), r->qualname);
   portal = open_cursor(sql, 1, types, values, NULL);
   for (;;) {
     uint64 i;
@@ -194,7 +202,7 @@ static void read_edges(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, Mem
       ++n;
       d = SPI_getbinval(tup, td, 2, &isnull);
       if (isnull) {
-        char *ref = rowref(r, tup, td, n);
+        const char *ref = rowref(refbuf, sizeof refbuf, tup, td, n);
         ppc_handle_free(h);
         ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED),
                         errmsg("ppc: %s: the edge at %s is NULL", context, ref),
@@ -202,7 +210,8 @@ static void read_edges(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, Mem
       }
       {
         bytea *b = DatumGetByteaPP(d);
-        PPC_CALL(h, ppc_add_edge(h->ctx, (const uint8_t *)VARDATA_ANY(b), VARSIZE_ANY_EXHDR(b), rowref(r, tup, td, n)),
+        PPC_CALL(h, ppc_add_edge(h->ctx, (const uint8_t *)VARDATA_ANY(b), VARSIZE_ANY_EXHDR(b),
+                                  rowref(refbuf, sizeof refbuf, tup, td, n)),
                  context);
       }
       MemoryContextSwitchTo(old);
@@ -226,11 +235,12 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
   char nulls[1] = {' '};
   Portal portal;
   uint64 n = 0;
+  char refbuf[64];
   char *context = psprintf("table %s", r->display);
   const char *cul = a->culture ? quote_identifier(a->culture) : NULL;
 
   initStringInfo(&sql);
-  appendStringInfo(&sql, "SELECT %s, p.%s::text, ST_AsEWKB(p.%s), ", r->has_ctid ? "p.ctid::text" : "NULL::text",
+  appendStringInfo(&sql, "SELECT %s, p.%s::text, ST_AsEWKB(p.%s), ", r->has_ctid ? "p.ctid" : "NULL::tid",
                    quote_identifier(a->parcel_id), quote_identifier(a->location));
   if (cul == NULL)
     appendStringInfoString(&sql, "NULL::text, false, ");
@@ -274,7 +284,7 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
       ++n;
       did = SPI_getbinval(tup, td, 2, &isnull);
       if (isnull) {
-        char *ref = rowref(r, tup, td, n);
+        const char *ref = rowref(refbuf, sizeof refbuf, tup, td, n);
         ppc_handle_free(h);
         ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED),
                         errmsg("ppc: %s, column %s: the parcel id at %s is NULL", context, quote_identifier(a->parcel_id), ref),
@@ -304,7 +314,8 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
         bytea *b = DatumGetByteaPP(dloc);
         PPC_CALL(h,
                  ppc_add_parcel(h->ctx, id, (const uint8_t *)VARDATA_ANY(b), VARSIZE_ANY_EXHDR(b), culture,
-                                !infranull && DatumGetBool(dinfra), pcs, npc, rowref(r, tup, td, n)),
+                                !infranull && DatumGetBool(dinfra), pcs, npc,
+                                  rowref(refbuf, sizeof refbuf, tup, td, n)),
                  psprintf("%s, column %s", context, quote_identifier(a->location)));
       }
       MemoryContextSwitchTo(old);

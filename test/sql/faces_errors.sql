@@ -41,6 +41,9 @@ SELECT * FROM ppc_faces('e', 'p_empty');
 CREATE TABLE e_null(geom geometry);
 INSERT INTO e_null VALUES ('SRID=28992;LINESTRING(0 0,1 1)'), (NULL);
 SELECT * FROM ppc_faces('e_null', 'p');
+-- a view has no ctid: the row is named by its number in the scan
+CREATE VIEW e_null_view AS SELECT geom FROM e_null;
+SELECT * FROM ppc_faces('e_null_view', 'p');
 CREATE TABLE e_emptygeom(geom geometry);
 INSERT INTO e_emptygeom VALUES ('SRID=28992;LINESTRING EMPTY');
 SELECT * FROM ppc_faces('e_emptygeom', 'p');
