@@ -6,17 +6,28 @@
 -- ppc.map_region (one row per postcode region). Building a map under an
 -- existing name replaces it in the same transaction: if the build fails,
 -- the old map is still there.
+--
+-- Every role may read every map; no role but the extension's owner may
+-- write, lock (beyond ACCESS SHARE) or truncate these tables. Maps are
+-- written only by ppc's C functions (src/pg/owner.c), which decide what the
+-- calling role may do and then write as the extension's owner. A map
+-- belongs to the role that built it (ppc.map.owner, a role OID); only that
+-- role, its members and superusers may replace or drop it. When the owner
+-- role is dropped, its maps stay and can then be replaced or dropped only
+-- by a superuser (no other role, not even a new one of the same name,
+-- inherits them).
 
 CREATE TABLE ppc.map (
-  name text COLLATE "C" PRIMARY KEY CHECK (name <> ''),
-  owner name NOT NULL DEFAULT current_user,
+  name text COLLATE "C" PRIMARY KEY CHECK (name <> '' AND octet_length(name) <= 256),
+  owner oid NOT NULL,     -- the role that built the map (pg_authid.oid)
   srid integer NOT NULL,
   built_at timestamptz NOT NULL DEFAULT now(),
   edges_table text NOT NULL,
   parcels_table text NOT NULL,
   parameters jsonb NOT NULL,
   stats jsonb NOT NULL,
-  q float8 NOT NULL
+  q float8 NOT NULL,
+  rows_changed bigint NOT NULL DEFAULT 0  -- ppc.map_region rows written by hand since the build
 );
 
 CREATE TABLE ppc.map_face (
@@ -83,17 +94,13 @@ CREATE INDEX map_anomaly_map_idx ON ppc.map_anomaly (map, kind);
 -- transition table still cost 0.6 s (it copies every row once more). So:
 --  * deleting or renaming a map (or truncating ppc.map) deletes or renames
 --    its rows: triggers, one statement per map rather than one per row;
---  * rows name an existing map because their writers, ppc_build_map and
---    ppc_voronoi_map, write the map row and its rows in one transaction,
---    and because the row-level security policies below let every other
---    role insert only rows of an existing map it owns. (The tables' owner
---    and superusers bypass those policies: rows they insert by hand are
---    not checked.)
+--  * rows name an existing map because their only writers, ppc_build_map
+--    and _ppc_store_map, write the map row and its rows in one
+--    transaction. (The tables' owner and superusers may write rows by
+--    hand: those are not checked here, and every reader of stored rows
+--    treats them as untrusted input.)
 -- The cascades run as the tables' owner (SECURITY DEFINER), as a foreign
--- key's cascades do: the row-level security of the child tables (which
--- looks the owner up in ppc.map) would hide the rows of a map whose
--- ppc.map row is already gone. Who may delete a map is decided by the
--- policies of ppc.map.
+-- key's cascades do.
 CREATE FUNCTION ppc.map_cascade() RETURNS trigger
 LANGUAGE plpgsql SECURITY DEFINER SET search_path = pg_catalog, pg_temp AS $$
 DECLARE t text;
@@ -116,43 +123,33 @@ CREATE TRIGGER map_delete AFTER DELETE ON ppc.map FOR EACH ROW EXECUTE FUNCTION 
 CREATE TRIGGER map_rename AFTER UPDATE OF name ON ppc.map FOR EACH ROW EXECUTE FUNCTION ppc.map_cascade();
 CREATE TRIGGER map_truncate AFTER TRUNCATE ON ppc.map FOR EACH STATEMENT EXECUTE FUNCTION ppc.map_cascade();
 
--- Everybody may read every map and build maps of their own; only a map's
--- owner (or a member of the owner role) may replace or drop it.
-GRANT SELECT, INSERT, DELETE ON ppc.map, ppc.map_face, ppc.map_edge, ppc.map_region, ppc.map_anomaly TO PUBLIC;
-ALTER TABLE ppc.map ENABLE ROW LEVEL SECURITY;
-CREATE POLICY map_read ON ppc.map FOR SELECT USING (true);
-CREATE POLICY map_insert ON ppc.map FOR INSERT WITH CHECK (owner = current_user);
-CREATE POLICY map_delete ON ppc.map FOR DELETE USING (pg_catalog.pg_has_role(owner, 'MEMBER'));
-DO $ppc$
-DECLARE t text;
-BEGIN
-  FOREACH t IN ARRAY ARRAY['map_face', 'map_edge', 'map_region', 'map_anomaly'] LOOP
-    EXECUTE format('ALTER TABLE ppc.%I ENABLE ROW LEVEL SECURITY', t);
-    EXECUTE format('CREATE POLICY %I ON ppc.%I FOR SELECT USING (true)', t || '_read', t);
-    EXECUTE format('CREATE POLICY %I ON ppc.%I FOR INSERT WITH CHECK (EXISTS (SELECT 1 FROM ppc.map m '
-                   'WHERE m.name = map AND pg_catalog.pg_has_role(m.owner, ''MEMBER'')))', t || '_insert', t);
-    EXECUTE format('CREATE POLICY %I ON ppc.%I FOR DELETE USING (EXISTS (SELECT 1 FROM ppc.map m '
-                   'WHERE m.name = map AND pg_catalog.pg_has_role(m.owner, ''MEMBER'')))', t || '_delete', t);
-  END LOOP;
-END
-$ppc$;
+-- Everybody may read every map; nobody but the extension's owner may
+-- write these tables (see the top of this file).
+REVOKE ALL ON ppc.map, ppc.map_face, ppc.map_edge, ppc.map_region, ppc.map_anomaly FROM PUBLIC;
+GRANT SELECT ON ppc.map, ppc.map_face, ppc.map_edge, ppc.map_region, ppc.map_anomaly TO PUBLIC;
 
--- The build in steps (src/pg/build_map.c): _ppc_build_map_run() runs M1-M4
--- and keeps the result as the backend's pending build, returning its
--- statistics; the _ppc_pending_*() functions return its rows, one per call
--- (called in a target list they stream into INSERT without being
--- materialized); _ppc_pending_release() frees it. A pending build is also
--- freed when its (sub)transaction ends and by the next build.
-CREATE FUNCTION _ppc_build_map_run(
-  edges regclass, parcels regclass, edge_geom_column name, parcel_id_column name, location_column name,
-  culture_column name, postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[],
-  steiner_spacing float8, false2_max_area float8, junctions text, branches text,
-  branches_at_postcode_boundaries_only boolean, with_triangles boolean, skeletonize boolean, two_phase boolean,
-  split_multi boolean, OUT stat text, OUT value float8)
-RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_build_map_run' LANGUAGE C VOLATILE PARALLEL UNSAFE;
-CREATE FUNCTION _ppc_pending_srid() RETURNS integer
-AS 'MODULE_PATHNAME', 'ppc_pending_srid' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+-- A row of ppc.map_region written other than by ppc (by hand, by the
+-- tables' owner) updates its map's row, so that the cached locators of
+-- ppc_locate_many see the change (src/pg/locate.c).
+CREATE FUNCTION _ppc_region_rows_changed() RETURNS trigger
+AS 'MODULE_PATHNAME', 'ppc_region_rows_changed' LANGUAGE C;
+REVOKE ALL ON FUNCTION _ppc_region_rows_changed() FROM PUBLIC;
+CREATE TRIGGER map_region_rows_changed BEFORE INSERT OR UPDATE OR DELETE ON ppc.map_region
+  FOR EACH ROW EXECUTE FUNCTION _ppc_region_rows_changed();
+CREATE TRIGGER map_region_truncated AFTER TRUNCATE ON ppc.map_region
+  FOR EACH STATEMENT EXECUTE FUNCTION _ppc_region_rows_changed();
+
+-- The maps, with their owners' names (NULL: the owner role was dropped).
+CREATE VIEW ppc.maps AS
+  SELECT m.name, r.rolname AS owner, m.owner AS owner_oid, m.srid, m.built_at, m.edges_table, m.parcels_table,
+         m.q, m.rows_changed, m.parameters, m.stats
+  FROM ppc.map m LEFT JOIN pg_catalog.pg_roles r ON r.oid OPERATOR(pg_catalog.=) m.owner;
+GRANT SELECT ON ppc.maps TO PUBLIC;
+
+-- The rows of the build being stored (src/pg/build_map.c): value-per-call
+-- functions over the backend's pending build, called by ppc_build_map as
+-- the extension's owner in INSERT ... SELECT (in a target list they stream
+-- into INSERT without being materialized). Not executable by PUBLIC.
 CREATE FUNCTION _ppc_pending_faces(
   OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text, OUT postcodes text[],
   OUT iteration integer, OUT q float8, OUT area float8, OUT region integer, OUT wkb bytea)
@@ -171,25 +168,44 @@ CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT fa
                                        OUT wkb bytea)
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE;
-CREATE FUNCTION _ppc_pending_release() RETURNS void
-AS 'MODULE_PATHNAME', 'ppc_pending_release' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+REVOKE ALL ON FUNCTION _ppc_pending_faces(), _ppc_pending_edges(), _ppc_pending_regions(), _ppc_pending_anomalies()
+  FROM PUBLIC;
 
--- The name a build stores its map under: non-empty, and not a map of
--- another role (the caller may replace only its own maps).
+-- Stores a map made in SQL (ppc_voronoi_map) from arrays of rows, owned by
+-- the caller and replacing the caller's map of that name (src/pg/owner.c).
+CREATE FUNCTION _ppc_store_map(
+  map_name text, srid integer, edges_table text, parcels_table text, parameters jsonb, stats jsonb, q float8,
+  faces ppc.map_face[], edges ppc.map_edge[], regions ppc.map_region[], anomalies ppc.map_anomaly[])
+RETURNS void
+AS 'MODULE_PATHNAME', 'ppc_store_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+
+-- The name a build stores its map under: non-empty, not too long, and not
+-- a map of another role (the caller may replace only its own maps). The C
+-- functions check this again under the name's lock; this is the early,
+-- cheap check of ppc_voronoi_map.
 CREATE FUNCTION _ppc_check_new_map_name(map_name text, example text) RETURNS void
 LANGUAGE plpgsql STABLE AS $$
+DECLARE o oid;
 BEGIN
-  IF map_name IS NULL OR map_name = '' THEN
+  IF map_name IS NULL OR map_name OPERATOR(pg_catalog.=) '' THEN
     RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
-      USING HINT = format('Name the map, e.g. map_name => %L.', example), ERRCODE = 'invalid_parameter_value';
+      USING HINT = pg_catalog.format('Name the map, e.g. map_name => %L.', example), ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF EXISTS (SELECT 1 FROM ppc.map m WHERE m.name = map_name AND NOT pg_catalog.pg_has_role(m.owner, 'MEMBER')) THEN
+  IF pg_catalog.octet_length(map_name) OPERATOR(pg_catalog.>) 256 THEN
+    RAISE EXCEPTION 'ppc: map_name is % bytes long, at most 256 are allowed', pg_catalog.octet_length(map_name)
+      USING HINT = pg_catalog.format('Choose a shorter name, e.g. map_name => %L.', example), ERRCODE = 'name_too_long';
+  END IF;
+  SELECT m.owner INTO o FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) map_name;
+  IF FOUND AND NOT (EXISTS (SELECT 1 FROM pg_catalog.pg_roles r WHERE r.oid OPERATOR(pg_catalog.=) o)
+                    AND pg_catalog.pg_has_role(o, 'MEMBER')) THEN
     RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
       USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
   END IF;
 END
 $$;
 
+-- M1-M4 (src/pg/build_map.c): reads the tables with the caller's
+-- privileges, builds, and replaces the caller's map of that name.
 CREATE FUNCTION ppc_build_map(
   edges regclass, parcels regclass, map_name text DEFAULT 'default',
   edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
@@ -201,87 +217,14 @@ CREATE FUNCTION ppc_build_map(
   skeletonize boolean DEFAULT true, two_phase boolean DEFAULT false, split_multi boolean DEFAULT false)
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
-LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE
-AS $$
-DECLARE
-  t0 timestamptz := clock_timestamp();
-  t1 timestamptz;
-  v_stats jsonb;
-  v_q float8;
-  n_face bigint;
-  n_edge bigint;
-  n_region bigint;
-  n_anomaly bigint;
-BEGIN
-  PERFORM _ppc_check_new_map_name(map_name, 'amsterdam-2015');
-  -- The old map goes first; if the build below fails, the transaction (or
-  -- the caller's savepoint) rolls this back and the old map is still there.
-  DELETE FROM ppc.map m WHERE m.name = map_name;
-  SELECT coalesce(jsonb_object_agg(s.stat, s.value), '{}'), coalesce(max(s.value) FILTER (WHERE s.stat = 'map_q'), 0)
-    INTO v_stats, v_q
-    FROM _ppc_build_map_run(edges, parcels, edge_geom_column, parcel_id_column, location_column,
-                            culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes,
-                            steiner_spacing, false2_max_area, junctions, branches,
-                            branches_at_postcode_boundaries_only, false, skeletonize, two_phase, split_multi) s;
-  t1 := clock_timestamp();
-  -- The map row first: the row-level security policies of the other tables
-  -- let a role add rows only to an existing map of its own.
-  INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
-  VALUES (map_name, _ppc_pending_srid(), edges::text, parcels::text,
-          jsonb_build_object('edge_geom_column', edge_geom_column, 'parcel_id_column', parcel_id_column,
-                             'location_column', location_column, 'culture_column', culture_column,
-                             'postcode_column', postcode_column, 'snap', snap, 'arc_tolerance', arc_tolerance,
-                             'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
-                             'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
-                             'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only,
-                             'skeletonize', skeletonize, 'two_phase', two_phase, 'split_multi', split_multi),
-          v_stats || jsonb_build_object('seconds_build', extract(epoch FROM t1 - t0)), v_q);
-  -- The rows stream from the pending build: the row function sits in the
-  -- target list of a subquery (a value-per-call function there is called
-  -- once per row; in FROM it would be materialized first).
-  INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area,
-                           region_id, geom)
-  SELECT map_name, (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, (f).iteration, (f).q,
-         (f).area, (f).region, ST_GeomFromEWKB((f).wkb)
-  FROM (SELECT _ppc_pending_faces() AS f) x;
-  GET DIAGNOSTICS n_face = ROW_COUNT;
-  INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
-  SELECT map_name, (e).id, (e).left_face, (e).right_face, (e).kind, ST_GeomFromEWKB((e).wkb)
-  FROM (SELECT _ppc_pending_edges() AS e) x;
-  GET DIAGNOSTICS n_edge = ROW_COUNT;
-  INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q,
-                             area, geom)
-  SELECT map_name, (g).id, array_to_string((g).postcodes, ','), (g).postcodes, (g).n_faces, (g).n_addressed,
-         (g).n_assigned, (g).n_parts, (g).q, (g).area, ST_GeomFromEWKB((g).wkb)
-  FROM (SELECT _ppc_pending_regions() AS g) x;
-  GET DIAGNOSTICS n_region = ROW_COUNT;
-  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, detail, geom)
-  SELECT map_name, (a).kind, (a).parcel_id, (a).face_id, (a).detail, ST_GeomFromEWKB((a).wkb)
-  FROM (SELECT _ppc_pending_anomalies() AS a) x;
-  GET DIAGNOSTICS n_anomaly = ROW_COUNT;
-  PERFORM _ppc_pending_release();
-  RAISE NOTICE 'ppc: map "%" stored: % faces, % edges, % regions, % anomalies%', map_name, n_face, n_edge, n_region,
-    n_anomaly, CASE WHEN current_setting('ppc.report_timings')::boolean
-                    THEN format(' (%s s)', round(extract(epoch FROM clock_timestamp() - t1)::numeric, 2)) ELSE '' END;
-  RETURN QUERY
-    SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom
-    FROM ppc.map_region g WHERE g.map = map_name ORDER BY g.region_id;
-END
-$$;
+AS 'MODULE_PATHNAME', 'ppc_build_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
                                   float8, float8, text, text, boolean, boolean, boolean, boolean) IS
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
 
--- Drops a stored map.
+-- Drops a stored map of the caller's (true: it existed).
 CREATE FUNCTION ppc_drop_map(map_name text) RETURNS boolean
-LANGUAGE plpgsql VOLATILE AS $$
-DECLARE n integer;
-BEGIN
-  DELETE FROM ppc.map m WHERE m.name = map_name;
-  GET DIAGNOSTICS n = ROW_COUNT;
-  RETURN n > 0;
-END
-$$;
+AS 'MODULE_PATHNAME', 'ppc_drop_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- ---- reverse geocoding ----
 

@@ -563,62 +563,62 @@ BEGIN
     SELECT f.region_id, f.postcodes, count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
     FROM _ppc_vor_face f GROUP BY f.region_id, f.postcodes;
 
-  -- store: replace an older map of that name in this transaction; the map
-  -- row is complete when written (the callers may insert but not update it)
-  DELETE FROM ppc.map m WHERE m.name = map_name;
-  INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
-  SELECT map_name, v_srid, '', parcels::text,
-         jsonb_build_object('method', 'voronoi', 'parcel_id_column', parcel_id_column,
-                            'location_column', location_column, 'postcode_column', postcode_column, 'snap', snap,
-                            'clip', v_clip_kind, 'clip_area', ST_Area(v_clip)),
-         jsonb_build_object(
-           'parcels', v_n,
-           'parcels_with_postcode', (SELECT count(*) FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL),
-           'sites', v_sites,
-           'parcels_sharing_a_point', (SELECT coalesce(sum(s.n_parcels), 0) FROM _ppc_vor_site s WHERE s.n_parcels > 1),
-           'sites_outside_clip', (SELECT count(*) FROM _ppc_vor_site s WHERE NOT ST_Intersects(s.geom, v_clip)),
-           'cells_outside_clip', v_sites - (SELECT count(*) FROM _ppc_vor_face),
-           'faces', (SELECT count(*) FROM _ppc_vor_face),
-           'edges', (SELECT count(*) FROM _ppc_vor_edge),
-           'regions', (SELECT count(*) FROM _ppc_vor_region),
-           'regions_with_several_parts', (SELECT count(*) FROM _ppc_vor_region r WHERE ST_NumGeometries(r.geom) > 1),
-           'map_q', 1.0,
-           'seconds_build', extract(epoch FROM clock_timestamp() - t0)),
-         1.0;
-  INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom)
-  SELECT map_name, f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0, ST_Area(f.geom), f.region_id,
-         f.geom
-  FROM _ppc_vor_face f ORDER BY f.face_id;
-  INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom)
-  SELECT map_name, row_number() OVER (ORDER BY e.a, e.b, ST_AsEWKB(e.geom)), x.l, x.r, 'boundary', e.geom
-  FROM _ppc_vor_edge e
-  CROSS JOIN LATERAL (
-    SELECT ST_PointN(e.geom, 1) AS p0, ST_PointN(e.geom, 2) AS p1) s
-  CROSS JOIN LATERAL (
-    SELECT ST_SetSRID(ST_MakePoint(
-             (ST_X(s.p0) + ST_X(s.p1)) / 2 - (ST_Y(s.p1) - ST_Y(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4),
-             (ST_Y(s.p0) + ST_Y(s.p1)) / 2 + (ST_X(s.p1) - ST_X(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4)),
-             v_srid) AS probe) pr
-  CROSS JOIN LATERAL (
-    SELECT CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.a ELSE e.b END AS l,
-           CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.b ELSE e.a END AS r
-    FROM _ppc_vor_face fa WHERE fa.face_id = e.a) x;
-  INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
-  SELECT map_name, r.region_id, array_to_string(r.postcodes, ','), r.postcodes, r.n, r.n, 0,
-         ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom
-  FROM _ppc_vor_region r
-  ORDER BY r.region_id;
-  INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, detail, geom)
-  SELECT map_name, 'several_parcels_at_point', u.pid, f.face_id,
-         format('%s parcels share this address point; one Voronoi cell serves them all', s.n_parcels), s.geom
-  FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
-  LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
-  WHERE s.n_parcels > 1
-  UNION ALL
-  SELECT map_name, 'parcel_outside_clip', u.pid, f.face_id, 'the address point lies outside the clip area', s.geom
-  FROM _ppc_vor_site s CROSS JOIN LATERAL unnest(s.parcel_ids) u(pid)
-  LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
-  WHERE NOT ST_Intersects(s.geom, v_clip);
+  -- store: replace the caller's older map of that name in this transaction
+  -- (_ppc_store_map writes as the extension's owner: the rows are made
+  -- here, with the caller's privileges, and passed as arrays)
+  PERFORM _ppc_store_map(map_name, v_srid, '', parcels::text,
+    pg_catalog.jsonb_build_object('method', 'voronoi', 'parcel_id_column', parcel_id_column,
+                       'location_column', location_column, 'postcode_column', postcode_column, 'snap', snap,
+                       'clip', v_clip_kind, 'clip_area', ST_Area(v_clip)),
+    pg_catalog.jsonb_build_object(
+      'parcels', v_n,
+      'parcels_with_postcode', (SELECT count(*) FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL),
+      'sites', v_sites,
+      'parcels_sharing_a_point', (SELECT coalesce(sum(s.n_parcels), 0) FROM _ppc_vor_site s WHERE s.n_parcels > 1),
+      'sites_outside_clip', (SELECT count(*) FROM _ppc_vor_site s WHERE NOT ST_Intersects(s.geom, v_clip)),
+      'cells_outside_clip', v_sites - (SELECT count(*) FROM _ppc_vor_face),
+      'faces', (SELECT count(*) FROM _ppc_vor_face),
+      'edges', (SELECT count(*) FROM _ppc_vor_edge),
+      'regions', (SELECT count(*) FROM _ppc_vor_region),
+      'regions_with_several_parts', (SELECT count(*) FROM _ppc_vor_region r WHERE ST_NumGeometries(r.geom) > 1),
+      'map_q', 1.0,
+      'seconds_build', extract(epoch FROM clock_timestamp() - t0)),
+    1.0,
+    (SELECT pg_catalog.array_agg(ROW(map_name, f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0,
+                                     ST_Area(f.geom), f.region_id, f.geom)::ppc.map_face ORDER BY f.face_id)
+     FROM _ppc_vor_face f),
+    (SELECT pg_catalog.array_agg(ROW(map_name, x.edge_id, x.l, x.r, 'boundary', x.geom)::ppc.map_edge ORDER BY x.edge_id)
+     FROM (
+      SELECT row_number() OVER (ORDER BY e.a, e.b, ST_AsEWKB(e.geom))::integer AS edge_id, lr.l, lr.r, e.geom
+      FROM _ppc_vor_edge e
+      CROSS JOIN LATERAL (
+        SELECT ST_PointN(e.geom, 1) AS p0, ST_PointN(e.geom, 2) AS p1) s
+      CROSS JOIN LATERAL (
+        SELECT ST_SetSRID(ST_MakePoint(
+                 (ST_X(s.p0) + ST_X(s.p1)) / 2 - (ST_Y(s.p1) - ST_Y(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4),
+                 (ST_Y(s.p0) + ST_Y(s.p1)) / 2 + (ST_X(s.p1) - ST_X(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4)),
+                 v_srid) AS probe) pr
+      CROSS JOIN LATERAL (
+        SELECT CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.a ELSE e.b END AS l,
+               CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.b ELSE e.a END AS r
+        FROM _ppc_vor_face fa WHERE fa.face_id = e.a) lr) x),
+    (SELECT pg_catalog.array_agg(ROW(map_name, r.region_id, pg_catalog.array_to_string(r.postcodes, ','), r.postcodes, r.n,
+                                     r.n, 0, ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom)::ppc.map_region
+                                 ORDER BY r.region_id)
+     FROM _ppc_vor_region r),
+    (SELECT pg_catalog.array_agg(ROW(map_name, y.kind, y.pid, y.face_id, y.detail, y.geom)::ppc.map_anomaly)
+     FROM (
+      SELECT 'several_parcels_at_point' AS kind, u.pid, f.face_id,
+             pg_catalog.format('%s parcels share this address point; one Voronoi cell serves them all', s.n_parcels) AS detail,
+             s.geom
+      FROM _ppc_vor_site s CROSS JOIN LATERAL pg_catalog.unnest(s.parcel_ids) u(pid)
+      LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
+      WHERE s.n_parcels > 1
+      UNION ALL
+      SELECT 'parcel_outside_clip', u.pid, f.face_id, 'the address point lies outside the clip area', s.geom
+      FROM _ppc_vor_site s CROSS JOIN LATERAL pg_catalog.unnest(s.parcel_ids) u(pid)
+      LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
+      WHERE NOT ST_Intersects(s.geom, v_clip)) y));
   DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge, _ppc_vor_region;
   RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored in ppc.map_region',
     map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.name = map_name), v_sites,

@@ -1,6 +1,12 @@
--- Every function of ppc runs with a fixed search_path: the extension's
--- schema, the schema PostGIS lives in, pg_catalog. Callers' search_path
--- cannot redirect the names used inside.
+-- Every function of ppc runs with a fixed search_path: pg_catalog first
+-- (a function or operator of the same name and argument types in a
+-- writable schema never wins over the built-in one), then the extension's
+-- schema and the schema PostGIS lives in, pg_temp last (a temporary table
+-- never hides one of ppc's). Callers' search_path cannot redirect the names
+-- used inside. Where a name could still resolve to an object in a writable
+-- schema (a built-in function taking "any" or a polymorphic type, which a
+-- function with exact argument types would beat), ppc's SQL qualifies it
+-- with pg_catalog.; test/pgtap/10_hostile_path.sql checks both.
 DO $ppc$
 DECLARE
   postgis_schema name;
@@ -14,7 +20,7 @@ BEGIN
     WHERE p.pronamespace = '@extschema@'::regnamespace
       AND (p.proname LIKE 'ppc\_%' OR p.proname LIKE '\_ppc\_%')
   LOOP
-    EXECUTE pg_catalog.format('ALTER FUNCTION %s SET search_path = %I, %I, pg_catalog',
+    EXECUTE pg_catalog.format('ALTER FUNCTION %s SET search_path = pg_catalog, %I, %I, pg_temp',
                               fn, '@extschema@', postgis_schema);
   END LOOP;
 END

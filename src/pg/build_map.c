@@ -1,48 +1,62 @@
 /*
- * ppc PostgreSQL layer: M1 to M4 in one call, and the rows of the result.
+ * ppc PostgreSQL layer: ppc_build_map(), M1 to M4 in one call, and storing
+ * its rows.
  *
- * ppc_build_map() (SQL) stores a map in four statements without copying
- * its rows through a tuplestore:
- *   1. _ppc_build_map_run() reads the input, runs M1-M4 and keeps the core
- *      context as this backend's pending build; it returns the statistics;
- *   2. INSERT ... SELECT FROM (SELECT _ppc_pending_faces()) streams the
- *      faces one row per call (a value-per-call function in the target
- *      list is not materialized), and likewise the edges, regions and
- *      anomalies;
- *   3. _ppc_pending_release() frees the pending build.
- * A pending build left behind by an error (or by a caller that never
- * releases it) is freed at the end of the transaction, and by the next
- * _ppc_build_map_run() of the backend.
+ * ppc_build_map() reads the caller's tables with the caller's privileges,
+ * runs M1-M4 and keeps the result as this backend's pending build. Then,
+ * as the extension's owner (owner.c), it replaces the map in four
+ * statements that stream the rows without copying them through a
+ * tuplestore: INSERT ... SELECT FROM (SELECT _ppc_pending_faces()) (a
+ * value-per-call function in a target list is not materialized), and
+ * likewise the edges, regions and anomalies. The row functions are not
+ * executable by PUBLIC; each checks on every call that the pending build
+ * is still the one it started with (a generation number), so that nothing
+ * can make them read a build that was replaced under them.
+ *
+ * A pending build left behind by an error is freed at the end of the
+ * (sub)transaction, and by the next build.
  */
 #include "ppc_pg.h"
+
+#include <math.h>
 
 #include "access/htup_details.h"
 #include "access/xact.h"
 #include "catalog/pg_type.h"
+#include "executor/spi.h"
 #include "funcapi.h"
 #include "miscadmin.h"
 #include "portability/instr_time.h"
 #include "utils/array.h"
 #include "utils/builtins.h"
+#include "utils/float.h"
+#include "utils/json.h"
+#include "utils/jsonb.h"
+#include "utils/lsyscache.h"
 #include "utils/memutils.h"
 #include "utils/tuplestore.h"
 
-PPC_FUNCTION(ppc_build_map_run);
-PPC_FUNCTION(ppc_pending_srid);
+PPC_FUNCTION(ppc_build_map);
 PPC_FUNCTION(ppc_pending_faces);
 PPC_FUNCTION(ppc_pending_edges);
 PPC_FUNCTION(ppc_pending_regions);
 PPC_FUNCTION(ppc_pending_anomalies);
-PPC_FUNCTION(ppc_pending_release);
 
 /* The build whose rows are being stored (at most one per backend). */
 static ppc_ctx *pending = NULL;
+/* Which build `pending` is: a row function's first call notes it, and every
+ * later call checks it. */
+static uint64 pending_generation = 0;
+/* A build is being stored: no other build may start inside it (from a
+ * trigger or a function its statements call). */
+static bool build_active = false;
 static SubTransactionId pending_subxact = InvalidSubTransactionId;
 static bool pending_callbacks = false;
 
 /* The error path frees in a thread (as ppc_handle_reset does), so that an
  * aborting transaction does not wait for the arrangement's free. */
 static void pending_discard(void) {
+  ++pending_generation;
   if (pending) {
     ppc_ctx_discard(pending);
     pending = NULL;
@@ -81,80 +95,6 @@ static ppc_ctx *pending_or_error(void) {
   return pending;
 }
 
-Datum ppc_build_map_run(PG_FUNCTION_ARGS) {
-  ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
-  PpcInputArgs a;
-  ppc_skeleton_options o;
-  bool do_skeleton, two_phase, split_multi;
-  PpcHandle *h;
-  size_t i, n;
-  instr_time t_read, t_now;
-
-  InitMaterializedSRF(fcinfo, 0);
-  ppc_read_input_args(fcinfo, &a);
-  ppc_read_skeleton_options(fcinfo, 10, &o);
-  o.keep_triangles = 0;
-  o.no_rows = 1; /* the map has the split faces; the skeleton's own rows would be made for nothing */
-  if (PG_ARGISNULL(16))
-    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: skeletonize must not be NULL")));
-  do_skeleton = PG_GETARG_BOOL(16);
-  if (PG_ARGISNULL(17))
-    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: two_phase must not be NULL")));
-  two_phase = PG_GETARG_BOOL(17);
-  if (PG_ARGISNULL(18))
-    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: split_multi must not be NULL")));
-  split_multi = PG_GETARG_BOOL(18);
-  if (two_phase) {
-    /* Recommendation 1 of the paper: merge up to the infrastructure first,
-     * then branch only where the merged areas have different postcodes. */
-    o.branches_at_postcode_boundaries_only = 1;
-  }
-  if (!pending_callbacks) {
-    RegisterXactCallback(pending_at_xact_end, NULL);
-    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
-    pending_callbacks = true;
-  }
-  pending_discard(); /* one left by a failed build in a subtransaction */
-
-  h = ppc_handle_new(a.snap);
-  INSTR_TIME_SET_CURRENT(t_read);
-  ppc_read_input(h, &a);
-  INSTR_TIME_SET_CURRENT(t_now);
-  INSTR_TIME_SUBTRACT(t_now, t_read);
-  PPC_CALL(h, ppc_ctx_add_stat(h->ctx, "seconds_read", INSTR_TIME_GET_DOUBLE(t_now)), NULL);
-  PPC_CALL(h, ppc_run_load(h->ctx), NULL);
-  if (split_multi) PPC_CALL(h, ppc_run_split_multi(h->ctx), NULL);
-  if (two_phase) PPC_CALL(h, ppc_run_assign_phase1(h->ctx), NULL);
-  if (do_skeleton) PPC_CALL(h, ppc_run_skeletonize(h->ctx, &o), NULL);
-  PPC_CALL(h, ppc_run_assign(h->ctx), NULL);
-  PPC_CALL(h, ppc_prepare_faces(h->ctx), NULL);
-  PPC_CALL(h, ppc_prepare_edges(h->ctx), NULL);
-  PPC_CALL(h, ppc_run_merge(h->ctx), NULL);
-  ppc_debug_stats(h);
-
-  n = ppc_stat_count(h->ctx);
-  for (i = 0; i < n; ++i) {
-    const char *name;
-    double v;
-    Datum values[2];
-    bool nulls[2] = {false, false};
-    ppc_stat_get(h->ctx, i, &name, &v);
-    values[0] = CStringGetTextDatum(name);
-    values[1] = Float8GetDatum(v);
-    tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
-  }
-  /* From here the transaction owns the context, not the call. */
-  pending = h->ctx;
-  pending_subxact = GetCurrentSubTransactionId();
-  h->ctx = NULL;
-  return (Datum)0;
-}
-
-Datum ppc_pending_srid(PG_FUNCTION_ARGS) {
-  (void)fcinfo;
-  PG_RETURN_INT32(ppc_ctx_srid(pending_or_error()));
-}
-
 /* Fills the values (and nulls, preset to false) of row i. */
 typedef void (*row_fill)(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl);
 
@@ -180,14 +120,20 @@ static Datum rows_srf(FunctionCallInfo fcinfo, size_t (*count)(const ppc_ctx *),
                               "ALTER EXTENSION ppc UPDATE (or drop and create the extension).")));
     fc->tuple_desc = BlessTupleDesc(td);
     fc->max_calls = count(pending_or_error());
+    fc->user_fctx = MemoryContextAlloc(fc->multi_call_memory_ctx, sizeof(uint64));
+    *(uint64 *)fc->user_fctx = pending_generation;
     MemoryContextSwitchTo(old);
   }
   fc = SRF_PERCALL_SETUP();
+  if (*(uint64 *)fc->user_fctx != pending_generation || pending == NULL)
+    ereport(ERROR, (errcode(ERRCODE_OBJECT_NOT_IN_PREREQUISITE_STATE),
+                    errmsg("ppc: the pending map build was replaced or freed while its rows were being read"),
+                    errhint("This is an internal function of ppc_build_map(); call ppc_build_map().")));
   if (fc->call_cntr < fc->max_calls) {
     Datum v[ROW_MAX_ATTS];
     bool nl[ROW_MAX_ATTS] = {false};
     if ((fc->call_cntr & 4095) == 0) CHECK_FOR_INTERRUPTS();
-    fill(pending_or_error(), fc->call_cntr, v, nl);
+    fill(pending, fc->call_cntr, v, nl);
     SRF_RETURN_NEXT(fc, HeapTupleGetDatum(heap_form_tuple(fc->tuple_desc, v, nl)));
   }
   SRF_RETURN_DONE(fc);
@@ -252,12 +198,321 @@ Datum ppc_pending_edges(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_edge_cou
 Datum ppc_pending_regions(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_region_count, fill_region, 9); }
 Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_anomaly_count, fill_anomaly, 5); }
 
-/* The normal end: frees the pending build in line. */
-Datum ppc_pending_release(PG_FUNCTION_ARGS) {
-  (void)fcinfo;
+
+/* A statistic of the finished build (0 when it has none of that name). */
+static double stat_of(const ppc_ctx *ctx, const char *want) {
+  size_t i, n = ppc_stat_count(ctx);
+  for (i = 0; i < n; ++i) {
+    const char *name;
+    double v;
+    ppc_stat_get(ctx, i, &name, &v);
+    if (strcmp(name, want) == 0) return v;
+  }
+  return 0;
+}
+
+/* A build whose map would be of no use is an error, not a new map: the old
+ * map of that name stays (nothing has been written yet). */
+static void require_useful(PpcHandle *h) {
+  size_t i, n = ppc_region_count(h->ctx), coded = 0;
+  double faces = stat_of(h->ctx, "faces"), parcels = stat_of(h->ctx, "parcels"),
+         located = stat_of(h->ctx, "parcels_located");
+  for (i = 0; i < n; ++i) {
+    ppc_region_row r;
+    ppc_region_get(h->ctx, i, &r);
+    if (r.n_postcodes > 0) ++coded;
+  }
+  if (coded > 0) return;
+  ppc_handle_free(h);
+  if (faces == 0)
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: the edges enclose no face, so the map would have no region"),
+                    errdetail("%.0f parcels were read; no edge ring is closed.", parcels),
+                    errhint("The edges must be the parcel boundaries as polylines that meet at their end points; "
+                            "an existing map of that name is left as it was.")));
+  ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                  errmsg("ppc: no face of the map got a postcode, so the map would have no postcode region"),
+                  errdetail("%.0f faces; %.0f of %.0f parcel location points lie in a face; %zu regions, none with a "
+                            "postcode.", faces, located, parcels, n),
+                  errhint("Check that the parcels' location points lie inside the edges' faces (same SRID and "
+                          "area) and that postcode_column names the postcodes; an existing map of that name is left "
+                          "as it was.")));
+}
+
+/* Runs one of ppc's own statements; an ERROR if it does not do what it must. */
+static uint64 exec_own(const char *sql, int nargs, Oid *types, Datum *values, const char *nulls, int expect) {
+  int rc = SPI_execute_with_args(sql, nargs, types, values, nulls, false, 0);
+  if (rc != expect) elog(ERROR, "ppc: storing the map failed (%s): %s", SPI_result_code_string(rc), sql);
+  return SPI_processed;
+}
+
+/* A JSON number (PostgreSQL's shortest float8 text), or a string for the
+ * values JSON has no number for. */
+static void json_float(StringInfo b, double v) {
+  if (isnan(v) || isinf(v))
+    escape_json(b, float8out_internal(v));
+  else
+    appendStringInfoString(b, float8out_internal(v));
+}
+
+/* The map row's parameters as JSON text: arguments 3 .. 18 of the call. */
+static char *parameters_json(FunctionCallInfo fcinfo) {
+  static const char *const names[] = {"edge_geom_column", "parcel_id_column", "location_column", "culture_column",
+                                      "postcode_column", "snap", "arc_tolerance", "infrastructure_codes",
+                                      "steiner_spacing", "false2_max_area", "junctions", "branches",
+                                      "branches_at_postcode_boundaries_only", "skeletonize", "two_phase",
+                                      "split_multi"};
+  StringInfoData b;
+  int k;
+  initStringInfo(&b);
+  appendStringInfoChar(&b, '{');
+  for (k = 0; k < (int)lengthof(names); ++k) {
+    int arg = 3 + k;
+    Oid t = get_fn_expr_argtype(fcinfo->flinfo, arg);
+    if (k > 0) appendStringInfoString(&b, ", ");
+    escape_json(&b, names[k]);
+    appendStringInfoString(&b, ": ");
+    if (PG_ARGISNULL(arg))
+      appendStringInfoString(&b, "null");
+    else if (t == NAMEOID)
+      escape_json(&b, NameStr(*PG_GETARG_NAME(arg)));
+    else if (t == FLOAT8OID)
+      json_float(&b, PG_GETARG_FLOAT8(arg));
+    else if (t == BOOLOID)
+      appendStringInfoString(&b, PG_GETARG_BOOL(arg) ? "true" : "false");
+    else if (t == TEXTOID)
+      escape_json(&b, text_to_cstring(PG_GETARG_TEXT_PP(arg)));
+    else if (t == TEXTARRAYOID) {
+      Datum *elems;
+      bool *enulls;
+      int n, i;
+      deconstruct_array(PG_GETARG_ARRAYTYPE_P(arg), TEXTOID, -1, false, TYPALIGN_INT, &elems, &enulls, &n);
+      appendStringInfoChar(&b, '[');
+      for (i = 0; i < n; ++i) {
+        if (i > 0) appendStringInfoString(&b, ", ");
+        if (enulls[i])
+          appendStringInfoString(&b, "null");
+        else
+          escape_json(&b, TextDatumGetCString(elems[i]));
+      }
+      appendStringInfoChar(&b, ']');
+    } else
+      elog(ERROR, "ppc: argument %d of ppc_build_map has an unexpected type %u", arg + 1, t);
+  }
+  appendStringInfoChar(&b, '}');
+  return b.data;
+}
+
+/* The core's statistics and the build's seconds as JSON text. */
+static char *stats_json(const ppc_ctx *ctx, double seconds_build) {
+  StringInfoData b;
+  size_t i, n = ppc_stat_count(ctx);
+  initStringInfo(&b);
+  appendStringInfoChar(&b, '{');
+  for (i = 0; i < n; ++i) {
+    const char *name;
+    double v;
+    ppc_stat_get(ctx, i, &name, &v);
+    escape_json(&b, name);
+    appendStringInfoString(&b, ": ");
+    json_float(&b, v);
+    appendStringInfoString(&b, ", ");
+  }
+  appendStringInfoString(&b, "\"seconds_build\": ");
+  json_float(&b, seconds_build);
+  appendStringInfoChar(&b, '}');
+  return b.data;
+}
+
+/* Stores the pending build as map_name, owned by `owner`. Runs in SPI, as
+ * the extension's owner. Returns the rows stored per kind. */
+static void store_pending(FunctionCallInfo fcinfo, const char *map_name, Oid owner, double seconds_build,
+                          uint64 counts[4]) {
+  const char *pgis = ppc_postgis_schema();
+  const char *ext = quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid)));
+  Oid types[8] = {TEXTOID, OIDOID, INT4OID, TEXTOID, TEXTOID, JSONBOID, JSONBOID, FLOAT8OID};
+  Datum values[8];
+  char nulls[8] = "        ";
+  Oid t1[1] = {TEXTOID};
+  Datum name_value = CStringGetTextDatum(map_name);
+
+  /* the old map goes first (the cascade trigger takes its rows along) */
+  exec_own("DELETE FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) $1", 1, t1, &name_value, NULL,
+           SPI_OK_DELETE);
+  values[0] = name_value;
+  values[1] = ObjectIdGetDatum(owner);
+  values[2] = Int32GetDatum(ppc_ctx_srid(pending));
+  values[3] = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(0))));
+  values[4] = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(1))));
+  values[5] = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo)));
+  values[6] = DirectFunctionCall1(jsonb_in, CStringGetDatum(stats_json(pending, seconds_build)));
+  values[7] = Float8GetDatum(ppc_map_q(pending));
+  exec_own("INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q) "
+           "VALUES ($1, $2, $3, $4, $5, $6, $7, $8)",
+           8, types, values, nulls, SPI_OK_INSERT);
+  counts[0] = exec_own(psprintf("INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, "
+                                "iteration, q, area, region_id, geom) "
+                                "SELECT $1, (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, "
+                                "(f).iteration, (f).q, (f).area, (f).region, %s.st_geomfromewkb((f).wkb) "
+                                "FROM (SELECT %s._ppc_pending_faces() AS f) x",
+                                pgis, ext),
+                       1, t1, &name_value, NULL, SPI_OK_INSERT);
+  counts[1] = exec_own(psprintf("INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom) "
+                                "SELECT $1, (e).id, (e).left_face, (e).right_face, (e).kind, "
+                                "%s.st_geomfromewkb((e).wkb) FROM (SELECT %s._ppc_pending_edges() AS e) x",
+                                pgis, ext),
+                       1, t1, &name_value, NULL, SPI_OK_INSERT);
+  counts[2] = exec_own(psprintf("INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, "
+                                "n_assigned, n_parts, q, area, geom) "
+                                "SELECT $1, (g).id, pg_catalog.array_to_string((g).postcodes, ','), (g).postcodes, "
+                                "(g).n_faces, (g).n_addressed, (g).n_assigned, (g).n_parts, (g).q, (g).area, "
+                                "%s.st_geomfromewkb((g).wkb) FROM (SELECT %s._ppc_pending_regions() AS g) x",
+                                pgis, ext),
+                       1, t1, &name_value, NULL, SPI_OK_INSERT);
+  counts[3] = exec_own(psprintf("INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, detail, geom) "
+                                "SELECT $1, (a).kind, (a).parcel_id, (a).face_id, (a).detail, "
+                                "%s.st_geomfromewkb((a).wkb) FROM (SELECT %s._ppc_pending_anomalies() AS a) x",
+                                pgis, ext),
+                       1, t1, &name_value, NULL, SPI_OK_INSERT);
+}
+
+/* The stored regions of map_name into the call's result. Runs in SPI. */
+static void return_regions(ReturnSetInfo *rsinfo, const char *map_name) {
+  Oid t1[1] = {TEXTOID};
+  Datum v1[1];
+  uint64 i;
+  v1[0] = CStringGetTextDatum(map_name);
+  exec_own("SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, "
+           "g.area, g.geom FROM ppc.map_region g WHERE g.map OPERATOR(pg_catalog.=) $1 ORDER BY g.region_id",
+           1, t1, v1, NULL, SPI_OK_SELECT);
+  if (SPI_tuptable->tupdesc->natts != rsinfo->setDesc->natts)
+    elog(ERROR, "ppc: ppc.map_region and ppc_build_map's result differ in their columns");
+  for (i = 0; i < SPI_processed; ++i) {
+    Datum values[10];
+    bool nulls[10];
+    heap_deform_tuple(SPI_tuptable->vals[i], SPI_tuptable->tupdesc, values, nulls);
+    tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
+  }
+}
+
+Datum ppc_build_map(PG_FUNCTION_ARGS) {
+  ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
+  PpcInputArgs a;
+  ppc_skeleton_options o;
+  bool do_skeleton, two_phase, split_multi;
+  char *map_name;
+  PpcHandle *h;
+  instr_time t0, t_now;
+  double seconds_build, seconds_store;
+  uint64 counts[4] = {0, 0, 0, 0};
+  Oid caller = GetUserId();
+  PpcAsOwner as_owner = {0};
+
+  InitMaterializedSRF(fcinfo, 0);
+  INSTR_TIME_SET_CURRENT(t0);
+  if (build_active)
+    ereport(ERROR, (errcode(ERRCODE_OBJECT_NOT_IN_PREREQUISITE_STATE),
+                    errmsg("ppc: ppc_build_map cannot run inside another ppc_build_map of this session")));
+  /* every argument is checked before any work */
+  if (PG_ARGISNULL(2))
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: map_name must be a non-empty text"),
+                    errhint("Name the map, e.g. map_name => 'amsterdam-2015'.")));
+  map_name = text_to_cstring(PG_GETARG_TEXT_PP(2));
+  ppc_check_map_name(map_name, "amsterdam-2015");
+  ppc_read_input_args(fcinfo, &a, 3);
+  ppc_read_skeleton_options(fcinfo, 11, false, &o);
+  o.no_rows = 1; /* the map has the split faces; the skeleton's own rows would be made for nothing */
+  {
+    static const char *const flags[3] = {"skeletonize", "two_phase", "split_multi"};
+    int k;
+    for (k = 0; k < 3; ++k)
+      if (PG_ARGISNULL(16 + k))
+        ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: %s must not be NULL", flags[k]),
+                        errhint("Leave it out for its default.")));
+  }
+  do_skeleton = PG_GETARG_BOOL(16);
+  two_phase = PG_GETARG_BOOL(17);
+  split_multi = PG_GETARG_BOOL(18);
+  if (two_phase) {
+    /* Recommendation 1 of the paper: merge up to the infrastructure first,
+     * then branch only where the merged areas have different postcodes. */
+    o.branches_at_postcode_boundaries_only = 1;
+  }
+
+  /* The name first: a second build of it waits here, not after its own
+   * build; another role's name is refused before any work. */
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+  (void)ppc_map_claim(map_name);
+
+  if (!pending_callbacks) {
+    RegisterXactCallback(pending_at_xact_end, NULL);
+    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
+    pending_callbacks = true;
+  }
+  pending_discard(); /* one left by a failed build in a subtransaction */
+
+  h = ppc_handle_new(a.snap);
+  {
+    instr_time t_read;
+    INSTR_TIME_SET_CURRENT(t_read);
+    ppc_read_input(h, &a);
+    INSTR_TIME_SET_CURRENT(t_now);
+    INSTR_TIME_SUBTRACT(t_now, t_read);
+    PPC_CALL(h, ppc_ctx_add_stat(h->ctx, "seconds_read", INSTR_TIME_GET_DOUBLE(t_now)), NULL);
+  }
+  PPC_CALL(h, ppc_run_load(h->ctx), NULL);
+  if (split_multi) PPC_CALL(h, ppc_run_split_multi(h->ctx), NULL);
+  if (two_phase) PPC_CALL(h, ppc_run_assign_phase1(h->ctx), NULL);
+  if (do_skeleton) PPC_CALL(h, ppc_run_skeletonize(h->ctx, &o), NULL);
+  PPC_CALL(h, ppc_run_assign(h->ctx), NULL);
+  PPC_CALL(h, ppc_prepare_faces(h->ctx), NULL);
+  PPC_CALL(h, ppc_prepare_edges(h->ctx), NULL);
+  PPC_CALL(h, ppc_run_merge(h->ctx), NULL);
+  ppc_debug_stats(h);
+  require_useful(h);
+
+  /* From here the transaction owns the context, not the call. */
+  pending = h->ctx;
+  ++pending_generation;
+  pending_subxact = GetCurrentSubTransactionId();
+  h->ctx = NULL;
+  INSTR_TIME_SET_CURRENT(t_now);
+  INSTR_TIME_SUBTRACT(t_now, t0);
+  seconds_build = INSTR_TIME_GET_DOUBLE(t_now);
+
+  build_active = true;
+  PG_TRY();
+  {
+    ppc_as_owner_begin(&as_owner);
+    ppc_storing = true;
+    store_pending(fcinfo, map_name, caller, seconds_build, counts);
+    ppc_storing = false;
+    ppc_as_owner_end(&as_owner);
+  }
+  PG_FINALLY();
+  {
+    ppc_storing = false;
+    build_active = false;
+    ppc_as_owner_end(&as_owner);
+  }
+  PG_END_TRY();
   if (pending) {
     ppc_ctx_free(pending);
     pending = NULL;
   }
-  PG_RETURN_VOID();
+  ++pending_generation;
+  INSTR_TIME_SET_CURRENT(t_now);
+  INSTR_TIME_SUBTRACT(t_now, t0);
+  seconds_store = INSTR_TIME_GET_DOUBLE(t_now) - seconds_build;
+  if (ppc_report_timings)
+    ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " faces, " UINT64_FORMAT " edges, " UINT64_FORMAT
+                            " regions, " UINT64_FORMAT " anomalies (%.2f s)",
+                            map_name, counts[0], counts[1], counts[2], counts[3], seconds_store)));
+  else
+    ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " faces, " UINT64_FORMAT " edges, " UINT64_FORMAT
+                            " regions, " UINT64_FORMAT " anomalies",
+                            map_name, counts[0], counts[1], counts[2], counts[3])));
+  return_regions(rsinfo, map_name);
+  SPI_finish();
+  return (Datum)0;
 }

@@ -19,7 +19,7 @@ PPC_FUNCTION(ppc_load_anomalies_raw);
 static PpcHandle *run_load(FunctionCallInfo fcinfo) {
   PpcInputArgs a;
   PpcHandle *h;
-  ppc_read_input_args(fcinfo, &a);
+  ppc_read_input_args(fcinfo, &a, 2);
   h = ppc_handle_new(a.snap);
   ppc_read_input(h, &a);
   PPC_CALL(h, ppc_run_load(h->ctx), NULL);

@@ -100,7 +100,8 @@ static const char *name_arg(FunctionCallInfo fcinfo, int i, const char *argname,
   return pstrdup(NameStr(*PG_GETARG_NAME(i)));
 }
 
-void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a) {
+void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest) {
+  const int d = rest - 2; /* the shift of the arguments after parcels */
   if (PG_ARGISNULL(0))
     ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: argument edges must not be NULL"),
                     errhint("Pass the table of boundary polylines, e.g. 'lki_edges'.")));
@@ -109,16 +110,16 @@ void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a) {
                     errhint("Pass the table of parcels, e.g. 'akr_parcels'.")));
   a->edges = PG_GETARG_OID(0);
   a->parcels = PG_GETARG_OID(1);
-  a->edge_geom = name_arg(fcinfo, 2, "edge_geom_column", false);
-  a->parcel_id = name_arg(fcinfo, 3, "parcel_id_column", false);
-  a->location = name_arg(fcinfo, 4, "location_column", false);
-  a->culture = name_arg(fcinfo, 5, "culture_column", true);
-  a->postcode = name_arg(fcinfo, 6, "postcode_column", true);
-  if (PG_ARGISNULL(7) || PG_ARGISNULL(8))
+  a->edge_geom = name_arg(fcinfo, 2 + d, "edge_geom_column", false);
+  a->parcel_id = name_arg(fcinfo, 3 + d, "parcel_id_column", false);
+  a->location = name_arg(fcinfo, 4 + d, "location_column", false);
+  a->culture = name_arg(fcinfo, 5 + d, "culture_column", true);
+  a->postcode = name_arg(fcinfo, 6 + d, "postcode_column", true);
+  if (PG_ARGISNULL(7 + d) || PG_ARGISNULL(8 + d))
     ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: snap and arc_tolerance must not be NULL"),
                     errhint("Leave them out for their defaults (0.001 and 0.01 metres).")));
-  a->snap = PG_GETARG_FLOAT8(7);
-  a->arc_tolerance = PG_GETARG_FLOAT8(8);
+  a->snap = PG_GETARG_FLOAT8(7 + d);
+  a->arc_tolerance = PG_GETARG_FLOAT8(8 + d);
   if (!(a->snap > 0) || a->snap > 1000 || isinf(a->snap))
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: snap must be between 0 and 1000 metres, got %g", a->snap),
                     errhint("snap is the grid that coordinates are rounded to; the default is 0.001 (1 mm).")));
@@ -126,8 +127,8 @@ void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a) {
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
                     errmsg("ppc: arc_tolerance must be a positive number of metres, got %g", a->arc_tolerance),
                     errhint("arc_tolerance is the largest distance between an arc and its linearization; default 0.01.")));
-  a->has_infra_codes = !PG_ARGISNULL(9);
-  a->infra_codes = a->has_infra_codes ? PG_GETARG_DATUM(9) : (Datum)0;
+  a->has_infra_codes = !PG_ARGISNULL(9 + d);
+  a->infra_codes = a->has_infra_codes ? PG_GETARG_DATUM(9 + d) : (Datum)0;
 }
 
 static void check_srid_projected(PpcHandle *h) {
@@ -308,7 +309,24 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
         int k;
         deconstruct_array(DatumGetArrayTypeP(dpc), TEXTOID, -1, false, TYPALIGN_INT, &elems, &enulls, &npc);
         pcs = palloc(sizeof(char *) * (npc > 0 ? npc : 1));
-        for (k = 0; k < npc; ++k) pcs[k] = enulls[k] ? "" : TextDatumGetCString(elems[k]);
+        size_t total = 0;
+        for (k = 0; k < npc; ++k) {
+          size_t len;
+          pcs[k] = enulls[k] ? "" : TextDatumGetCString(elems[k]);
+          len = strlen(pcs[k]);
+          total += len + 1;
+          if (len > PPC_MAX_POSTCODE || total > PPC_MAX_POSTCODES + 1) {
+            ppc_handle_free(h);
+            ereport(ERROR, (errcode(ERRCODE_STRING_DATA_RIGHT_TRUNCATION),
+                            len > PPC_MAX_POSTCODE
+                                ? errmsg("ppc: %s, column %s: a postcode of parcel %s is %zu bytes long, at most %d are allowed",
+                                         context, quote_identifier(a->postcode), id, len, PPC_MAX_POSTCODE)
+                                : errmsg("ppc: %s, column %s: parcel %s has %d postcodes, more than %d bytes together",
+                                         context, quote_identifier(a->postcode), id, npc, PPC_MAX_POSTCODES),
+                            errhint("Postcodes are short codes such as 2628BX; a parcel's postcodes are stored "
+                                    "joined with ',' as a key of the map's index.")));
+          }
+        }
       }
       {
         bytea *b = DatumGetByteaPP(dloc);

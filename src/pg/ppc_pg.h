@@ -56,19 +56,21 @@ typedef struct PpcInputArgs {
   bool has_infra_codes;
 } PpcInputArgs;
 
-/* Reads arguments 0..9 in the order of the SQL functions (edges, parcels,
- * edge_geom_column, parcel_id_column, location_column, culture_column,
- * postcode_column, snap, arc_tolerance, infrastructure_codes). */
-void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a);
+/* Reads the input arguments in the order of the SQL functions (edges,
+ * parcels, edge_geom_column, parcel_id_column, location_column,
+ * culture_column, postcode_column, snap, arc_tolerance,
+ * infrastructure_codes): edges and parcels are arguments 0 and 1, the rest
+ * start at argument `rest` (2, or 3 behind ppc_build_map's map_name). */
+void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest);
 
 /* Reads the edges and parcels tables through SPI into the core.
  * Connects and finishes SPI itself. */
 void ppc_read_input(PpcHandle *h, const PpcInputArgs *a);
 
-/* Reads the six M2 options starting at argument `first` (steiner_spacing,
- * false2_max_area, junctions, branches, branches_at_postcode_boundaries_only,
- * with_triangles). */
-void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, ppc_skeleton_options *o);
+/* Reads the M2 options starting at argument `first` (steiner_spacing,
+ * false2_max_area, junctions, branches, branches_at_postcode_boundaries_only
+ * and, when with_triangles, with_triangles). */
+void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_triangles, ppc_skeleton_options *o);
 
 /* A bytea copy of n bytes; a text[] of n C strings. */
 bytea *ppc_bytea(const uint8_t *p, size_t n);
@@ -76,5 +78,38 @@ Datum ppc_text_array(const char *const *items, int n);
 
 /* Emits the core's statistics as one DEBUG1 line each. */
 void ppc_debug_stats(PpcHandle *h);
+
+/* ---- writing maps (owner.c) ---- */
+
+/* The longest map name, in bytes: names are btree keys of every map row. */
+#define PPC_MAX_MAP_NAME 256
+/* The longest postcode and the longest set of a parcel (joined with ','),
+ * in bytes: region postcodes are btree keys too (at most 2,704 bytes). */
+#define PPC_MAX_POSTCODE 64
+#define PPC_MAX_POSTCODES 2000
+
+/* True while ppc writes a map's rows itself (see ppc_region_rows_changed). */
+extern bool ppc_storing;
+
+/* Running as the extension's owner: only ppc's own statements, with
+ * search_path = pg_catalog, pg_temp, as a security-restricted operation. */
+typedef struct PpcAsOwner {
+  Oid saved_user;
+  int saved_sec;
+  int guc_level;
+  bool active;
+} PpcAsOwner;
+void ppc_as_owner_begin(PpcAsOwner *s);
+void ppc_as_owner_end(PpcAsOwner *s);
+Oid ppc_extension_owner(void);
+/* The PostGIS schema, quoted for SQL. */
+const char *ppc_postgis_schema(void);
+
+/* A clear ERROR unless map_name is a usable name (example: for the hint). */
+void ppc_check_map_name(const char *map_name, const char *example);
+/* In SPI: refuses another role's map, then locks the name for the rest of
+ * the transaction (waiting, with a NOTICE, for another session's build or
+ * drop of it) and checks again. Returns whether the map exists now. */
+bool ppc_map_claim(const char *map_name);
 
 #endif

@@ -14,10 +14,10 @@
 
 PPC_FUNCTION(ppc_skeletonize_raw);
 
-void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, ppc_skeleton_options *o) {
+void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_triangles, ppc_skeleton_options *o) {
   int i;
   char *junctions, *branches;
-  for (i = first; i < first + 6; ++i)
+  for (i = first; i < first + (with_triangles ? 6 : 5); ++i)
     if (PG_ARGISNULL(i))
       ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: skeleton options must not be NULL"),
                       errhint("Leave an option out to get its default.")));
@@ -52,7 +52,7 @@ void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, ppc_skeleton_
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: unknown branches rule \"%s\"", branches),
                     errhint("Use 'closest', 'shortest-edge' or 'none'.")));
   o->branches_at_postcode_boundaries_only = PG_GETARG_BOOL(first + 4);
-  o->keep_triangles = PG_GETARG_BOOL(first + 5);
+  o->keep_triangles = with_triangles ? PG_GETARG_BOOL(first + 5) : 0;
   o->force_sweep = 0;
   o->no_rows = 0;
 }
@@ -65,8 +65,8 @@ Datum ppc_skeletonize_raw(PG_FUNCTION_ARGS) {
   size_t i, n;
 
   InitMaterializedSRF(fcinfo, 0);
-  ppc_read_input_args(fcinfo, &a);
-  ppc_read_skeleton_options(fcinfo, 10, &o);
+  ppc_read_input_args(fcinfo, &a, 2);
+  ppc_read_skeleton_options(fcinfo, 10, true, &o);
   h = ppc_handle_new(a.snap);
   ppc_read_input(h, &a);
   PPC_CALL(h, ppc_run_load(h->ctx), NULL);

@@ -4,7 +4,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(52);
+SELECT plan(58);
 CREATE SCHEMA t_bad;
 SET LOCAL search_path = t_bad, public;
 
@@ -52,20 +52,26 @@ SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, '
 -- map names with quotes and semicolons are just names
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'it''s; DROP TABLE ppc.map; --')$$, 'a map name with quotes and semicolons');
 SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'it''s; DROP TABLE ppc.map; --'), 1::bigint, 'stored under that name');
--- the internal steps of ppc_build_map: rows only of a pending build
+-- the internal row functions of ppc_build_map: rows only of the build being stored
 SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_faces()$$, '55000', NULL, 'no rows without a pending build');
-SELECT lives_ok($$SELECT count(*) FROM _ppc_build_map_run('e', 'p', 'geom', 'parcel_id', 'geom', 'culture_code',
-                  'postcode', 0.001, 0.01, NULL, 25, 0, 'jones', 'closest', false, false, true, false, false)$$,
-                'a pending build is made');
-SELECT is((SELECT count(*) FROM _ppc_pending_faces()), (SELECT count(*) FROM ppc.map_face WHERE map = 'keep'),
-          'its faces are those of the same map stored');
-SELECT lives_ok($$SELECT _ppc_pending_release()$$, 'released');
-SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_edges()$$, '55000', NULL, 'released: no rows');
-SELECT throws_ok($$SELECT (SELECT count(*) FROM _ppc_build_map_run('e', 'p', 'geom', 'parcel_id', 'geom',
-                   'culture_code', 'postcode', 0.001, 0.01, NULL, 25, 0, 'jones', 'closest', false, false, true,
-                   false, false)) / 0$$, '22012', NULL, 'a build in a subtransaction that fails');
-SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_regions()$$, '55000', NULL,
-                 'goes with the subtransaction');
+-- a build started from inside the storing of another (here: a trigger a
+-- superuser put on ppc.map_face) is refused, and the rows never come from
+-- a replaced build
+CREATE FUNCTION t_bad.nested_build() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN PERFORM count(*) FROM public.ppc_build_map('t_bad.e', 't_bad.p', 'nested'); RETURN NEW; END $$;
+CREATE TRIGGER nested AFTER INSERT ON ppc.map_face FOR EACH ROW EXECUTE FUNCTION t_bad.nested_build();
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'outer')$$, '55000',
+                 'ppc: ppc_build_map cannot run inside another ppc_build_map of this session',
+                 'a build inside the storing of another is refused');
+DROP TRIGGER nested ON ppc.map_face;
+SELECT is((SELECT count(*) FROM ppc.map WHERE name IN ('outer', 'nested')), 0::bigint, 'and neither is stored');
+CREATE FUNCTION t_bad.read_pending() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN PERFORM count(*) FROM public._ppc_pending_regions(); RETURN NEW; END $$;
+CREATE TRIGGER read_pending AFTER INSERT ON ppc.map_face FOR EACH STATEMENT EXECUTE FUNCTION t_bad.read_pending();
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'outer')$$,
+                'reading the pending build beside ppc_build_map (a superuser''s trigger) is safe');
+DROP TRIGGER read_pending ON ppc.map_face;
+SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_edges()$$, '55000', NULL, 'stored: no rows pending');
 -- locate / geocode
 SELECT throws_ok($$SELECT ppc_locate('SRID=28992;POINT(5 5)'::geometry, 'no such map')$$, '42704', NULL, 'locate in a missing map');
 SELECT throws_ok($$SELECT ppc_locate('POINT(5 5)'::geometry, 'keep')$$, '22023', NULL, 'locate a point without SRID');
@@ -90,15 +96,22 @@ SELECT is((SELECT count(*) FROM ppc_build_map('e', 'p', 'other''s')), 1::bigint,
 SELECT is((SELECT count(*) FROM ppc_voronoi_map('p', 'SRID=28992;POLYGON((0 0,20 0,20 10,0 10,0 0))'::geometry,
                                                 'other''s voronoi')), 1::bigint,
           'and a Voronoi map of its own');
-SELECT is(ppc_drop_map('keep'), false, 'nor drops it');
-DELETE FROM ppc.map WHERE name = 'keep';
-DELETE FROM ppc.map_region WHERE map = 'keep';
+SELECT throws_ok($$SELECT ppc_drop_map('keep')$$, '42501', NULL, 'nor drops it');
+SELECT throws_ok($$DELETE FROM ppc.map WHERE name = 'keep'$$, '42501', NULL, 'nor deletes its row');
+SELECT throws_ok($$DELETE FROM ppc.map_region WHERE map = 'keep'$$, '42501', NULL, 'nor its rows');
+SELECT throws_ok($$DELETE FROM ppc.map WHERE name = 'other''s'$$, '42501', NULL,
+                 'a role writes not even its own maps'' rows by hand');
 SELECT throws_ok($$INSERT INTO ppc.map_region(map, region_id, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
                    VALUES ('keep', 99, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
                  'nor adds rows to it');
 SELECT throws_ok($$INSERT INTO ppc.map_region(map, region_id, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
                    VALUES ('no such map', 1, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
                  'nor writes rows of a map that does not exist');
+SELECT throws_ok($$LOCK TABLE ppc.map IN ACCESS EXCLUSIVE MODE$$, '42501', NULL, 'nor locks the maps');
+SELECT throws_ok($$LOCK TABLE ppc.map_region IN SHARE MODE$$, '42501', NULL, 'not even in SHARE mode');
+SELECT throws_ok($$TRUNCATE ppc.map_face$$, '42501', NULL, 'nor truncates them');
+SELECT throws_ok($$UPDATE ppc.map SET q = 0$$, '42501', NULL, 'nor updates them');
+SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_faces()$$, '42501', NULL, 'nor calls the internal row functions');
 RESET ROLE;
 SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, 'the map survives (deleting its rows directly does nothing)');
 

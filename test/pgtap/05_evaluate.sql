@@ -31,8 +31,8 @@ SELECT is((SELECT count(*) FROM ppc_validate_findings('ev town') WHERE kind IN (
           0::bigint, 'no findings for the planarity checks of a good map');
 
 -- ---- a deliberately broken copy ----
-INSERT INTO ppc.map(name, srid, edges_table, parcels_table, parameters, stats, q)
-  SELECT 'ev broken', srid, edges_table, parcels_table, parameters, stats, q FROM ppc.map WHERE name = 'ev town';
+INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q)
+  SELECT 'ev broken', owner, srid, edges_table, parcels_table, parameters, stats, q FROM ppc.map WHERE name = 'ev town';
 INSERT INTO ppc.map_face SELECT 'ev broken', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom
   FROM ppc.map_face WHERE map = 'ev town';
 INSERT INTO ppc.map_region SELECT 'ev broken', region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom

@@ -61,11 +61,9 @@ SELECT count(*) AS maps FROM ppc.map WHERE name = 'demo';
 SELECT ppc_drop_map('demo'), ppc_drop_map('demo');
 SELECT count(*) AS faces_left FROM ppc.map_face WHERE map = 'demo';
 
--- ppc_build_map's steps (internal): a pending build lives until its rows
--- are released or its transaction ends.
-SELECT count(*) > 0 AS has_stats
-FROM _ppc_build_map_run('edges', 'parcels', 'geom', 'parcel_id', 'geom', 'culture_code', 'postcode', 0.001, 0.01,
-                        NULL, 25, 0, 'jones', 'closest', false, false, true, false, false);
+-- The rows of a build are read only by ppc_build_map itself (as the
+-- extension's owner): without a build being stored there are none, even
+-- for a superuser, who may call the internal row functions.
 SELECT count(*) FROM _ppc_pending_faces();
 
 RESET search_path;
