@@ -107,11 +107,11 @@ DECLARE t text;
 BEGIN
   FOREACH t IN ARRAY ARRAY['map_face', 'map_edge', 'map_region', 'map_anomaly'] LOOP
     IF TG_OP = 'TRUNCATE' THEN
-      EXECUTE format('TRUNCATE ppc.%I', t);
+      EXECUTE pg_catalog.format('TRUNCATE ppc.%I', t);
     ELSIF TG_OP = 'DELETE' THEN
-      EXECUTE format('DELETE FROM ppc.%I WHERE map OPERATOR(pg_catalog.=) $1', t) USING OLD.name;
+      EXECUTE pg_catalog.format('DELETE FROM ppc.%I WHERE map OPERATOR(pg_catalog.=) $1', t) USING OLD.name;
     ELSIF NEW.name IS DISTINCT FROM OLD.name THEN
-      EXECUTE format('UPDATE ppc.%I SET map = $1 WHERE map OPERATOR(pg_catalog.=) $2', t) USING NEW.name, OLD.name;
+      EXECUTE pg_catalog.format('UPDATE ppc.%I SET map = $1 WHERE map OPERATOR(pg_catalog.=) $2', t) USING NEW.name, OLD.name;
     END IF;
   END LOOP;
   RETURN NULL;
@@ -246,7 +246,7 @@ BEGIN
   IF ST_SRID(point) = s THEN RETURN point; END IF;
   IF ST_SRID(point) = 0 THEN
     RAISE EXCEPTION 'ppc: the point has no SRID, map "%" is in SRID %', map_name, s
-      USING HINT = format('Give the point its SRID, e.g. ST_SetSRID(point, %s).', s), ERRCODE = 'invalid_parameter_value';
+      USING HINT = pg_catalog.format('Give the point its SRID, e.g. ST_SetSRID(point, %s).', s), ERRCODE = 'invalid_parameter_value';
   END IF;
   RETURN ST_Transform(point, s);
 END
@@ -270,7 +270,7 @@ BEGIN
   -- whole map (1,600 against 7,200 lookups/s on a 10,000-parcel map); and
   -- without a fence the planner may walk the faces in face_id order for
   -- ORDER BY ... LIMIT 1.
-  SELECT array_to_string(f.postcodes, ','), f.postcodes, f.parcel_id, f.face_id, f.origin, f.q, g.q INTO r
+  SELECT pg_catalog.array_to_string(f.postcodes, ','), f.postcodes, f.parcel_id, f.face_id, f.origin, f.q, g.q INTO r
   FROM (SELECT * FROM ppc.map_face c WHERE ST_Intersects(c.geom, point) OFFSET 0) f
   LEFT JOIN ppc.map_region g ON g.map = f.map AND g.region_id = f.region_id
   WHERE f.map = map_name
@@ -326,16 +326,16 @@ BEGIN
   IF s IS NULL THEN
     PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises: no such map
   END IF;
-  SELECT u.o INTO bad FROM unnest(points) WITH ORDINALITY AS u(g, o)
+  SELECT u.o INTO bad FROM pg_catalog.unnest(points) WITH ORDINALITY AS u(g, o)
   WHERE u.g IS NOT NULL AND ST_GeometryType(u.g) <> 'ST_Point' LIMIT 1;
   IF FOUND THEN
     RAISE EXCEPTION 'ppc: element % of points is a %, not a point', bad,
-                    (SELECT ST_GeometryType(u.g) FROM unnest(points) WITH ORDINALITY AS u(g, o) WHERE u.o = bad)
+                    (SELECT ST_GeometryType(u.g) FROM pg_catalog.unnest(points) WITH ORDINALITY AS u(g, o) WHERE u.o = bad)
       USING HINT = 'Pass points, e.g. ST_PointOnSurface(geom).', ERRCODE = 'invalid_parameter_value';
   END IF;
-  SELECT array_agg(ST_X(q.p) ORDER BY q.o), array_agg(ST_Y(q.p) ORDER BY q.o) INTO xs, ys
+  SELECT pg_catalog.array_agg(ST_X(q.p) ORDER BY q.o), pg_catalog.array_agg(ST_Y(q.p) ORDER BY q.o) INTO xs, ys
   FROM (SELECT u.o, CASE WHEN ST_SRID(u.g) = s THEN u.g ELSE _ppc_map_point(u.g, map_name) END AS p
-        FROM unnest(points) WITH ORDINALITY AS u(g, o)) q;
+        FROM pg_catalog.unnest(points) WITH ORDINALITY AS u(g, o)) q;
   RETURN QUERY SELECT * FROM _ppc_locate_xy(map_name, coalesce(xs, '{}'), coalesce(ys, '{}'));
 END
 $$;
@@ -364,8 +364,8 @@ BEGIN
       USING HINT = 'Dutch postcodes: 6 = 2628BX, 5 = 2628B, 4 = 2628.', ERRCODE = 'invalid_parameter_value';
   END IF;
   RETURN QUERY
-    SELECT left(pc, positions), count(DISTINCT g.region_id)::integer, ST_Multi(ST_Union(g.geom))
-    FROM ppc.map_region g, unnest(g.postcodes) pc
+    SELECT left(pc, positions), pg_catalog.count(DISTINCT g.region_id)::integer, ST_Multi(ST_Union(g.geom))
+    FROM ppc.map_region g, pg_catalog.unnest(g.postcodes) pc
     WHERE g.map = map_name
     GROUP BY left(pc, positions)
     ORDER BY 1;

@@ -52,7 +52,7 @@ BEGIN
     END IF;
 
     IF to_regclass('pg_temp.ppc_efp_poly') IS NOT NULL THEN DROP TABLE pg_temp.ppc_efp_poly; END IF;
-    EXECUTE format($q$
+    EXECUTE pg_catalog.format($q$
         CREATE TEMP TABLE ppc_efp_poly ON COMMIT DROP AS
         SELECT row_number() OVER () AS pid,
                NOT (ST_IsValidDetail(g)).valid AS was_invalid,
@@ -66,7 +66,7 @@ BEGIN
                    AND NOT ST_IsEmpty(t.%1$I)) s
     $q$, geom_column, polygons);
     DELETE FROM ppc_efp_poly p WHERE ST_IsEmpty(p.geom);
-    SELECT count(*) FILTER (WHERE was_invalid), max(ST_SRID(p.geom))
+    SELECT pg_catalog.count(*) FILTER (WHERE was_invalid), pg_catalog.max(ST_SRID(p.geom))
       INTO v_invalid, v_srid FROM ppc_efp_poly p;
 
     -- Node all boundaries in one overlay: dissolves duplicates (each shared
@@ -81,12 +81,12 @@ BEGIN
     SELECT row_number() OVER ()::bigint AS edge_id, d.geom
       FROM ST_Dump(ST_LineMerge(v_noded)) d
      WHERE ST_Length(d.geom) > 0;
-    SELECT count(*) INTO v_edges FROM ppc_efp_edge;
+    SELECT pg_catalog.count(*) INTO v_edges FROM ppc_efp_edge;
 
     IF report THEN
-        SELECT count(*) FILTER (WHERE a.kind = 'gap'),
+        SELECT pg_catalog.count(*) FILTER (WHERE a.kind = 'gap'),
                coalesce(sum(a.area) FILTER (WHERE a.kind = 'gap'), 0),
-               count(*) FILTER (WHERE a.kind = 'overlap'),
+               pg_catalog.count(*) FILTER (WHERE a.kind = 'overlap'),
                coalesce(sum(a.area) FILTER (WHERE a.kind = 'overlap'), 0)
           INTO v_gaps, v_gap_area, v_ovl, v_ovl_area
           FROM _ppc_polygon_anomalies() a;
@@ -124,7 +124,7 @@ BEGIN
     SELECT CASE WHEN coalesce(c.n, 0) = 0 THEN 'gap' ELSE 'overlap' END,
            coalesce(c.n, 0)::int, ST_Area(f.geom), f.geom
       FROM ppc_efp_face f
-      LEFT JOIN (SELECT x.fid, count(*) AS n
+      LEFT JOIN (SELECT x.fid, pg_catalog.count(*) AS n
                    FROM ppc_efp_poly p
                   CROSS JOIN LATERAL (SELECT f2.fid FROM ppc_efp_face f2
                                        WHERE ST_Intersects(p.geom, f2.pt)

@@ -69,11 +69,11 @@ BEGIN
   WHERE a.attrelid = tbl AND a.attname = col AND a.attnum > 0 AND NOT a.attisdropped;
   IF typ IS NULL THEN
     RAISE EXCEPTION 'ppc: table % has no column "%"', tbl, col
-      USING HINT = format('Name the column with %s => ''...''.', col_argname), ERRCODE = 'undefined_column';
+      USING HINT = pg_catalog.format('Name the column with %s => ''...''.', col_argname), ERRCODE = 'undefined_column';
   END IF;
   IF kind = 'geometry' AND (SELECT t.typname FROM pg_catalog.pg_type t WHERE t.oid = typ) <> 'geometry' THEN
     RAISE EXCEPTION 'ppc: column "%" of table % is of type %, not geometry', col, tbl, typ
-      USING HINT = format('Name a geometry column with %s => ''...'', or cast in a view.', col_argname),
+      USING HINT = pg_catalog.format('Name a geometry column with %s => ''...'', or cast in a view.', col_argname),
             ERRCODE = 'datatype_mismatch';
   END IF;
   IF kind = 'postcode' THEN
@@ -163,41 +163,41 @@ BEGIN
     WHERE f.map = map_name AND f.origin = 'addressed' AND f.face_id NOT IN (SELECT face_id FROM own)
   )
   SELECT 'gap'::text, row_number() OVER w, (row_number() OVER w)::text,
-         format('%s m² not covered by any region', round(ST_Area(g.geom)::numeric, 6)),
+         pg_catalog.format('%s m² not covered by any region', round(ST_Area(g.geom)::numeric, 6)),
          ST_Area(g.geom), g.geom
   FROM gap g WINDOW w AS (ORDER BY ST_Area(g.geom) DESC, ST_XMin(g.geom), ST_YMin(g.geom))
   UNION ALL
   SELECT 'overlap', row_number() OVER w, o.a || '/' || o.b,
-         format('regions %s (%s) and %s (%s) overlap by %s m²', o.a, ra.postcode, o.b, rb.postcode,
+         pg_catalog.format('regions %s (%s) and %s (%s) overlap by %s m²', o.a, ra.postcode, o.b, rb.postcode,
                 round(ST_Area(o.geom)::numeric, 6)),
          ST_Area(o.geom), o.geom
   FROM overlap o JOIN _ppc_eval_region ra ON ra.region_id = o.a JOIN _ppc_eval_region rb ON rb.region_id = o.b
   WHERE ST_Area(o.geom) >= min_area AND ST_Area(o.geom) > 0 WINDOW w AS (ORDER BY o.a, o.b)
   UNION ALL
   SELECT 'invalid_region', row_number() OVER w, r.region_id::text,
-         format('region %s (%s): %s', r.region_id, r.postcode, ST_IsValidReason(r.geom)), ST_Area(r.geom), r.geom
+         pg_catalog.format('region %s (%s): %s', r.region_id, r.postcode, ST_IsValidReason(r.geom)), ST_Area(r.geom), r.geom
   FROM ppc.map_region r WHERE r.map = map_name AND NOT ST_IsValid(r.geom) WINDOW w AS (ORDER BY r.region_id)
   UNION ALL
   SELECT 'addressed_cut', row_number() OVER w, c.face_id::text,
-         format('face %s, parcel %s (%s): %s of %s m² outside the region of its postcode(s)', c.face_id, c.parcel_id,
-                array_to_string(c.postcodes, ','), round(c.outside::numeric, 6), round(ST_Area(c.geom)::numeric, 6)),
+         pg_catalog.format('face %s, parcel %s (%s): %s of %s m² outside the region of its postcode(s)', c.face_id, c.parcel_id,
+                pg_catalog.array_to_string(c.postcodes, ','), round(c.outside::numeric, 6), round(ST_Area(c.geom)::numeric, 6)),
          c.outside, c.geom
   FROM cut c WHERE c.outside >= min_area AND c.outside > 0 WINDOW w AS (ORDER BY c.face_id)
   UNION ALL
   SELECT 'several_parts', row_number() OVER w, r.region_id::text,
-         format('region %s (%s): %s parts (n_parts %s)', r.region_id, r.postcode, v.parts, r.n_parts),
+         pg_catalog.format('region %s (%s): %s parts (n_parts %s)', r.region_id, r.postcode, v.parts, r.n_parts),
          ST_Area(r.geom), r.geom
   FROM ppc.map_region r JOIN (SELECT e.region_id, ST_NumGeometries(e.geom) AS parts FROM _ppc_eval_region e) v
     ON v.region_id = r.region_id
   WHERE r.map = map_name AND v.parts > 1 WINDOW w AS (ORDER BY r.region_id)
   UNION ALL
   SELECT 'several_postcodes', row_number() OVER w, r.region_id::text,
-         format('region %s: %s postcodes (%s)', r.region_id, cardinality(r.postcodes), r.postcode),
+         pg_catalog.format('region %s: %s postcodes (%s)', r.region_id, pg_catalog.cardinality(r.postcodes), r.postcode),
          ST_Area(r.geom), r.geom
-  FROM ppc.map_region r WHERE r.map = map_name AND cardinality(r.postcodes) > 1 WINDOW w AS (ORDER BY r.region_id)
+  FROM ppc.map_region r WHERE r.map = map_name AND pg_catalog.cardinality(r.postcodes) > 1 WINDOW w AS (ORDER BY r.region_id)
   UNION ALL
   SELECT 'no_postcode', row_number() OVER w, f.face_id::text,
-         format('face %s (%s%s): no postcode', f.face_id, f.origin, ', parcel ' || f.parcel_id), ST_Area(f.geom), f.geom
+         pg_catalog.format('face %s (%s%s): no postcode', f.face_id, f.origin, ', parcel ' || f.parcel_id), ST_Area(f.geom), f.geom
   FROM ppc.map_face f WHERE f.map = map_name AND f.postcodes IS NULL WINDOW w AS (ORDER BY f.face_id);
   IF to_regclass('pg_temp._ppc_eval_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_region; END IF;
 END
@@ -208,7 +208,7 @@ RETURNS TABLE(kind text, id text, detail text, area float8, geom geometry)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT v.kind, v.id, v.detail, v.area, v.geom
   FROM _ppc_validate_rows($1, $2) v
-  ORDER BY array_position(ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
+  ORDER BY pg_catalog.array_position(ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
                                 'several_postcodes', 'no_postcode'], v.kind), v.ord
 $$;
 COMMENT ON FUNCTION ppc_validate_findings(text, float8) IS
@@ -228,17 +228,17 @@ BEGIN
   IF to_regclass('pg_temp._ppc_eval_rows') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_rows; END IF;
   CREATE TEMPORARY TABLE _ppc_eval_rows ON COMMIT DROP AS SELECT * FROM _ppc_validate_rows(map_name, min_area);
   RETURN QUERY
-  SELECT c.k, count(v.kind), coalesce(sum(v.area), 0), NULL::float8,
-         what[c.i::integer] || CASE WHEN count(v.kind) = 0 THEN '' ELSE
+  SELECT c.k, pg_catalog.count(v.kind), coalesce(sum(v.area), 0), NULL::float8,
+         what[c.i::integer] || CASE WHEN pg_catalog.count(v.kind) = 0 THEN '' ELSE
            '; largest: ' || (SELECT x.detail FROM _ppc_eval_rows x WHERE x.kind = c.k ORDER BY x.area DESC, x.ord LIMIT 1) END
-  FROM unnest(checks) WITH ORDINALITY AS c(k, i)
+  FROM pg_catalog.unnest(checks) WITH ORDINALITY AS c(k, i)
   LEFT JOIN _ppc_eval_rows v ON v.kind = c.k
   GROUP BY c.k, c.i ORDER BY c.i;
   -- the distribution of Q over the faces (a face assigned in round i counts 1/sqrt(i+1))
   RETURN QUERY
   WITH s AS (
-    SELECT count(*) AS n, min(f.q) AS q_min, percentile_cont(0.1) WITHIN GROUP (ORDER BY f.q) AS q_p10,
-           percentile_cont(0.5) WITHIN GROUP (ORDER BY f.q) AS q_median, avg(f.q) AS q_mean, max(f.q) AS q_max
+    SELECT pg_catalog.count(*) AS n, pg_catalog.min(f.q) AS q_min, percentile_cont(0.1) WITHIN GROUP (ORDER BY f.q) AS q_p10,
+           percentile_cont(0.5) WITHIN GROUP (ORDER BY f.q) AS q_median, avg(f.q) AS q_mean, pg_catalog.max(f.q) AS q_max
     FROM ppc.map_face f WHERE f.map = map_name)
   SELECT x.k, s.n, NULL::float8, x.v, x.d
   FROM s, LATERAL (VALUES (1, 'q_min', s.q_min, 'smallest face q'), (2, 'q_p10', s.q_p10, '10th percentile of face q'),
@@ -280,15 +280,15 @@ BEGIN
   END IF;
   IF id_column IS NOT NULL THEN
     PERFORM _ppc_eval_column(buildings, 'buildings', id_column, 'id_column', 'any');
-    v_id := format('t.%I', id_column);
+    v_id := pg_catalog.format('t.%I', id_column);
   ELSE
     -- the single-column primary key, else the row's rank in geometry order
-    SELECT format('t.%I', a.attname) INTO v_id
+    SELECT pg_catalog.format('t.%I', a.attname) INTO v_id
     FROM pg_catalog.pg_index i JOIN pg_catalog.pg_attribute a ON a.attrelid = i.indrelid AND a.attnum = i.indkey[0]
     WHERE i.indrelid = buildings AND i.indisprimary AND i.indnatts = 1;
   END IF;
   IF to_regclass('pg_temp._ppc_eval_building') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_building; END IF;
-  EXECUTE format($q$
+  EXECUTE pg_catalog.format($q$
     CREATE TEMPORARY TABLE _ppc_eval_building ON COMMIT DROP AS
     SELECT row_number() OVER (ORDER BY s.okey, ST_AsEWKB(s.g)) AS ord, s.okey::text AS id, s.g AS src
     FROM (SELECT %1$s AS okey, ST_Force2D(CASE WHEN ST_HasArc(t.%2$I) THEN ST_CurveToLine(t.%2$I) ELSE t.%2$I END) AS g
@@ -300,14 +300,14 @@ BEGIN
   IF FOUND THEN
     RAISE EXCEPTION 'ppc: table %, column %: building % is a %, not a POLYGON or MULTIPOLYGON',
                     buildings, quote_ident(geom_column), bad.id, bad.t
-      USING HINT = format('Pass a view of the footprints only: WHERE ST_Dimension(%I) = 2.', geom_column),
+      USING HINT = pg_catalog.format('Pass a view of the footprints only: WHERE ST_Dimension(%I) = 2.', geom_column),
             ERRCODE = 'invalid_parameter_value';
   END IF;
   SELECT b.id INTO bad FROM _ppc_eval_building b WHERE ST_SRID(b.src) = 0 ORDER BY b.ord LIMIT 1;
   IF FOUND AND v_srid <> 0 THEN
     RAISE EXCEPTION 'ppc: table %, column %: building % has no SRID, map "%" is in SRID %',
                     buildings, quote_ident(geom_column), bad.id, map_name, v_srid
-      USING HINT = format('Give the footprints their SRID, e.g. ST_SetSRID(%I, %s) in a view.', geom_column, v_srid),
+      USING HINT = pg_catalog.format('Give the footprints their SRID, e.g. ST_SetSRID(%I, %s) in a view.', geom_column, v_srid),
             ERRCODE = 'invalid_parameter_value';
   END IF;
   ALTER TABLE _ppc_eval_building ADD COLUMN g geometry, ADD COLUMN s geometry;
@@ -323,7 +323,7 @@ BEGIN
   SELECT b.ord, b.id, coalesce(h.n, 0)::integer, h.pcs, ST_SetSRID(b.g, v_srid)
   FROM _ppc_eval_building b
   LEFT JOIN (
-    SELECT y.ord, count(*) AS n, array_agg(coalesce(x.postcode, '') ORDER BY x.postcode COLLATE "C") AS pcs
+    SELECT y.ord, pg_catalog.count(*) AS n, pg_catalog.array_agg(coalesce(x.postcode, '') ORDER BY x.postcode COLLATE "C") AS pcs
     FROM ppc.map_region x
     -- driven by region: each region is prepared once for ST_Intersects
     CROSS JOIN LATERAL (SELECT c.ord FROM _ppc_eval_building c
@@ -340,8 +340,8 @@ CREATE FUNCTION ppc_buildings_cut(map_name text, buildings regclass, tolerance f
                                   geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
 RETURNS TABLE(n_buildings bigint, n_cut bigint, share float8)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
-  SELECT count(*), count(*) FILTER (WHERE b.n_regions > 1),
-         (count(*) FILTER (WHERE b.n_regions > 1))::float8 / nullif(count(*), 0)
+  SELECT pg_catalog.count(*), pg_catalog.count(*) FILTER (WHERE b.n_regions > 1),
+         (pg_catalog.count(*) FILTER (WHERE b.n_regions > 1))::float8 / nullif(pg_catalog.count(*), 0)
   FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
 $$;
 COMMENT ON FUNCTION ppc_buildings_cut(text, regclass, float8, name, name) IS
@@ -402,8 +402,8 @@ BEGIN
     RAISE EXCEPTION 'ppc: argument parcels must not be NULL'
       USING HINT = 'Pass the table of parcels, e.g. ''akr_parcels''.', ERRCODE = 'null_value_not_allowed';
   END IF;
-  IF snap IS NULL OR NOT (snap > 0) OR snap > 1000 OR snap = 'Infinity'::float8 THEN
-    RAISE EXCEPTION 'ppc: snap must be between 0 and 1000 metres, got %', snap
+  IF snap IS NULL OR NOT (snap >= 0.000001) OR snap > 1000 THEN
+    RAISE EXCEPTION 'ppc: snap must be between 0.000001 and 1000 metres, got %', snap
       USING HINT = 'snap is the grid that the points are rounded to; the default is 0.001 (1 mm).',
             ERRCODE = 'invalid_parameter_value';
   END IF;
@@ -411,17 +411,17 @@ BEGIN
   PERFORM _ppc_eval_column(parcels, 'parcels', location_column, 'location_column', 'geometry');
   v_pctype := _ppc_eval_column(parcels, 'parcels', postcode_column, 'postcode_column', 'postcode');
   IF (SELECT t.typelem <> 0 AND t.typlen = -1 FROM pg_catalog.pg_type t WHERE t.oid = v_pctype) THEN
-    v_pcexpr := format('(SELECT array_agg(DISTINCT btrim(e) ORDER BY btrim(e)) FROM unnest(p.%1$I::text[]) e '
+    v_pcexpr := pg_catalog.format('(SELECT pg_catalog.array_agg(DISTINCT btrim(e) ORDER BY btrim(e)) FROM pg_catalog.unnest(p.%1$I::text[]) e '
                        'WHERE e IS NOT NULL AND btrim(e) <> '''')', postcode_column);
   ELSE
-    v_pcexpr := format('CASE WHEN btrim(p.%1$I::text) <> '''' THEN ARRAY[btrim(p.%1$I::text)] END', postcode_column);
+    v_pcexpr := pg_catalog.format('CASE WHEN btrim(p.%1$I::text) <> '''' THEN ARRAY[btrim(p.%1$I::text)] END', postcode_column);
   END IF;
 
   IF to_regclass('pg_temp._ppc_vor_parcel') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_parcel; END IF;
-  EXECUTE format('CREATE TEMPORARY TABLE _ppc_vor_parcel ON COMMIT DROP AS '
+  EXECUTE pg_catalog.format('CREATE TEMPORARY TABLE _ppc_vor_parcel ON COMMIT DROP AS '
                  'SELECT p.%1$I::text AS parcel_id, p.%2$I AS geom, %3$s AS postcodes FROM %4$s p',
                  parcel_id_column, location_column, v_pcexpr, parcels);
-  SELECT count(*) INTO v_n FROM _ppc_vor_parcel;
+  SELECT pg_catalog.count(*) INTO v_n FROM _ppc_vor_parcel;
   IF v_n = 0 THEN
     RAISE EXCEPTION 'ppc: table % (parcels) is empty', parcels
       USING HINT = 'Pass the table of parcels: id, location point, postcode(s).', ERRCODE = 'invalid_parameter_value';
@@ -430,7 +430,7 @@ BEGIN
     RAISE EXCEPTION 'ppc: table %, column %: a parcel id is NULL', parcels, quote_ident(parcel_id_column)
       USING HINT = 'Every parcel needs a unique id.', ERRCODE = 'null_value_not_allowed';
   END IF;
-  SELECT p.parcel_id INTO bad FROM _ppc_vor_parcel p GROUP BY p.parcel_id HAVING count(*) > 1
+  SELECT p.parcel_id INTO bad FROM _ppc_vor_parcel p GROUP BY p.parcel_id HAVING pg_catalog.count(*) > 1
   ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
   IF FOUND THEN
     RAISE EXCEPTION 'ppc: table %, column %: parcel id % occurs more than once', parcels,
@@ -446,7 +446,7 @@ BEGIN
       USING HINT = 'Give every parcel a point inside it, e.g. ST_PointOnSurface(polygon).',
             ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF (SELECT count(DISTINCT ST_SRID(p.geom)) FROM _ppc_vor_parcel p) > 1 THEN
+  IF (SELECT pg_catalog.count(DISTINCT ST_SRID(p.geom)) FROM _ppc_vor_parcel p) > 1 THEN
     RAISE EXCEPTION 'ppc: table %, column %: the location points have several SRIDs', parcels,
                     quote_ident(location_column)
       USING HINT = 'Transform them to one projected SRID in a view.', ERRCODE = 'invalid_parameter_value';
@@ -473,7 +473,7 @@ BEGIN
     IF ST_SRID(clip) <> v_srid THEN
       IF ST_SRID(clip) = 0 OR v_srid = 0 THEN
         RAISE EXCEPTION 'ppc: clip is in SRID %, the location points of % in SRID %', ST_SRID(clip), parcels, v_srid
-          USING HINT = format('Give the clip polygon its SRID, e.g. ST_SetSRID(clip, %s).', v_srid),
+          USING HINT = pg_catalog.format('Give the clip polygon its SRID, e.g. ST_SetSRID(clip, %s).', v_srid),
                 ERRCODE = 'invalid_parameter_value';
       END IF;
       clip := ST_Transform(clip, v_srid);
@@ -491,16 +491,16 @@ BEGIN
   -- sites: the distinct snapped address points
   IF to_regclass('pg_temp._ppc_vor_site') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_site; END IF;
   CREATE TEMPORARY TABLE _ppc_vor_site ON COMMIT DROP AS
-    SELECT min(p.parcel_id COLLATE "C") AS parcel_id, count(DISTINCT p.parcel_id)::integer AS n_parcels,
-           array_agg(DISTINCT p.parcel_id COLLATE "C" ORDER BY p.parcel_id COLLATE "C") AS parcel_ids,
-           array_agg(DISTINCT p.pc COLLATE "C" ORDER BY p.pc COLLATE "C") AS postcodes,
+    SELECT pg_catalog.min(p.parcel_id COLLATE "C") AS parcel_id, pg_catalog.count(DISTINCT p.parcel_id)::integer AS n_parcels,
+           pg_catalog.array_agg(DISTINCT p.parcel_id COLLATE "C" ORDER BY p.parcel_id COLLATE "C") AS parcel_ids,
+           pg_catalog.array_agg(DISTINCT p.pc COLLATE "C" ORDER BY p.pc COLLATE "C") AS postcodes,
            ST_GeomFromEWKB(p.k) AS geom
     FROM (SELECT q.parcel_id, ST_AsEWKB(ST_SnapToGrid(q.geom, snap)) AS k, u.pc
-          FROM _ppc_vor_parcel q CROSS JOIN LATERAL unnest(q.postcodes) u(pc)) p
+          FROM _ppc_vor_parcel q CROSS JOIN LATERAL pg_catalog.unnest(q.postcodes) u(pc)) p
     GROUP BY p.k;
   CREATE INDEX ON _ppc_vor_site USING gist (geom);
   ANALYZE _ppc_vor_site;
-  SELECT count(*) INTO v_sites FROM _ppc_vor_site;
+  SELECT pg_catalog.count(*) INTO v_sites FROM _ppc_vor_site;
 
   -- the cells, matched to their sites (each site lies inside its own cell only)
   SELECT ST_Envelope(ST_Collect(ST_Envelope(v_clip), ST_Envelope(ST_Collect(s.geom)))) INTO v_env FROM _ppc_vor_site s;
@@ -517,16 +517,16 @@ BEGIN
   CREATE TEMPORARY TABLE _ppc_vor_face ON COMMIT DROP AS
     SELECT s.parcel_id, s.postcodes, s.n_parcels, c.geom
     FROM _ppc_vor_cell c JOIN _ppc_vor_site s ON ST_Intersects(c.geom, s.geom);
-  IF (SELECT count(*) FROM _ppc_vor_face) <> v_sites
-     OR (SELECT count(DISTINCT f.parcel_id) FROM _ppc_vor_face f) <> v_sites THEN
-    RAISE EXCEPTION 'ppc: internal error: % Voronoi cells for % sites', (SELECT count(*) FROM _ppc_vor_face), v_sites
+  IF (SELECT pg_catalog.count(*) FROM _ppc_vor_face) <> v_sites
+     OR (SELECT pg_catalog.count(DISTINCT f.parcel_id) FROM _ppc_vor_face f) <> v_sites THEN
+    RAISE EXCEPTION 'ppc: internal error: % Voronoi cells for % sites', (SELECT pg_catalog.count(*) FROM _ppc_vor_face), v_sites
       USING HINT = 'Please report this with the input.', ERRCODE = 'internal_error';
   END IF;
   ALTER TABLE _ppc_vor_face RENAME TO _ppc_vor_match;
   -- clipped; face ids in parcel id order, region ids in postcode order
   CREATE TEMPORARY TABLE _ppc_vor_face ON COMMIT DROP AS
     SELECT (row_number() OVER (ORDER BY x.parcel_id COLLATE "C"))::integer AS face_id,
-           (dense_rank() OVER (ORDER BY array_to_string(x.postcodes, ',') COLLATE "C"))::integer AS region_id,
+           (pg_catalog.dense_rank() OVER (ORDER BY pg_catalog.array_to_string(x.postcodes, ',') COLLATE "C"))::integer AS region_id,
            x.parcel_id, x.postcodes, x.n_parcels, x.geom
     FROM (SELECT m.parcel_id, m.postcodes, m.n_parcels,
                  CASE WHEN ST_Covers(v_clip, m.geom) THEN m.geom
@@ -560,7 +560,7 @@ BEGIN
   -- regions: the cells merged per postcode
   IF to_regclass('pg_temp._ppc_vor_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_region; END IF;
   CREATE TEMPORARY TABLE _ppc_vor_region ON COMMIT DROP AS
-    SELECT f.region_id, f.postcodes, count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
+    SELECT f.region_id, f.postcodes, pg_catalog.count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
     FROM _ppc_vor_face f GROUP BY f.region_id, f.postcodes;
 
   -- store: replace the caller's older map of that name in this transaction
@@ -572,15 +572,15 @@ BEGIN
                        'clip', v_clip_kind, 'clip_area', ST_Area(v_clip)),
     pg_catalog.jsonb_build_object(
       'parcels', v_n,
-      'parcels_with_postcode', (SELECT count(*) FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL),
+      'parcels_with_postcode', (SELECT pg_catalog.count(*) FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL),
       'sites', v_sites,
       'parcels_sharing_a_point', (SELECT coalesce(sum(s.n_parcels), 0) FROM _ppc_vor_site s WHERE s.n_parcels > 1),
-      'sites_outside_clip', (SELECT count(*) FROM _ppc_vor_site s WHERE NOT ST_Intersects(s.geom, v_clip)),
-      'cells_outside_clip', v_sites - (SELECT count(*) FROM _ppc_vor_face),
-      'faces', (SELECT count(*) FROM _ppc_vor_face),
-      'edges', (SELECT count(*) FROM _ppc_vor_edge),
-      'regions', (SELECT count(*) FROM _ppc_vor_region),
-      'regions_with_several_parts', (SELECT count(*) FROM _ppc_vor_region r WHERE ST_NumGeometries(r.geom) > 1),
+      'sites_outside_clip', (SELECT pg_catalog.count(*) FROM _ppc_vor_site s WHERE NOT ST_Intersects(s.geom, v_clip)),
+      'cells_outside_clip', v_sites - (SELECT pg_catalog.count(*) FROM _ppc_vor_face),
+      'faces', (SELECT pg_catalog.count(*) FROM _ppc_vor_face),
+      'edges', (SELECT pg_catalog.count(*) FROM _ppc_vor_edge),
+      'regions', (SELECT pg_catalog.count(*) FROM _ppc_vor_region),
+      'regions_with_several_parts', (SELECT pg_catalog.count(*) FROM _ppc_vor_region r WHERE ST_NumGeometries(r.geom) > 1),
       'map_q', 1.0,
       'seconds_build', extract(epoch FROM clock_timestamp() - t0)),
     1.0,
@@ -622,7 +622,7 @@ BEGIN
   DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge, _ppc_vor_region;
   RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored in ppc.map_region',
     map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.name = map_name), v_sites,
-    (SELECT count(*) FROM ppc.map_region r WHERE r.map = map_name);
+    (SELECT pg_catalog.count(*) FROM ppc.map_region r WHERE r.map = map_name);
   RETURN QUERY
     SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom
     FROM ppc.map_region g WHERE g.map = map_name ORDER BY g.region_id;

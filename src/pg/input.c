@@ -55,7 +55,10 @@ static PpcRel open_rel(Oid relid, const char *argname) {
   r.argname = argname;
   r.qualname = quote_qualified_identifier(get_namespace_name(get_rel_namespace(relid)), relname);
   r.display = r.qualname;
-  r.has_ctid = relkind == RELKIND_RELATION || relkind == RELKIND_MATVIEW;
+  /* Row numbers in messages come from ctid, which needs SELECT on the whole
+   * table: a caller with column privileges only gets row counts instead. */
+  r.has_ctid = (relkind == RELKIND_RELATION || relkind == RELKIND_MATVIEW) &&
+               pg_class_aclcheck(relid, GetUserId(), ACL_SELECT) == ACLCHECK_OK;
   if (pg_class_aclcheck(relid, GetUserId(), ACL_SELECT) != ACLCHECK_OK &&
       pg_attribute_aclcheck_all(relid, GetUserId(), ACL_SELECT, ACLMASK_ANY) != ACLCHECK_OK)
     ereport(ERROR, (errcode(ERRCODE_INSUFFICIENT_PRIVILEGE), errmsg("ppc: permission denied for table %s", r.display),
@@ -120,12 +123,19 @@ void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest) {
                     errhint("Leave them out for their defaults (0.001 and 0.01 metres).")));
   a->snap = PG_GETARG_FLOAT8(7 + d);
   a->arc_tolerance = PG_GETARG_FLOAT8(8 + d);
-  if (!(a->snap > 0) || a->snap > 1000 || isinf(a->snap))
-    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: snap must be between 0 and 1000 metres, got %g", a->snap),
-                    errhint("snap is the grid that coordinates are rounded to; the default is 0.001 (1 mm).")));
-  if (!(a->arc_tolerance > 0) || isinf(a->arc_tolerance))
+  /* A grid finer than a micrometre makes coordinates of a country too
+   * large for exact integer arithmetic on doubles; coarser than a
+   * kilometre is no cadastre. */
+  if (!(a->snap >= 1e-6) || a->snap > 1000)
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
-                    errmsg("ppc: arc_tolerance must be a positive number of metres, got %g", a->arc_tolerance),
+                    errmsg("ppc: snap must be between 0.000001 and 1000 metres, got %g", a->snap),
+                    errhint("snap is the grid that coordinates are rounded to; the default is 0.001 (1 mm).")));
+  /* An arc linearized finer than the grid its points are rounded to only
+   * makes points (without bound as the tolerance goes to 0). */
+  if (!(a->arc_tolerance >= a->snap) || isinf(a->arc_tolerance))
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: arc_tolerance must be a finite number of metres of at least snap (%g), got %g", a->snap,
+                           a->arc_tolerance),
                     errhint("arc_tolerance is the largest distance between an arc and its linearization; default 0.01.")));
   a->has_infra_codes = !PG_ARGISNULL(9 + d);
   a->infra_codes = a->has_infra_codes ? PG_GETARG_DATUM(9 + d) : (Datum)0;
@@ -138,11 +148,19 @@ static void check_srid_projected(PpcHandle *h) {
   bool isnull;
   Datum d;
   values[0] = Int32GetDatum(srid);
-  if (SPI_execute_with_args("SELECT coalesce(proj4text LIKE '%+proj=longlat%' OR srtext LIKE 'GEOGCS%', false) "
-                            "FROM spatial_ref_sys WHERE srid = $1",
+  if (SPI_execute_with_args("SELECT coalesce(s.proj4text OPERATOR(pg_catalog.~~) '%+proj=longlat%' OR "
+                            "s.srtext OPERATOR(pg_catalog.~~) 'GEOGCS%', false) "
+                            "FROM spatial_ref_sys s WHERE s.srid OPERATOR(pg_catalog.=) $1",
                             1, argtypes, values, NULL, true, 1) != SPI_OK_SELECT)
     elog(ERROR, "ppc: could not read spatial_ref_sys");
-  if (SPI_processed == 0) return; /* unknown SRID: trust the user */
+  if (SPI_processed == 0) {
+    if (srid == 0) return; /* no SRID: lookups then take points without one */
+    ppc_handle_free(h);
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: SRID %d is not in spatial_ref_sys", srid),
+                    errhint("Give the input a projected SRID that PostGIS knows (a row of spatial_ref_sys), e.g. "
+                            "28992 for the Netherlands; lookups transform points to the map's SRID.")));
+  }
   d = SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 1, &isnull);
   if (!isnull && DatumGetBool(d)) {
     ppc_handle_free(h);
@@ -253,7 +271,7 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
     appendStringInfoString(&sql, "NULL::text[] ");
   else if (OidIsValid(get_element_type(postcode_type)))
     appendStringInfo(&sql,
-                     "(SELECT array_agg(DISTINCT btrim(e)) FROM unnest(p.%s::text[]) e "
+                     "(SELECT pg_catalog.array_agg(DISTINCT pg_catalog.btrim(e)) FROM pg_catalog.unnest(p.%s::text[]) e "
                      "WHERE e IS NOT NULL AND btrim(e) <> '') ",
                      quote_identifier(a->postcode));
   else

@@ -20,6 +20,7 @@
 
 #include "catalog/pg_type.h"
 #include "commands/trigger.h"
+#include "utils/datum.h"
 #include "executor/spi.h"
 #include "funcapi.h"
 #include "miscadmin.h"
@@ -305,8 +306,13 @@ Datum ppc_region_rows_changed(PG_FUNCTION_ARGS) {
     HeapTuple tuples[2];
     int i, n = 0;
     if (att <= 0) elog(ERROR, "ppc: ppc.map_region has no column map");
-    if (td->tg_trigtuple) tuples[n++] = td->tg_trigtuple;
-    if (TRIGGER_FIRED_BY_UPDATE(td->tg_event) && td->tg_newtuple) tuples[n++] = td->tg_newtuple;
+    tuples[n++] = td->tg_trigtuple;
+    if (TRIGGER_FIRED_BY_UPDATE(td->tg_event)) {
+      /* the new row's map too, when the update moved the row to another */
+      bool on, nn;
+      Datum o = SPI_getbinval(td->tg_trigtuple, desc, att, &on), m = SPI_getbinval(td->tg_newtuple, desc, att, &nn);
+      if (on != nn || (!on && !datumIsEqual(o, m, false, -1))) tuples[n++] = td->tg_newtuple;
+    }
     for (i = 0; i < n; ++i) {
       bool isnull;
       Datum name = SPI_getbinval(tuples[i], desc, att, &isnull);
