@@ -243,12 +243,28 @@ BEGIN
       USING HINT = 'Build one with ppc_build_map(edges, parcels, map_name => ...); stored maps are in ppc.map.',
             ERRCODE = 'undefined_object';
   END IF;
+  IF point IS NULL THEN RETURN NULL; END IF;
+  IF GeometryType(point) OPERATOR(pg_catalog.<>) 'POINT' THEN
+    RAISE EXCEPTION 'ppc: the point is a %, not a point', GeometryType(point)
+      USING HINT = 'Pass a point, e.g. ST_PointOnSurface(geom).', ERRCODE = 'invalid_parameter_value';
+  END IF;
   IF ST_SRID(point) = s THEN RETURN point; END IF;
   IF ST_SRID(point) = 0 THEN
     RAISE EXCEPTION 'ppc: the point has no SRID, map "%" is in SRID %', map_name, s
       USING HINT = pg_catalog.format('Give the point its SRID, e.g. ST_SetSRID(point, %s).', s), ERRCODE = 'invalid_parameter_value';
   END IF;
-  RETURN ST_Transform(point, s);
+  IF NOT EXISTS (SELECT 1 FROM spatial_ref_sys r WHERE r.srid OPERATOR(pg_catalog.=) ST_SRID(point)) THEN
+    RAISE EXCEPTION 'ppc: the point is in SRID %, which is not in spatial_ref_sys', ST_SRID(point)
+      USING HINT = pg_catalog.format('Pass the point in the map''s SRID %s or in one PostGIS knows.', s),
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  BEGIN
+    RETURN ST_Transform(point, s);
+  EXCEPTION WHEN internal_error THEN
+    RAISE EXCEPTION 'ppc: the point % cannot be transformed from SRID % to the map''s SRID %',
+                    ST_AsText(point), ST_SRID(point), s
+      USING DETAIL = SQLERRM, HINT = 'Check the point''s coordinates and SRID.', ERRCODE = 'invalid_parameter_value';
+  END;
 END
 $$;
 
@@ -263,7 +279,7 @@ DECLARE
   r ppc_location;
 BEGIN
   SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF s IS NULL OR ST_SRID(point) <> s THEN point := _ppc_map_point(point, map_name); END IF;
+  IF s IS NULL OR ST_SRID(point) <> s OR GeometryType(point) <> 'POINT' THEN point := _ppc_map_point(point, map_name); END IF;
   -- The fence (OFFSET 0) holds only the spatial test, so that the cached
   -- generic plan is the GiST search whatever the statistics: with the map
   -- test inside, before ANALYZE it ANDed in the primary key's entries of the
@@ -288,7 +304,7 @@ DECLARE
   pc text;
 BEGIN
   SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF s IS NULL OR ST_SRID(point) <> s THEN point := _ppc_map_point(point, map_name); END IF;
+  IF s IS NULL OR ST_SRID(point) <> s OR GeometryType(point) <> 'POINT' THEN point := _ppc_map_point(point, map_name); END IF;
   SELECT g.postcode INTO pc
   FROM (SELECT c.map, c.postcode, c.region_id FROM ppc.map_region c WHERE ST_Intersects(c.geom, point) OFFSET 0) g
   WHERE g.map = map_name
@@ -346,11 +362,15 @@ $$;
 -- postcodes is found by any of them).
 CREATE FUNCTION ppc_geocode(postcode text, map_name text DEFAULT 'default')
 RETURNS TABLE(region_id integer, postcodes text[], n_parts integer, q float8, point geometry, geom geometry)
-LANGUAGE sql STABLE PARALLEL SAFE AS $$
-  SELECT g.region_id, g.postcodes, g.n_parts, g.q, ST_PointOnSurface(g.geom), g.geom
-  FROM ppc.map_region g
-  WHERE g.map = $2 AND $1 = ANY (g.postcodes)
-  ORDER BY g.region_id
+LANGUAGE plpgsql STABLE PARALLEL SAFE AS $$
+BEGIN
+  PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises when there is no such map
+  RETURN QUERY
+    SELECT g.region_id, g.postcodes, g.n_parts, g.q, ST_PointOnSurface(g.geom), g.geom
+    FROM ppc.map_region g
+    WHERE g.map OPERATOR(pg_catalog.=) ppc_geocode.map_name AND ppc_geocode.postcode OPERATOR(pg_catalog.=) ANY (g.postcodes)
+    ORDER BY g.region_id;
+END
 $$;
 
 -- ---- coarser maps (paper section 5.2): 5- and 4-position postcodes ----
@@ -359,6 +379,7 @@ CREATE FUNCTION ppc_coarse_regions(map_name text DEFAULT 'default', positions in
 RETURNS TABLE(postcode text, n_regions integer, geom geometry)
 LANGUAGE plpgsql STABLE AS $$
 BEGIN
+  PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises when there is no such map
   IF positions IS NULL OR positions < 1 OR positions > 6 THEN
     RAISE EXCEPTION 'ppc: positions must be between 1 and 6, got %', positions
       USING HINT = 'Dutch postcodes: 6 = 2628BX, 5 = 2628B, 4 = 2628.', ERRCODE = 'invalid_parameter_value';

@@ -47,8 +47,15 @@ DECLARE
     v_ovl bigint;  v_ovl_area float8;
     v_edges bigint;
 BEGIN
-    IF snap IS NOT NULL AND snap < 0 THEN
-        RAISE EXCEPTION 'ppc_edges_from_polygons: snap must be >= 0, got %', snap;
+    PERFORM _ppc_eval_column(polygons, 'polygons', geom_column, 'geom_column', 'geometry');
+    IF snap IS NOT NULL AND NOT (snap >= 0 AND snap <= 1000) THEN
+        RAISE EXCEPTION 'ppc: snap must be between 0 and 1000 units of the SRID, got %', snap
+          USING HINT = 'snap is the grid the vertices are rounded to while noding; 0 or NULL: exact noding.',
+                ERRCODE = 'invalid_parameter_value';
+    END IF;
+    IF report IS NULL THEN
+        RAISE EXCEPTION 'ppc: argument report must not be NULL'
+          USING HINT = 'true: a NOTICE with the gaps and overlaps; false: none.', ERRCODE = 'null_value_not_allowed';
     END IF;
 
     IF to_regclass('pg_temp.ppc_efp_poly') IS NOT NULL THEN DROP TABLE pg_temp.ppc_efp_poly; END IF;
@@ -66,6 +73,10 @@ BEGIN
                    AND NOT ST_IsEmpty(t.%1$I)) s
     $q$, geom_column, polygons);
     DELETE FROM ppc_efp_poly p WHERE ST_IsEmpty(p.geom);
+    IF NOT EXISTS (SELECT 1 FROM ppc_efp_poly) THEN
+        RAISE EXCEPTION 'ppc: table %, column %: no polygon with an area', polygons, quote_ident(geom_column)
+          USING HINT = 'Pass a table of parcel polygons (POLYGON or MULTIPOLYGON).', ERRCODE = 'invalid_parameter_value';
+    END IF;
     SELECT pg_catalog.count(*) FILTER (WHERE was_invalid), pg_catalog.max(ST_SRID(p.geom))
       INTO v_invalid, v_srid FROM ppc_efp_poly p;
 

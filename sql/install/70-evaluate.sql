@@ -476,7 +476,19 @@ BEGIN
           USING HINT = pg_catalog.format('Give the clip polygon its SRID, e.g. ST_SetSRID(clip, %s).', v_srid),
                 ERRCODE = 'invalid_parameter_value';
       END IF;
+      IF NOT EXISTS (SELECT 1 FROM spatial_ref_sys r WHERE r.srid OPERATOR(pg_catalog.=) ST_SRID(clip)) THEN
+        RAISE EXCEPTION 'ppc: clip is in SRID %, which is not in spatial_ref_sys', ST_SRID(clip)
+          USING HINT = pg_catalog.format('Pass the clip polygon in SRID %s, that of the location points.', v_srid),
+                ERRCODE = 'invalid_parameter_value';
+      END IF;
       clip := ST_Transform(clip, v_srid);
+    END IF;
+    -- coordinates beyond 1e15 (a thousand times the Earth, in metres) are
+    -- no cadastre's and overflow GEOS's overlay
+    IF NOT (abs(ST_XMin(clip)) < 1e15 AND abs(ST_XMax(clip)) < 1e15 AND abs(ST_YMin(clip)) < 1e15
+            AND abs(ST_YMax(clip)) < 1e15) THEN
+      RAISE EXCEPTION 'ppc: the clip polygon has coordinates of 1e15 or more (or not numbers)'
+        USING HINT = 'Pass a clip polygon in the projected SRID of the location points.', ERRCODE = 'invalid_parameter_value';
     END IF;
     v_clip := ST_Force2D(CASE WHEN ST_HasArc(clip) THEN ST_CurveToLine(clip) ELSE clip END);
     IF NOT ST_IsValid(v_clip) THEN v_clip := ST_MakeValid(v_clip); END IF;

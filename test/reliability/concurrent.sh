@@ -1,0 +1,129 @@
+#!/usr/bin/env bash
+# Two sessions at once on one map name (`make test` runs it).
+#
+#   test/reliability/concurrent.sh DATABASE
+#
+# A map name is claimed when a build (or drop) starts, by a lock only ppc
+# takes (src/pg/owner.c):
+#   * a second build of the same name by the same role waits, with a
+#     NOTICE, until the first build's transaction ends, then replaces its map
+#     (no "duplicate key" error, no build thrown away);
+#   * another role's build of a name being built waits likewise and then
+#     fails at once with insufficient_privilege: it runs no build of its own;
+#   * a drop waits for the build and then drops its map;
+#   * lookups of the map never wait for a rebuild or a drop in progress.
+# Uses the fixture town "small" (test/fixtures.sh). Prints "ok N - ..." /
+# "not ok N - ..." lines. libpq environment variables give the server.
+set -uo pipefail
+db=${1:?usage: concurrent.sh DATABASE}
+tmp=$(mktemp -d /tmp/ppc-concurrent.XXXXXX)
+n=0
+bad=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+notok() { n=$((n + 1)); bad=$((bad + 1)); echo "not ok $n - $1"; }
+q() { psql -qXAt -v ON_ERROR_STOP=1 -d "$db" "$@"; }
+now() { date +%s.%N; }
+calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
+less() { awk "BEGIN { exit !($1 < $2) }"; }
+cleanup() {
+  q -c "SELECT ppc_drop_map(name) FROM ppc.map WHERE name LIKE 'cc %'" >/dev/null 2>&1
+  q -c "DROP OWNED BY regress_ppc_cc_alice, regress_ppc_cc_bob; DROP ROLE IF EXISTS regress_ppc_cc_alice, regress_ppc_cc_bob" >/dev/null 2>&1
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+cleanup_roles() { q -c "DROP OWNED BY regress_ppc_cc_alice, regress_ppc_cc_bob; DROP ROLE IF EXISTS regress_ppc_cc_alice, regress_ppc_cc_bob" >/dev/null 2>&1; }
+cleanup_roles
+q -c "CREATE ROLE regress_ppc_cc_alice LOGIN; CREATE ROLE regress_ppc_cc_bob LOGIN;
+      GRANT SELECT ON small_edges, small_parcels TO regress_ppc_cc_alice, regress_ppc_cc_bob;" >/dev/null
+build() { echo "SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', '$1');"; }
+as() { local role=$1; shift; PGOPTIONS="-c client_min_messages=notice" psql -qXAt -d "$db" -U "$role" "$@"; }
+# a session that builds (or drops) in a transaction and holds it open for $2 s
+hold() { # role sql seconds out
+  as "$1" -c "BEGIN" -c "$2" -c "SELECT pg_sleep($3)" -c "COMMIT" >"$4.out" 2>"$4.err" &
+}
+# waits until the session $1 (application_name) holds the name's lock
+wait_started() {
+  local i=0
+  until [ "$(q -c "SELECT count(*) FROM pg_stat_activity WHERE query LIKE 'SELECT pg_sleep%' AND usename = '$1' AND state = 'active'")" -gt 0 ]; do
+    sleep 0.05; i=$((i + 1)); [ $i -gt 400 ] && break
+  done
+}
+
+# ---- 1. the same role builds one name twice at once
+as regress_ppc_cc_alice -c "$(build "cc one")" >/dev/null 2>&1
+first=$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc one'")
+hold regress_ppc_cc_alice "$(build "cc one")" 2 "$tmp/s1"
+wait_started regress_ppc_cc_alice
+t0=$(now)
+as regress_ppc_cc_alice -c "$(build "cc one")" >"$tmp/s2.out" 2>"$tmp/s2.err"
+rc=$?
+t2=$(calc "$(now) - $t0")
+wait
+if [ $rc -eq 0 ] && grep -q "waiting for another session's build or drop of map \"cc one\"" "$tmp/s2.err"; then
+  ok "a second build of the same name waits with a NOTICE (${t2} s) and succeeds"
+else
+  notok "a second build of the same name: rc $rc"; cat "$tmp/s2.err"
+fi
+if ! grep -q "duplicate key" "$tmp/s1.err" "$tmp/s2.err" && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc one'")" = 1 ] &&
+   [ "$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc one'")" != "$first" ]; then
+  ok "one map of that name, the second build's, and no duplicate-key error"
+else
+  notok "after two builds of one name"; cat "$tmp/s1.err" "$tmp/s2.err"
+fi
+if less 1.0 "$t2"; then ok "the second build waited for the first transaction (${t2} s)"; else notok "the second build did not wait (${t2} s)"; fi
+
+# ---- 2. another role asks for a name that is being built
+hold regress_ppc_cc_alice "$(build "cc two")" 2 "$tmp/s1"
+wait_started regress_ppc_cc_alice
+t0=$(now)
+as regress_ppc_cc_bob -c "$(build "cc two")" >"$tmp/s2.out" 2>"$tmp/s2.err"
+rc=$?
+t2=$(calc "$(now) - $t0")
+wait
+if [ $rc -ne 0 ] && grep -q 'ppc: map "cc two" belongs to role regress_ppc_cc_alice' "$tmp/s2.err" &&
+   ! grep -q "ppc: M1 load" "$tmp/s2.err"; then
+  ok "another role's build of a name being built waits, then fails without building (${t2} s)"
+else
+  notok "another role's build of a name being built: rc $rc"; cat "$tmp/s2.err"
+fi
+t0=$(now)
+as regress_ppc_cc_bob -c "$(build "cc two")" >"$tmp/s3.out" 2>"$tmp/s3.err"
+t3=$(calc "$(now) - $t0")
+if grep -q 'belongs to role regress_ppc_cc_alice' "$tmp/s3.err" && less "$t3" 1.0; then
+  ok "once it exists, another role's build of that name fails at once (${t3} s)"
+else
+  notok "another role's build of an existing name (${t3} s)"; cat "$tmp/s3.err"
+fi
+
+# ---- 3. a drop during a build waits, then drops the built map
+hold regress_ppc_cc_alice "$(build "cc three")" 2 "$tmp/s1"
+wait_started regress_ppc_cc_alice
+out=$(as regress_ppc_cc_alice -c "SELECT ppc_drop_map('cc three')" 2>"$tmp/d.err")
+wait
+if [ "$out" = t ] && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc three'")" = 0 ] &&
+   [ "$(q -c "SELECT count(*) FROM ppc.map_face WHERE map = 'cc three'")" = 0 ]; then
+  ok "a drop during the build waits and then drops the map"
+else
+  notok "a drop during the build: $out"; cat "$tmp/d.err"
+fi
+
+# ---- 4. lookups during a rebuild and during a drop never wait
+pt=$(q -c "SELECT ST_AsEWKT(ST_PointOnSurface(geom)) FROM ppc.map_region WHERE map = 'cc one' AND postcode IS NOT NULL ORDER BY region_id LIMIT 1")
+pc=$(q -c "SELECT ppc_postcode('$pt'::geometry, 'cc one')")
+for what in rebuild drop; do
+  if [ $what = rebuild ]; then sql=$(build "cc one"); else sql="SELECT ppc_drop_map('cc one')"; fi
+  hold regress_ppc_cc_alice "$sql" 1.5 "$tmp/s1"
+  wait_started regress_ppc_cc_alice
+  t0=$(now)
+  got=$(as regress_ppc_cc_bob -c "SELECT ppc_postcode('$pt'::geometry, 'cc one')" -c "SELECT count(*) FROM ppc_locate_many(ARRAY['$pt'::geometry], 'cc one') WHERE postcode = '$pc'" 2>&1 | tr '\n' ' ')
+  t2=$(calc "$(now) - $t0")
+  wait
+  if [ "$got" = "$pc 1 " ] && less "$t2" 0.5; then
+    ok "a lookup during a $what answers from the committed map at once (${t2} s)"
+  else
+    notok "a lookup during a $what: '$got' in ${t2} s (want '$pc 1 ')"
+  fi
+done
+
+echo "concurrent: $((n - bad)) passed, $bad failed"
+[ "$bad" -eq 0 ]
