@@ -24,9 +24,11 @@ set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 
 option(PPC_SANITIZE "build core and unit tests with AddressSanitizer and UBSan" OFF)
 option(PPC_MODULE "build the PostgreSQL module" ON)
+option(BUILD_TESTING "build the unit tests (GoogleTest)" ON)
 
 set(PPC_WARNINGS -Wall -Wextra -Werror)
 
+# -DPG_CONFIG=/path/to/pg_config chooses the PostgreSQL (as PGXS's PG_CONFIG).
 find_program(PG_CONFIG pg_config PATHS /usr/lib/postgresql/15/bin)
 find_library(GMP_LIB gmp REQUIRED)
 find_library(MPFR_LIB mpfr REQUIRED)
@@ -52,14 +54,16 @@ if(PPC_SANITIZE)
   set(PPC_MODULE OFF)
 endif()
 
-# ---- unit tests ----
-enable_testing()
-find_package(GTest REQUIRED)
-file(GLOB PPC_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/test/unit/*.cpp)
-add_executable(ppc_unit_tests ${PPC_UNIT_SOURCES})
-target_compile_options(ppc_unit_tests PRIVATE ${PPC_WARNINGS})
-target_link_libraries(ppc_unit_tests PRIVATE ppc_core GTest::gtest GTest::gtest_main)
-add_test(NAME unit COMMAND ppc_unit_tests)
+# ---- unit tests (make test builds them, in build-asan/) ----
+if(BUILD_TESTING)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB PPC_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/test/unit/*.cpp)
+  add_executable(ppc_unit_tests ${PPC_UNIT_SOURCES})
+  target_compile_options(ppc_unit_tests PRIVATE ${PPC_WARNINGS})
+  target_link_libraries(ppc_unit_tests PRIVATE ppc_core GTest::gtest GTest::gtest_main)
+  add_test(NAME unit COMMAND ppc_unit_tests)
+endif()
 
 # ---- town generator ----
 if(EXISTS ${CMAKE_SOURCE_DIR}/test/gen/gentown.cpp)

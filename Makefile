@@ -1,11 +1,17 @@
-# ppc: thin wrapper around CMake and the scripts in scripts/.
-#   make            build the extension, unit tests and generator (build/)
-#   make install    install into the PostgreSQL found by pg_config (root/sudo)
-#   make test       unit tests (ASan/UBSan) + pg_regress + pgTAP on a throwaway cluster
-#   make installcheck  same as make test (the suite installs what it tests)
-#   make demo       generate a town, build its map, write a picture (out/)
-#   make realdata   load ../shared/data and run the real-data checks
-#   make bench      benchmarks (bench/), numbers for the README
+# ppc: a thin wrapper around CMake and the scripts in scripts/.
+#   make               build the extension and the town generator (build/)
+#   make install       install into the PostgreSQL that PG_CONFIG names (root or sudo)
+#   make installcheck  pg_regress + pgTAP against the installed extension in a running
+#                      cluster (libpq environment: PGHOST, PGPORT, PGUSER; a superuser)
+#   make test          everything on a throwaway cluster: unit tests (ASan/UBSan),
+#                      installcheck, reliability, fuzzing; ends with "N passed, N failed"
+#   make demo          generate a town, build its map, write pictures (out/demo/)
+#   make realdata      load ../shared/data and run the real-data checks
+#   make bench         benchmarks (bench/), numbers for the README
+# None of them installs packages: scripts/install-deps.sh does (apt, as root or with sudo).
+PG_CONFIG ?= pg_config
+export PG_CONFIG
+
 .PHONY: all install test installcheck check demo realdata bench clean
 
 all:
@@ -14,10 +20,11 @@ all:
 install: all
 	scripts/install.sh
 
-test:
-	scripts/test.sh
+installcheck:
+	scripts/installcheck.sh
 
-installcheck check: test
+test check:
+	scripts/test.sh
 
 demo:
 	scripts/demo.sh
@@ -29,4 +36,4 @@ bench: install
 	bench/run.sh
 
 clean:
-	rm -rf build build-asan out
+	rm -rf build build-asan build-fuzz out

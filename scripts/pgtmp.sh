@@ -8,7 +8,7 @@
 # never collide with a cluster the user already runs. PostgreSQL refuses to
 # run as root: as root the server runs as the `postgres` OS user.
 set -euo pipefail
-PGBIN=${PGBIN:-$(pg_config --bindir 2>/dev/null || echo /usr/lib/postgresql/15/bin)}
+PGBIN=${PGBIN:-$(${PG_CONFIG:-pg_config} --bindir 2>/dev/null || echo /usr/lib/postgresql/15/bin)}
 [ -x "$PGBIN/postgres" ] || PGBIN=/usr/lib/postgresql/15/bin
 cmd=${1:?usage: pgtmp.sh start|stop DIR}
 dir=${2:?usage: pgtmp.sh start|stop DIR}

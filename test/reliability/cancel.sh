@@ -10,6 +10,8 @@
 #     M2, the S2.5 split + M3, M4, storing the map): the statement must stop
 #     within one second, with SQLSTATE 57014;
 #   * statement_timeout: the statement must stop within one second of it;
+#   * both again during M2 of one octagonal road face with 100,000 Steiner
+#     points (steiner_spacing 1.6 m on 20 km sides);
 #   * after each stop, nothing half-written: a new map name has no rows in
 #     any ppc.map* table, and rebuilding "rel_big" left it byte-identical.
 # Prints TAP-like "ok N - ..." / "not ok N - ..." lines and the latencies.
@@ -137,6 +139,56 @@ else
   notok "statement_timeout ${timeout_ms} ms: stopped ${over} s after it (${wall} s with the connection)"; cat "$tmp/to.err"
 fi
 if [ "$(rows_of rel_timeout)" -eq 0 ]; then ok "statement_timeout: no rows of the map"; else notok "statement_timeout: rows left behind"; fi
+
+# ---- M2 on one face with 100,000 Steiner points: an octagonal road of
+# 20 km sides around an addressed block, steiner_spacing 1.6 m
+q "DROP TABLE IF EXISTS rel_oct_edges, rel_oct_parcels;
+   CREATE TABLE rel_oct_edges AS
+     SELECT ST_SetSRID(ST_ExteriorRing(ST_Buffer(ST_MakePoint(150000, 450000), 26131.3, 2)), 28992) AS geom
+     UNION ALL SELECT ST_SetSRID(ST_MakeLine(ARRAY[ST_MakePoint(149900, 449900), ST_MakePoint(150100, 449900),
+                                                   ST_MakePoint(150100, 450100), ST_MakePoint(149900, 450100),
+                                                   ST_MakePoint(149900, 449900)]), 28992);
+   CREATE TABLE rel_oct_parcels(parcel_id text, geom geometry, culture_code text, postcode text[]);
+   INSERT INTO rel_oct_parcels VALUES ('road', 'SRID=28992;POINT(150000 430000)', '41', NULL),
+                                      ('block', 'SRID=28992;POINT(150000 450000)', '11', '{9999ZZ}');" >/dev/null
+oct_sql="SET ppc.report_timings = on; SELECT count(*) FROM ppc_build_map('rel_oct_edges', 'rel_oct_parcels', 'rel_oct', steiner_spacing => 1.6);"
+steiner_cancel() { # label, how: cancel | timeout
+  local label=$1 how=$2 app="ppc_cancel_$RANDOM" bg waited=0 t1 lat
+  if [ "$how" = timeout ]; then
+    PGAPPNAME=$app PGOPTIONS="-c client_min_messages=notice -c statement_timeout=1500" psql -qXAt -d "$db" -c '\timing on' \
+      -c "$oct_sql" >"$tmp/oct.out" 2>"$tmp/oct.err"
+    local ms
+    ms=$(grep -oE 'Time: [0-9.]+ ms' "$tmp/oct.out" | tail -1 | grep -oE '[0-9.]+' | head -1)
+    lat=$(calc "${ms:-999999} / 1000 - 1.5")
+    if grep -q "canceling statement due to statement timeout" "$tmp/oct.err" && less "$lat" 1.0; then
+      ok "$label: statement_timeout 1.5 s stopped it ${lat} s after"
+    else
+      notok "$label: statement_timeout stopped it ${lat} s after (limit 1 s)"; cat "$tmp/oct.err"
+    fi
+  else
+    PGAPPNAME=$app PGOPTIONS="-c client_min_messages=notice" psql -qXAt -d "$db" -c "$oct_sql" >"$tmp/oct.out" 2>"$tmp/oct.err" &
+    bg=$!
+    until grep -q "ppc: M1 load" "$tmp/oct.err" 2>/dev/null; do
+      sleep 0.02; waited=$((waited + 1))
+      if ! kill -0 $bg 2>/dev/null || [ $waited -gt 3000 ]; then break; fi
+    done
+    sleep 0.5
+    if ! kill -0 $bg 2>/dev/null; then wait $bg; notok "$label: the build ended before it could be cancelled"; cat "$tmp/oct.err"; return; fi
+    t1=$(now)
+    q "SELECT pg_cancel_backend(pid) FROM pg_stat_activity WHERE application_name = '$app' AND state = 'active'" >/dev/null
+    wait $bg
+    lat=$(calc "$(now) - $t1")
+    if grep -q "canceling statement due to user request" "$tmp/oct.err" && less "$lat" 1.0; then
+      ok "$label: cancelled in ${lat} s"
+    else
+      notok "$label: cancel latency ${lat} s (limit 1 s)"; cat "$tmp/oct.err"
+    fi
+  fi
+  latencies="$latencies $label=${lat}s"
+  if [ "$(rows_of rel_oct)" -eq 0 ]; then ok "$label: no rows of the map"; else notok "$label: rows left behind"; fi
+}
+steiner_cancel "M2 with 100,000 Steiner points (cancel)" cancel
+steiner_cancel "M2 with 100,000 Steiner points (statement_timeout)" timeout
 
 # ---- the backend and the old map are fine
 if q "SELECT count(*) FROM ppc_locate((SELECT geom FROM rel_parcels ORDER BY parcel_id LIMIT 1), 'rel_big')" >/dev/null; then
