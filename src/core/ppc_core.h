@@ -157,6 +157,34 @@ void ppc_anomaly_get(const ppc_ctx *ctx, size_t i, ppc_anomaly_row *out);
 size_t ppc_stat_count(const ppc_ctx *ctx);
 void ppc_stat_get(const ppc_ctx *ctx, size_t i, const char **name, double *value);
 
+/* The steps in order (pipeline.cpp): a build runs ppc_pipeline_step()
+ * until *more is 0; the table there decides which steps a target needs
+ * (two_phase also means branches at postcode boundaries only; a build that
+ * goes on to assignment keeps no skeleton rows). Callers may poll for
+ * cancel and report progress between steps. */
+typedef enum ppc_target {
+  PPC_UNTIL_FACES = 1,    /* M1 and the face rows (ppc_faces) */
+  PPC_UNTIL_SKELETON = 2, /* + M2 (ppc_skeletonize) */
+  PPC_UNTIL_ASSIGN = 3,   /* + M3 (ppc_assign) */
+  PPC_UNTIL_MAP = 4       /* + the edge rows and M4 (ppc_build_map) */
+} ppc_target;
+
+typedef struct ppc_pipeline {
+  ppc_target until;
+  int skeletonize; /* M2 (from PPC_UNTIL_SKELETON) */
+  int two_phase;   /* recommendation 1 (from PPC_UNTIL_ASSIGN) */
+  int split_multi; /* recommendation 3 (from PPC_UNTIL_ASSIGN) */
+  ppc_skeleton_options skeleton;
+  int next; /* the next step: set by ppc_pipeline_init, advanced by ppc_pipeline_step */
+} ppc_pipeline;
+
+/* Defaults: M2 on where the target has it, Jones junctions, closest-point
+ * branches, Steiner points every 25 m. */
+void ppc_pipeline_init(ppc_pipeline *p, ppc_target until);
+/* Runs the next step; *step names it ("M1 load", ...), *more says whether
+ * another follows. A failed step returns its status (PPC_OK otherwise). */
+int ppc_pipeline_step(ppc_ctx *ctx, ppc_pipeline *p, int *more, const char **step);
+
 /* Batch reverse geocoding over a stored map's regions (locate.h): add every
  * region (EWKB POLYGON or MULTIPOLYGON, region_id > 0), build once, then
  * find: the region containing (x, y), 0 outside every region, -1 on an

@@ -398,8 +398,7 @@ static void return_regions(ReturnSetInfo *rsinfo, const char *map_name) {
 Datum ppc_build_map(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcInputArgs a;
-  ppc_skeleton_options o;
-  bool do_skeleton, two_phase, split_multi;
+  ppc_pipeline p;
   char *map_name;
   PpcHandle *h;
   instr_time t0, t_now;
@@ -419,25 +418,9 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
                     errhint("Name the map, e.g. map_name => 'amsterdam-2015'.")));
   map_name = text_to_cstring(PG_GETARG_TEXT_PP(2));
   ppc_check_map_name(map_name, "amsterdam-2015");
+  ppc_pipeline_init(&p, PPC_UNTIL_MAP);
   ppc_read_input_args(fcinfo, &a, 3);
-  ppc_read_skeleton_options(fcinfo, 11, false, &o);
-  o.no_rows = 1; /* the map has the split faces; the skeleton's own rows would be made for nothing */
-  {
-    static const char *const flags[3] = {"skeletonize", "two_phase", "split_multi"};
-    int k;
-    for (k = 0; k < 3; ++k)
-      if (PG_ARGISNULL(16 + k))
-        ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: %s must not be NULL", flags[k]),
-                        errhint("Leave it out for its default.")));
-  }
-  do_skeleton = PG_GETARG_BOOL(16);
-  two_phase = PG_GETARG_BOOL(17);
-  split_multi = PG_GETARG_BOOL(18);
-  if (two_phase) {
-    /* Recommendation 1 of the paper: merge up to the infrastructure first,
-     * then branch only where the merged areas have different postcodes. */
-    o.branches_at_postcode_boundaries_only = 1;
-  }
+  ppc_read_build_options(fcinfo, 11, &p);
 
   /* The name first: a second build of it waits here, not after its own
    * build; another role's name is refused before any work. */
@@ -460,15 +443,7 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
     INSTR_TIME_SUBTRACT(t_now, t_read);
     PPC_CALL(h, ppc_ctx_add_stat(h->ctx, "seconds_read", INSTR_TIME_GET_DOUBLE(t_now)), NULL);
   }
-  PPC_CALL(h, ppc_run_load(h->ctx), NULL);
-  if (split_multi) PPC_CALL(h, ppc_run_split_multi(h->ctx), NULL);
-  if (two_phase) PPC_CALL(h, ppc_run_assign_phase1(h->ctx), NULL);
-  if (do_skeleton) PPC_CALL(h, ppc_run_skeletonize(h->ctx, &o), NULL);
-  PPC_CALL(h, ppc_run_assign(h->ctx), NULL);
-  PPC_CALL(h, ppc_prepare_faces(h->ctx), NULL);
-  PPC_CALL(h, ppc_prepare_edges(h->ctx), NULL);
-  PPC_CALL(h, ppc_run_merge(h->ctx), NULL);
-  ppc_debug_stats(h);
+  ppc_run_pipeline(h, &p);
   require_useful(h);
 
   /* From here the transaction owns the context, not the call. */

@@ -1,6 +1,6 @@
 /*
- * ppc PostgreSQL layer: step M1 as SQL. _ppc_faces() returns one row per
- * face of the arrangement with its parcel attributes; _ppc_load_anomalies()
+ * ppc PostgreSQL layer: step M1 as SQL. ppc_faces() returns one row per
+ * face of the arrangement with its parcel attributes; ppc_load_anomalies()
  * lists what M1 found wrong with the input.
  */
 #include "ppc_pg.h"
@@ -12,28 +12,30 @@
 #include "utils/builtins.h"
 #include "utils/tuplestore.h"
 
-PPC_FUNCTION(ppc_faces_raw);
-PPC_FUNCTION(ppc_load_anomalies_raw);
+PPC_FUNCTION(ppc_faces);
+PPC_FUNCTION(ppc_load_anomalies);
 
 /* Runs M1 on the function's inputs: returns a handle with the faces ready. */
 static PpcHandle *run_load(FunctionCallInfo fcinfo) {
   PpcInputArgs a;
   PpcHandle *h;
+  ppc_pipeline p;
   ppc_read_input_args(fcinfo, &a, 2);
   h = ppc_handle_new(a.snap);
   ppc_read_input(h, &a);
-  PPC_CALL(h, ppc_run_load(h->ctx), NULL);
-  PPC_CALL(h, ppc_prepare_faces(h->ctx), NULL);
-  ppc_debug_stats(h);
+  ppc_pipeline_init(&p, PPC_UNTIL_FACES);
+  ppc_run_pipeline(h, &p);
   return h;
 }
 
-Datum ppc_faces_raw(PG_FUNCTION_ARGS) {
+Datum ppc_faces(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcHandle *h;
+  PpcGeomOut g;
   size_t i, n;
 
   InitMaterializedSRF(fcinfo, 0);
+  ppc_geom_out_init(&g);
   h = run_load(fcinfo);
   n = ppc_face_count(h->ctx);
   for (i = 0; i < n; ++i) {
@@ -48,19 +50,21 @@ Datum ppc_faces_raw(PG_FUNCTION_ARGS) {
     if (r.n_postcodes > 0) values[3] = ppc_text_array(r.postcodes, r.n_postcodes); else nulls[3] = true;
     values[4] = BoolGetDatum(r.is_infrastructure != 0);
     values[5] = Float8GetDatum(r.area);
-    values[6] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
+    values[6] = ppc_geom_from_wkb(&g, r.wkb, r.wkb_len);
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   ppc_handle_free(h);
   return (Datum)0;
 }
 
-Datum ppc_load_anomalies_raw(PG_FUNCTION_ARGS) {
+Datum ppc_load_anomalies(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcHandle *h;
+  PpcGeomOut g;
   size_t i, n;
 
   InitMaterializedSRF(fcinfo, 0);
+  ppc_geom_out_init(&g);
   h = run_load(fcinfo);
   n = ppc_anomaly_count(h->ctx);
   for (i = 0; i < n; ++i) {
@@ -72,7 +76,7 @@ Datum ppc_load_anomalies_raw(PG_FUNCTION_ARGS) {
     if (r.parcel_id) values[1] = CStringGetTextDatum(r.parcel_id); else nulls[1] = true;
     if (r.face_id > 0) values[2] = Int32GetDatum(r.face_id); else nulls[2] = true;
     values[3] = CStringGetTextDatum(r.detail);
-    if (r.wkb) values[4] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len)); else nulls[4] = true;
+    if (r.wkb) values[4] = ppc_geom_from_wkb(&g, r.wkb, r.wkb_len); else nulls[4] = true;
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   ppc_handle_free(h);

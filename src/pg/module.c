@@ -7,11 +7,14 @@
 #include <limits.h>
 
 #include "catalog/pg_type.h"
+#include "nodes/value.h"
+#include "parser/parse_func.h"
 #include "miscadmin.h"
 #include "storage/ipc.h"
 #include "utils/array.h"
 #include "utils/builtins.h"
 #include "utils/guc.h"
+#include "utils/lsyscache.h"
 #include "utils/memutils.h"
 
 PG_MODULE_MAGIC;
@@ -159,4 +162,26 @@ Datum ppc_text_array(const char *const *items, int n) {
   int i;
   for (i = 0; i < n; ++i) d[i] = CStringGetTextDatum(items[i]);
   return PointerGetDatum(construct_array(d, n, TEXTOID, -1, false, TYPALIGN_INT));
+}
+
+void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p) {
+  int more = 1;
+  while (more) {
+    const char *step;
+    PPC_CALL(h, ppc_pipeline_step(h->ctx, p, &more, &step), NULL);
+    if (step) elog(DEBUG1, "ppc: step %s done", step);
+    CHECK_FOR_INTERRUPTS();
+  }
+  ppc_debug_stats(h);
+}
+
+void ppc_geom_out_init(PpcGeomOut *g) {
+  Oid argtypes[1] = {BYTEAOID};
+  List *name = list_make2(makeString(get_namespace_name(ppc_postgis_namespace())), makeString("st_geomfromewkb"));
+  Oid fn = LookupFuncName(name, 1, argtypes, false);
+  fmgr_info(fn, &g->fn);
+}
+
+Datum ppc_geom_from_wkb(PpcGeomOut *g, const uint8_t *wkb, size_t len) {
+  return FunctionCall1(&g->fn, PointerGetDatum(ppc_bytea(wkb, len)));
 }

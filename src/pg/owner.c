@@ -74,11 +74,14 @@ Oid ppc_extension_owner(void) {
   return owner;
 }
 
-const char *ppc_postgis_schema(void) {
+Oid ppc_postgis_namespace(void) {
   Oid owner, nsp;
-  char *name;
   extension_row("postgis", &owner, &nsp);
-  name = get_namespace_name(nsp);
+  return nsp;
+}
+
+const char *ppc_postgis_schema(void) {
+  char *name = get_namespace_name(ppc_postgis_namespace());
   if (name == NULL) elog(ERROR, "ppc: the schema of extension postgis does not exist");
   return quote_identifier(name);
 }

@@ -72,12 +72,29 @@ void ppc_read_input(PpcHandle *h, const PpcInputArgs *a);
  * and, when with_triangles, with_triangles). */
 void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_triangles, ppc_skeleton_options *o);
 
+/* The options of ppc_assign() and ppc_build_map() into p: the five
+ * skeleton options from argument `first`, then skeletonize, two_phase and
+ * split_multi (assign.c). */
+void ppc_read_build_options(FunctionCallInfo fcinfo, int first, ppc_pipeline *p);
+
 /* A bytea copy of n bytes; a text[] of n C strings. */
 bytea *ppc_bytea(const uint8_t *p, size_t n);
 Datum ppc_text_array(const char *const *items, int n);
 
 /* Emits the core's statistics as one DEBUG1 line each. */
 void ppc_debug_stats(PpcHandle *h);
+
+/* Runs the steps of p (src/core/pipeline.cpp) to its end, checking for
+ * cancel between them. */
+void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p);
+
+/* PostGIS geometries from (E)WKB, through PostGIS's own ST_GeomFromEWKB
+ * (PostGIS has no C API): look it up once per call, then convert rows. */
+typedef struct PpcGeomOut {
+  FmgrInfo fn;
+} PpcGeomOut;
+void ppc_geom_out_init(PpcGeomOut *g);
+Datum ppc_geom_from_wkb(PpcGeomOut *g, const uint8_t *wkb, size_t len);
 
 /* ---- writing maps (owner.c) ---- */
 
@@ -102,8 +119,9 @@ typedef struct PpcAsOwner {
 void ppc_as_owner_begin(PpcAsOwner *s);
 void ppc_as_owner_end(PpcAsOwner *s);
 Oid ppc_extension_owner(void);
-/* The PostGIS schema, quoted for SQL. */
+/* The PostGIS schema, quoted for SQL; and its OID. */
 const char *ppc_postgis_schema(void);
+Oid ppc_postgis_namespace(void);
 
 /* A clear ERROR unless map_name is a usable name (example: for the hint). */
 void ppc_check_map_name(const char *map_name, const char *example);

@@ -1,5 +1,5 @@
 /*
- * ppc PostgreSQL layer: step M2 as SQL. _ppc_skeletonize() runs M1 and M2
+ * ppc PostgreSQL layer: step M2 as SQL. ppc_skeletonize() runs M1 and M2
  * and returns the skeleton segments, branches, (optionally) triangles and
  * the parts the infrastructure faces were split into.
  */
@@ -12,7 +12,7 @@
 #include "utils/builtins.h"
 #include "utils/tuplestore.h"
 
-PPC_FUNCTION(ppc_skeletonize_raw);
+PPC_FUNCTION(ppc_skeletonize);
 
 void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_triangles, ppc_skeleton_options *o) {
   int i;
@@ -57,22 +57,22 @@ void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_tri
   o->no_rows = 0;
 }
 
-Datum ppc_skeletonize_raw(PG_FUNCTION_ARGS) {
+Datum ppc_skeletonize(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcInputArgs a;
-  ppc_skeleton_options o;
+  ppc_pipeline p;
   PpcHandle *h;
+  PpcGeomOut g;
   size_t i, n;
 
   InitMaterializedSRF(fcinfo, 0);
+  ppc_pipeline_init(&p, PPC_UNTIL_SKELETON);
   ppc_read_input_args(fcinfo, &a, 2);
-  ppc_read_skeleton_options(fcinfo, 10, true, &o);
+  ppc_read_skeleton_options(fcinfo, 10, true, &p.skeleton);
+  ppc_geom_out_init(&g);
   h = ppc_handle_new(a.snap);
   ppc_read_input(h, &a);
-  PPC_CALL(h, ppc_run_load(h->ctx), NULL);
-  PPC_CALL(h, ppc_run_skeletonize(h->ctx, &o), NULL);
-  PPC_CALL(h, ppc_prepare_faces(h->ctx), NULL);
-  ppc_debug_stats(h);
+  ppc_run_pipeline(h, &p);
 
   n = ppc_skeleton_count(h->ctx);
   for (i = 0; i < n; ++i) {
@@ -84,7 +84,7 @@ Datum ppc_skeletonize_raw(PG_FUNCTION_ARGS) {
     values[0] = CStringGetTextDatum(r.kind);
     values[2] = Int32GetDatum(r.source_face_id);
     if (r.triangle_type >= 0) values[4] = Int32GetDatum(r.triangle_type); else nulls[4] = true;
-    values[5] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
+    values[5] = ppc_geom_from_wkb(&g, r.wkb, r.wkb_len);
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   n = ppc_face_count(h->ctx);
@@ -92,13 +92,14 @@ Datum ppc_skeletonize_raw(PG_FUNCTION_ARGS) {
     ppc_face_row r;
     Datum values[6];
     bool nulls[6] = {false, false, false, false, true, false};
+    if ((i & 4095) == 0) CHECK_FOR_INTERRUPTS();
     ppc_face_get(h->ctx, i, &r);
     if (!r.is_infrastructure) continue;
     values[0] = CStringGetTextDatum("part");
     values[1] = Int32GetDatum(r.face_id);
     values[2] = Int32GetDatum(r.source_face_id);
     if (r.parcel_id) values[3] = CStringGetTextDatum(r.parcel_id); else nulls[3] = true;
-    values[5] = PointerGetDatum(ppc_bytea(r.wkb, r.wkb_len));
+    values[5] = ppc_geom_from_wkb(&g, r.wkb, r.wkb_len);
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   ppc_handle_free(h);
