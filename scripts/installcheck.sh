@@ -2,8 +2,10 @@
 # `make installcheck`: the SQL test suites against the installed extension
 # in a running cluster, as PGXS extensions do:
 #   1. the generator's own check of the fixture town (test/gen/check_town.sql)
-#   2. pg_regress (test/sql/*.sql against expected/*.out)
-#   3. pgTAP (test/pgtap/*.sql with pg_prove)
+#   2. the README's getting-started, verbatim, on an empty database
+#      (test/readme_example.sh)
+#   3. pg_regress (test/sql/*.sql against expected/*.out)
+#   4. pgTAP (test/pgtap/*.sql with pg_prove)
 # libpq's environment (PGHOST, PGPORT, PGUSER) names the cluster; the role
 # must be a superuser (the tests create roles and read /proc). It (re)creates
 # the databases ${PPC_TEST_DB:-ppc_installcheck} (the fixtures: towns made
@@ -42,6 +44,11 @@ if psql -qX -v ON_ERROR_STOP=1 -v prefix=town -v schema=public -d "$db" -f test/
 else
   cat build/check_town.log; add 0 1 "check_town"
 fi
+
+echo "== README getting-started"
+rme=$(test/readme_example.sh 2>&1)
+echo "$rme"
+if echo "$rme" | grep -q '^ok '; then add 1 0 "readme"; else add 0 1 "readme"; fi
 
 echo "== pg_regress"
 PG_REGRESS=$(dirname "$("$pg_config" --pgxs)")/../test/regress/pg_regress

@@ -6,7 +6,7 @@
 -- used inside. Where a name could still resolve to an object in a writable
 -- schema (a built-in function taking "any" or a polymorphic type, which a
 -- function with exact argument types would beat), ppc's SQL qualifies it
--- with pg_catalog.; test/pgtap/10_hostile_path.sql checks both.
+-- with pg_catalog.; test/pgtap/11_hostile_path.sql checks both.
 DO $ppc$
 DECLARE
   postgis_schema name;
