@@ -225,6 +225,8 @@ inline std::string check_wkb(const uint8_t* data, size_t size) {
 // id of the regions it lies inside (crossing rule, exact orientation); else 0.
 inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolygon>>& regions, double x, double y) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  // INT32_MAX is a valid id: no sentinel
+  bool any_touching = false, any_inside = false;
   int32_t touching = INT32_MAX, inside = INT32_MAX;
   for (const auto& [id, mp] : regions) {
     bool in = false, on = false;
@@ -243,11 +245,11 @@ inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolyg
       ring(p.shell);
       for (const auto& h : p.holes) ring(h);
     }
-    if (on) touching = std::min(touching, id);
-    else if (in) inside = std::min(inside, id);
+    if (on) touching = std::min(touching, id), any_touching = true;
+    else if (in) inside = std::min(inside, id), any_inside = true;
   }
-  if (touching != INT32_MAX) return touching;
-  return inside == INT32_MAX ? 0 : inside;
+  if (any_touching) return touching;
+  return any_inside ? inside : 0;
 }
 
 // ---------------------------------------------------------------------------
