@@ -2,6 +2,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <thread>
 #include <new>
 #include <string>
@@ -400,7 +401,18 @@ int ppc_locator_add_region(ppc_ctx* ctx, int32_t region_id, const uint8_t* wkb, 
 }
 
 int ppc_locator_build(ppc_ctx* ctx) {
-  return guarded(ctx, [&] { ctx->locator.build([ctx] { ctx->model.poll(); }); });
+  return guarded(ctx, [&] {
+    // The index's budget: half the context's memory ceiling, so that the
+    // edges already read (about as large) and the rest of the call fit
+    // under it too, and at most the default, which holds a full 2049 x 2049
+    // grid with items for a few million ordinary edges (past that the grid
+    // just gets coarser). The budget is checked before the index is
+    // allocated; poll() sees the ceiling only after the fact.
+    const int64_t limit = ctx->model.memory_limit();
+    const uint64_t budget = limit > 0 ? std::min<uint64_t>(static_cast<uint64_t>(limit) / 2, ppc::RegionLocator::kDefaultBudget)
+                                      : ppc::RegionLocator::kDefaultBudget;
+    ctx->locator.build([ctx] { ctx->model.poll(); }, std::max<uint64_t>(budget, 1));
+  });
 }
 
 int32_t ppc_locator_find(ppc_ctx* ctx, double x, double y) {

@@ -186,9 +186,13 @@ void ppc_pipeline_init(ppc_pipeline *p, ppc_target until);
 int ppc_pipeline_step(ppc_ctx *ctx, ppc_pipeline *p, int *more, const char **step);
 
 /* Batch reverse geocoding over a stored map's regions (locate.h): add every
- * region (EWKB POLYGON or MULTIPOLYGON, region_id > 0), build once, then
- * find: the region containing (x, y), 0 outside every region, -1 on an
- * internal failure. A point on a boundary: the lowest region id it touches. */
+ * region (EWKB POLYGON or MULTIPOLYGON, region_id > 0; PPC_EINPUT
+ * otherwise), build once, then find: the region containing (x, y), 0
+ * outside every region, -1 on an internal failure. A point on a boundary:
+ * the lowest region id it touches; inside several (overlapping) regions,
+ * or rows with the same id: the lowest id. The build bounds its index by
+ * half the context's memory ceiling, at most 256 MiB (a coarser grid when
+ * needed); PPC_EMEMLIMIT if even the coarsest does not fit. */
 int ppc_locator_add_region(ppc_ctx *ctx, int32_t region_id, const uint8_t *wkb, size_t len, const char *rowref);
 int ppc_locator_build(ppc_ctx *ctx);
 int32_t ppc_locator_find(ppc_ctx *ctx, double x, double y);
