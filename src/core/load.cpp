@@ -12,14 +12,6 @@ namespace ppc {
 
 namespace {
 
-struct PairHash {
-  size_t operator()(const std::pair<int64_t, int64_t>& p) const {
-    uint64_t h = static_cast<uint64_t>(p.first) * 0x9E3779B97F4A7C15ull;
-    h ^= static_cast<uint64_t>(p.second) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
-    return static_cast<size_t>(h);
-  }
-};
-
 std::string fmt_count(size_t n) { return std::to_string(n); }
 
 }  // namespace
@@ -119,25 +111,20 @@ void Loader::add_parcel(Parcel p, const uint8_t* wkb, size_t len) {
   m_.parcels.push_back(std::move(p));
 }
 
-void Loader::build() {
+// L1, first part: sorted, deduplicated segments relative to a local origin
+// (a multiple of 1,000,000 grid units below the smallest coordinate).
+void Loader::prepare_segments(LoadCounts& c) {
   Model& m = m_;
-  Stopwatch sw;
   auto& segs = in_.segments;
-  if (segs.empty())
-    throw InputError("the edges table has no usable segments",
-                     "Pass a table with the boundary polylines of the parcels.");
-  if (m.parcels.empty())
-    throw InputError("the parcels table has no rows", "Pass a table with one row per parcel.");
-
   m.reset_poll_clock();  // the rows were read with the database's own interrupt checks
   m.poll();
   // Determinism: the same input rows in any order give the same sequence of
   // segments, so CGAL builds the same arrangement.
   std::sort(segs.begin(), segs.end());
   m.poll();
-  size_t before = segs.size();
+  c.segments = segs.size();
   segs.erase(std::unique(segs.begin(), segs.end()), segs.end());
-  size_t duplicates = before - segs.size();
+  c.duplicates = c.segments - segs.size();
 
   int64_t minx = segs[0][0], miny = segs[0][1];
   for (const auto& s : segs) minx = std::min({minx, s[0], s[2]}), miny = std::min({miny, s[1], s[3]});
@@ -145,10 +132,16 @@ void Loader::build() {
   auto floor_block = [&](int64_t v) { return (v >= 0 ? v / block : -((-v + block - 1) / block)) * block; };
   m.ox = floor_block(minx);
   m.oy = floor_block(miny);
+}
 
+// L1: one aggregated sweep (exact predicates; crossings constructed
+// exactly). Returns the input end points, in global grid units.
+Loader::EndPoints Loader::insert_segments() {
+  Model& m = m_;
+  const auto& segs = in_.segments;
   std::vector<Segment> curves;
   curves.reserve(segs.size());
-  std::unordered_set<std::pair<int64_t, int64_t>, PairHash> endpoints;
+  EndPoints endpoints;
   endpoints.reserve(segs.size() * 2);
   for (const auto& s : segs) {
     if ((curves.size() & 4095) == 0) m.poll();
@@ -157,18 +150,17 @@ void Loader::build() {
     endpoints.insert({s[2], s[3]});
   }
   m.poll();
-
-  // L1: one aggregated sweep (exact predicates; crossings constructed exactly).
   m.insert_polled(m.arr, curves.begin(), curves.end());
   std::vector<Segment>().swap(curves);
   m.poll();
-
   for (auto e = m.arr.halfedges_begin(); e != m.arr.halfedges_end(); ++e) e->data().kind = EdgeKind::Boundary;
+  return endpoints;
+}
 
-  // Crossings that the input did not node.
-  WkbWriter w(m.srid);
-  size_t crossings = 0;
-  size_t seen = 0;
+// Crossings that the input did not node: vertices that are no input end point.
+size_t Loader::report_crossings(const EndPoints& endpoints, const WkbWriter& w) {
+  Model& m = m_;
+  size_t crossings = 0, seen = 0;
   for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
     if ((++seen & 4095) == 0) m.poll();
     const Point& p = v->point();
@@ -187,9 +179,13 @@ void Loader::build() {
       m.add_anomaly("crossing_noded", {}, -1, w.point(m.to_global(p)), "edges crossed without a shared vertex");
     }
   }
+  return crossings;
+}
 
-  // Edges with the same face on both sides separate nothing: dangling edges,
-  // unclosed rings, bridges. They are removed.
+// Edges with the same face on both sides separate nothing: dangling edges,
+// unclosed rings, bridges. They are removed.
+size_t Loader::remove_dangling(const WkbWriter& w) {
+  Model& m = m_;
   std::vector<Arrangement::Halfedge_handle> dangling;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e)
     if (e->face() == e->twin()->face()) dangling.push_back(e);
@@ -200,9 +196,12 @@ void Loader::build() {
     m.arr.remove_edge(e);
   }
   m.poll();
-  double t_l1 = sw.seconds();
+  return dangling.size();
+}
 
-  // Faces get their FaceInfo slot.
+// Every bounded face gets its FaceInfo slot.
+void Loader::number_faces() {
+  Model& m = m_;
   m.faces.clear();
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
     if (f->is_unbounded()) {
@@ -213,90 +212,93 @@ void Loader::build() {
     m.faces.emplace_back();
     m.faces.back().source = f->data().info;
   }
+}
 
-  // L2: locate every parcel's point. Parcels in id order: deterministic.
+// L2: locates every parcel's point, in parcel id order (deterministic), and
+// attaches the parcel to its face.
+void Loader::locate_parcels(LoadCounts& c, const WkbWriter& w) {
+  Model& m = m_;
   std::sort(m.parcels.begin(), m.parcels.end(), [](const Parcel& a, const Parcel& b) { return a.id < b.id; });
   for (size_t i = 1; i < m.parcels.size(); ++i)
     if (m.parcels[i].id == m.parcels[i - 1].id)
       throw InputError("parcel_id " + m.parcels[i].id + " occurs more than once (" + m.parcels[i - 1].rowref +
                            ", " + m.parcels[i].rowref + ")",
                        "Parcel ids must be unique: one row per parcel, with several postcodes as a text[].");
-  size_t located = 0, outside = 0, on_boundary = 0, shared = 0;
-  {
-    // One batched sweep locates all points. (Not Arr_landmarks_point_location:
-    // CGAL 5.5's landmark walk reads an uninitialized bool,
-    // cv_is_contained_in_seg in _walk_from_face, when no edge of a face's
-    // outer boundary is in the x-range of the walk; found by fuzzing.)
-    // Parcel points are integer grid units, exact as doubles: they key the results.
-    using Location = CGAL::Arr_point_location_result<Arrangement>::Type;
-    // The distinct points in sweep order (the sweep makes its events in
-    // input order: sorted input keeps them near each other in memory).
-    using Key = std::pair<double, double>;
-    std::vector<Key> keys;
-    keys.reserve(m.parcels.size());
-    for (const Parcel& p : m.parcels) keys.emplace_back(p.gx - double(m.ox), p.gy - double(m.oy));
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    std::vector<Point> queries;
-    queries.reserve(keys.size());
-    for (const Key& k : keys) queries.emplace_back(k.first, k.second);
-    std::vector<std::pair<Point, Location>> found;
-    found.reserve(queries.size());
-    m.locate_polled(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
-    std::vector<Point>().swap(queries);
-    std::vector<std::pair<Key, Location>> location;
-    location.reserve(found.size());
-    for (const auto& [pt, res] : found) {
-      const XY a = approx_xy(pt);
-      location.emplace_back(Key{a.x, a.y}, res);
+  // One batched sweep locates all points. (Not Arr_landmarks_point_location:
+  // CGAL 5.5's landmark walk reads an uninitialized bool,
+  // cv_is_contained_in_seg in _walk_from_face, when no edge of a face's
+  // outer boundary is in the x-range of the walk; found by fuzzing.)
+  // Parcel points are integer grid units, exact as doubles: they key the results.
+  using Location = CGAL::Arr_point_location_result<Arrangement>::Type;
+  // The distinct points in sweep order (the sweep makes its events in
+  // input order: sorted input keeps them near each other in memory).
+  using Key = std::pair<double, double>;
+  std::vector<Key> keys;
+  keys.reserve(m.parcels.size());
+  for (const Parcel& p : m.parcels) keys.emplace_back(p.gx - double(m.ox), p.gy - double(m.oy));
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<Point> queries;
+  queries.reserve(keys.size());
+  for (const Key& k : keys) queries.emplace_back(k.first, k.second);
+  std::vector<std::pair<Point, Location>> found;
+  found.reserve(queries.size());
+  m.locate_polled(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
+  std::vector<Point>().swap(queries);
+  std::vector<std::pair<Key, Location>> location;
+  location.reserve(found.size());
+  for (const auto& [pt, res] : found) {
+    const XY a = approx_xy(pt);
+    location.emplace_back(Key{a.x, a.y}, res);
+  }
+  std::vector<std::pair<Point, Location>>().swap(found);
+  std::sort(location.begin(), location.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  m.poll();
+  for (size_t i = 0; i < m.parcels.size(); ++i) {
+    if ((i & 1023) == 0) m.poll();
+    Parcel& p = m.parcels[i];
+    const Key k{p.gx - double(m.ox), p.gy - double(m.oy)};
+    auto it = std::lower_bound(location.begin(), location.end(), k,
+                               [](const auto& a, const Key& b) { return a.first < b; });
+    if (it == location.end() || it->first != k) throw std::logic_error("batched point location lost a parcel point");
+    const Location& res = it->second;
+    const Arrangement::Face_const_handle* fh = boost::get<Arrangement::Face_const_handle>(&res);
+    XY g = m.to_global(k.first, k.second);
+    if (fh == nullptr) {
+      ++c.on_boundary;
+      m.add_anomaly("parcel_on_boundary", p.id, -1, w.point(g),
+                    "the location point lies on a boundary; the parcel was not attached to a face");
+      continue;
     }
-    std::vector<std::pair<Point, Location>>().swap(found);
-    std::sort(location.begin(), location.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    m.poll();
-    for (size_t i = 0; i < m.parcels.size(); ++i) {
-      if ((i & 1023) == 0) m.poll();
-      Parcel& p = m.parcels[i];
-      const Key k{p.gx - double(m.ox), p.gy - double(m.oy)};
-      auto it = std::lower_bound(location.begin(), location.end(), k,
-                                 [](const auto& a, const Key& b) { return a.first < b; });
-      if (it == location.end() || it->first != k) throw std::logic_error("batched point location lost a parcel point");
-      const Location& res = it->second;
-      const Arrangement::Face_const_handle* fh = boost::get<Arrangement::Face_const_handle>(&res);
-      XY g = m.to_global(k.first, k.second);
-      if (fh == nullptr) {
-        ++on_boundary;
-        m.add_anomaly("parcel_on_boundary", p.id, -1, w.point(g),
-                      "the location point lies on a boundary; the parcel was not attached to a face");
-        continue;
-      }
-      int32_t fi = (*fh)->data().info;
-      if (fi < 0) {
-        ++outside;
-        m.add_anomaly("parcel_outside", p.id, -1, w.point(g), "the location point lies outside every face");
-        continue;
-      }
-      FaceInfo& face = m.faces[fi];
-      if (face.parcel < 0) {
-        face.parcel = static_cast<int32_t>(i);
-        ++located;
-      } else {
-        face.extra.push_back(static_cast<int32_t>(i));
-        ++shared;
-        m.add_anomaly("several_parcels_in_face", p.id, fi, w.point(g),
-                      "shares its face with parcel " + m.parcels[face.parcel].id);
-      }
+    int32_t fi = (*fh)->data().info;
+    if (fi < 0) {
+      ++c.outside;
+      m.add_anomaly("parcel_outside", p.id, -1, w.point(g), "the location point lies outside every face");
+      continue;
+    }
+    FaceInfo& face = m.faces[fi];
+    if (face.parcel < 0) {
+      face.parcel = static_cast<int32_t>(i);
+      ++c.located;
+    } else {
+      face.extra.push_back(static_cast<int32_t>(i));
+      ++c.shared;
+      m.add_anomaly("several_parcels_in_face", p.id, fi, w.point(g),
+                    "shares its face with parcel " + m.parcels[face.parcel].id);
     }
   }
+}
 
-  // Face attributes: the lowest parcel id gives culture and infrastructure;
-  // postcodes are the union over all parcels located in the face.
-  size_t no_parcel = 0;
+// Face attributes: the lowest parcel id gives culture and infrastructure;
+// postcodes are the union over all parcels located in the face.
+void Loader::attach_attributes(LoadCounts& c, const WkbWriter& w) {
+  Model& m = m_;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
     int32_t fi = f->data().info;
     if (fi < 0) continue;
     FaceInfo& face = m.faces[fi];
     if (face.parcel < 0) {
-      ++no_parcel;
+      ++c.no_parcel;
       face.origin = FaceOrigin::NoParcel;
       auto polys = m.face_polygons(f);
       m.add_anomaly("face_without_parcel", {}, fi, polys.empty() ? std::vector<uint8_t>{} : w.multipolygon(polys),
@@ -317,32 +319,56 @@ void Loader::build() {
       face.origin = face.code >= 0 ? FaceOrigin::Addressed : FaceOrigin::Unaddressed;
     face.iteration = face.code >= 0 ? 0 : -1;
   }
-  double t_all = sw.seconds();
+}
 
+void Loader::report(const LoadCounts& c, double t_l1, double t_all) {
+  Model& m = m_;
   m.stat("edge_rows", double(in_.edge_rows));
-  m.stat("segments", double(before));
-  m.stat("duplicate_segments", double(duplicates));
+  m.stat("segments", double(c.segments));
+  m.stat("duplicate_segments", double(c.duplicates));
   m.stat("zero_length_segments", double(in_.zero_length));
   m.stat("rows_with_z_or_m", double(in_.three_d));
-  m.stat("crossings_noded", double(crossings));
-  m.stat("dangling_edges_removed", double(dangling.size()));
+  m.stat("crossings_noded", double(c.crossings));
+  m.stat("dangling_edges_removed", double(c.dangling));
   m.stat("vertices", double(m.arr.number_of_vertices()));
   m.stat("edges", double(m.arr.number_of_edges()));
   m.stat("faces", double(m.faces.size()));
   m.stat("parcels", double(m.parcels.size()));
-  m.stat("parcels_located", double(located));
-  m.stat("parcels_outside", double(outside));
-  m.stat("parcels_on_boundary", double(on_boundary));
-  m.stat("parcels_sharing_a_face", double(shared));
-  m.stat("faces_without_parcel", double(no_parcel));
+  m.stat("parcels_located", double(c.located));
+  m.stat("parcels_outside", double(c.outside));
+  m.stat("parcels_on_boundary", double(c.on_boundary));
+  m.stat("parcels_sharing_a_face", double(c.shared));
+  m.stat("faces_without_parcel", double(c.no_parcel));
   m.stat("seconds_L1", t_l1);
   m.stat("seconds_L2", t_all - t_l1);
-  m.note("M1 load: " + fmt_count(before) + " segments (" + fmt_count(duplicates) + " duplicates, " +
-         fmt_count(crossings) + " crossings noded, " + fmt_count(dangling.size()) + " dangling edges removed) -> " +
-         fmt_count(m.faces.size()) + " faces" + m.secs(t_l1) + "; " + fmt_count(located) + " of " +
-         fmt_count(m.parcels.size()) + " parcels located (" + fmt_count(outside) + " outside, " +
-         fmt_count(on_boundary) + " on a boundary, " + fmt_count(shared) + " sharing a face; " +
-         fmt_count(no_parcel) + " faces without parcel)" + m.secs(t_all - t_l1));
+  m.note("M1 load: " + fmt_count(c.segments) + " segments (" + fmt_count(c.duplicates) + " duplicates, " +
+         fmt_count(c.crossings) + " crossings noded, " + fmt_count(c.dangling) + " dangling edges removed) -> " +
+         fmt_count(m.faces.size()) + " faces" + m.secs(t_l1) + "; " + fmt_count(c.located) + " of " +
+         fmt_count(m.parcels.size()) + " parcels located (" + fmt_count(c.outside) + " outside, " +
+         fmt_count(c.on_boundary) + " on a boundary, " + fmt_count(c.shared) + " sharing a face; " +
+         fmt_count(c.no_parcel) + " faces without parcel)" + m.secs(t_all - t_l1));
+}
+
+void Loader::build() {
+  Stopwatch sw;
+  if (in_.segments.empty())
+    throw InputError("the edges table has no usable segments",
+                     "Pass a table with the boundary polylines of the parcels.");
+  if (m_.parcels.empty())
+    throw InputError("the parcels table has no rows", "Pass a table with one row per parcel.");
+  LoadCounts c;
+  WkbWriter w(m_.srid);
+  prepare_segments(c);
+  {
+    const EndPoints endpoints = insert_segments();
+    c.crossings = report_crossings(endpoints, w);
+  }
+  c.dangling = remove_dangling(w);
+  const double t_l1 = sw.seconds();
+  number_faces();
+  locate_parcels(c, w);
+  attach_attributes(c, w);
+  report(c, t_l1, sw.seconds());
 }
 
 }  // namespace ppc

@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "model.h"
@@ -38,6 +40,29 @@ class Loader {
   const LoadInput& input() const { return in_; }
 
  private:
+  // What the steps of build() count, for the statistics and the NOTICE.
+  struct LoadCounts {
+    size_t segments = 0, duplicates = 0, crossings = 0, dangling = 0;
+    size_t located = 0, outside = 0, on_boundary = 0, shared = 0, no_parcel = 0;
+  };
+  struct PairHash {
+    size_t operator()(const std::pair<int64_t, int64_t>& p) const {
+      uint64_t h = static_cast<uint64_t>(p.first) * 0x9E3779B97F4A7C15ull;
+      h ^= static_cast<uint64_t>(p.second) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
+      return static_cast<size_t>(h);
+    }
+  };
+  using EndPoints = std::unordered_set<std::pair<int64_t, int64_t>, PairHash>;
+  // The steps of build(), in order.
+  void prepare_segments(LoadCounts& c);
+  EndPoints insert_segments();
+  size_t report_crossings(const EndPoints& endpoints, const WkbWriter& w);
+  size_t remove_dangling(const WkbWriter& w);
+  void number_faces();
+  void locate_parcels(LoadCounts& c, const WkbWriter& w);
+  void attach_attributes(LoadCounts& c, const WkbWriter& w);
+  void report(const LoadCounts& c, double t_l1, double t_all);
+
   int64_t grid(double v) const;
   void check_srid(int32_t srid, const std::string& what, const std::string& rowref);
   // The row's SRID is the one already seen (the common case: no message is made).

@@ -44,190 +44,233 @@ void split_walk(const std::vector<Arrangement::Vertex_const_handle>& walk,
 }
 }  // namespace
 
-MergeResult merge(Model& m) {
-  Stopwatch sw;
-  MergeResult res;
+namespace {
+
+// M4 in steps: join the faces across removed edges into parts, count and
+// rate each region, trace the rings of every part, assemble the regions'
+// polygons and areas, order them.
+class Merger {
+ public:
+  explicit Merger(Model& m) : m_(m), n_(m.faces.size()) {}
+
+  MergeResult run() {
+    Stopwatch sw;
+    join_parts();
+    rate_regions();
+    trace_loops();
+    assemble_regions();
+    order_regions();
+    report(sw.seconds());
+    return std::move(res_);
+  }
+
+ private:
   using H = Arrangement::Halfedge_const_handle;
   using V = Arrangement::Vertex_const_handle;
-  const size_t n = m.faces.size();
-  // An edge is removed when the faces on its two sides have the same
-  // postcode set; the faces it joins are one part of their region (union
-  // find). The kept edges bound the regions: walking them with the region
-  // on the left, and turning at each vertex past the removed edges, traces
-  // every ring of every region straight from the face map (an arrangement
-  // of the kept edges, swept anew, gave the same rings at 20 s of a
-  // 1M-parcel build).
-  auto code_of = [&](int32_t fi) { return fi < 0 ? -2 : m.faces[fi].code; };
-  auto removed = [&](H h) {
-    int32_t a = h->face()->data().info, b = h->twin()->face()->data().info;
-    return a >= 0 && b >= 0 && code_of(a) == code_of(b);
-  };
-  std::vector<int32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  size_t seen = 0;
-  for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
-    if ((++seen & 4095) == 0) m.poll();
-    e->data().mark = e->twin()->data().mark = 0;
-    if (!removed(e)) continue;
-    ++res.edges_removed;
-    int32_t ra = find(parent, e->face()->data().info), rb = find(parent, e->twin()->face()->data().info);
-    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
-  }
-  m.poll();
-  // Per region (postcode set): counts and Q over its faces.
-  // Q from the number of faces per round (sum n_i / sqrt(i + 1) in round
-  // order): the same faces in any order give the same bits.
-  std::map<int32_t, Region> by_code;
-  std::map<int32_t, std::vector<int64_t>> rounds_of;  // code -> faces per iteration
-  std::vector<int64_t> rounds;
-  auto q_of = [](const std::vector<int64_t>& per_round) {
-    double q = 0;
-    for (size_t i = 0; i < per_round.size(); ++i)
-      if (per_round[i]) q += double(per_round[i]) / std::sqrt(double(i) + 1.0);
-    return q;
-  };
-  for (size_t i = 0; i < n; ++i) {
-    const FaceInfo& f = m.faces[i];
-    Region& r = by_code[f.code];
-    r.code = f.code;
-    ++r.faces;
-    if (f.iteration == 0) ++r.addressed;
-    if (f.iteration > 0) ++r.assigned;
-    if (f.code < 0 || f.iteration < 0) continue;  // counts 0 (face_quality)
-    std::vector<int64_t>& rr = rounds_of[f.code];
-    const size_t it = static_cast<size_t>(f.iteration);
-    if (rr.size() <= it) rr.resize(it + 1, 0);
-    if (rounds.size() <= it) rounds.resize(it + 1, 0);
-    ++rr[it], ++rounds[it];
-  }
-  for (auto& [code, rr] : rounds_of) by_code[code].q = q_of(rr);
-  res.map_q = n ? q_of(rounds) / double(n) : 0;
-  // The loops of each part (union-find root), in the order found.
   struct Loop {
     Ring ring;    // global coordinates, from its smallest vertex
     double area;  // signed, local grid units: > 0 a shell, < 0 a hole
   };
-  std::unordered_map<int32_t, std::vector<Loop>> parts;
-  std::vector<int32_t> part_order;
-  std::vector<V> walk;
-  std::vector<std::vector<V>> loops;
-  const size_t max_steps = 2 * m.arr.number_of_edges() + 1;
-  for (auto h0 = m.arr.halfedges_begin(); h0 != m.arr.halfedges_end(); ++h0) {
-    if ((++seen & 4095) == 0) m.poll();
-    H h = h0;
-    if (h->data().mark || h->face()->data().info < 0 || removed(h)) continue;
-    walk.clear();
-    H g = h;
-    size_t steps = 0;
-    do {
-      g->data().mark = 1;
-      walk.push_back(g->source());
-      H nx = g->next();
-      while (removed(nx)) {
-        nx = nx->twin()->next();
+
+  int32_t code_of(int32_t fi) const { return fi < 0 ? -2 : m_.faces[fi].code; }
+  // An edge is removed when the faces on its two sides have the same
+  // postcode set.
+  bool removed(H h) const {
+    int32_t a = h->face()->data().info, b = h->twin()->face()->data().info;
+    return a >= 0 && b >= 0 && code_of(a) == code_of(b);
+  }
+
+  // The faces a removed edge joins are one part of their region (union find).
+  void join_parts() {
+    parent_.resize(n_);
+    std::iota(parent_.begin(), parent_.end(), 0);
+    for (auto e = m_.arr.edges_begin(); e != m_.arr.edges_end(); ++e) {
+      if ((++seen_ & 4095) == 0) m_.poll();
+      e->data().mark = e->twin()->data().mark = 0;
+      if (!removed(e)) continue;
+      ++res_.edges_removed;
+      int32_t ra = find(parent_, e->face()->data().info), rb = find(parent_, e->twin()->face()->data().info);
+      if (ra != rb) parent_[std::max(ra, rb)] = std::min(ra, rb);
+    }
+    m_.poll();
+  }
+
+  // Per region (postcode set): counts and Q over its faces, Q from the
+  // number of faces per round (sum n_i / sqrt(i + 1) in round order): the
+  // same faces in any order give the same bits.
+  void rate_regions() {
+    std::map<int32_t, std::vector<int64_t>> rounds_of;  // code -> faces per iteration
+    std::vector<int64_t> rounds;
+    auto q_of = [](const std::vector<int64_t>& per_round) {
+      double q = 0;
+      for (size_t i = 0; i < per_round.size(); ++i)
+        if (per_round[i]) q += double(per_round[i]) / std::sqrt(double(i) + 1.0);
+      return q;
+    };
+    for (size_t i = 0; i < n_; ++i) {
+      const FaceInfo& f = m_.faces[i];
+      Region& r = by_code_[f.code];
+      r.code = f.code;
+      ++r.faces;
+      if (f.iteration == 0) ++r.addressed;
+      if (f.iteration > 0) ++r.assigned;
+      if (f.code < 0 || f.iteration < 0) continue;  // counts 0 (face_quality)
+      std::vector<int64_t>& rr = rounds_of[f.code];
+      const size_t it = static_cast<size_t>(f.iteration);
+      if (rr.size() <= it) rr.resize(it + 1, 0);
+      if (rounds.size() <= it) rounds.resize(it + 1, 0);
+      ++rr[it], ++rounds[it];
+    }
+    for (auto& [code, rr] : rounds_of) by_code_[code].q = q_of(rr);
+    res_.map_q = n_ ? q_of(rounds) / double(n_) : 0;
+  }
+
+  // The kept edges bound the regions: walking them with the region on the
+  // left, and turning at each vertex past the removed edges, traces every
+  // ring of every region straight from the face map (an arrangement of the
+  // kept edges, swept anew, gave the same rings at 20 s of a 1M-parcel
+  // build). The loops of each part (union-find root), in the order found.
+  void trace_loops() {
+    std::vector<V> walk;
+    std::vector<std::vector<V>> loops;
+    const size_t max_steps = 2 * m_.arr.number_of_edges() + 1;
+    for (auto h0 = m_.arr.halfedges_begin(); h0 != m_.arr.halfedges_end(); ++h0) {
+      if ((++seen_ & 4095) == 0) m_.poll();
+      H h = h0;
+      if (h->data().mark || h->face()->data().info < 0 || removed(h)) continue;
+      walk.clear();
+      H g = h;
+      size_t steps = 0;
+      do {
+        g->data().mark = 1;
+        walk.push_back(g->source());
+        H nx = g->next();
+        while (removed(nx)) {
+          nx = nx->twin()->next();
+          if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
+        }
+        g = nx;
         if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
-      }
-      g = nx;
-      if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
-    } while (g != h);
-    const int32_t part = find(parent, h->face()->data().info);
-    auto [it, fresh] = parts.try_emplace(part);
-    if (fresh) part_order.push_back(part);
-    loops.clear();
-    split_walk(walk, loops);
-    for (const std::vector<V>& lp : loops) {
-      Loop l;
-      l.area = 0;
-      size_t lo = 0;
-      XY lo_xy = approx_xy(lp[0]->point());
-      for (size_t i = 1; i < lp.size(); ++i) {
-        const XY p = approx_xy(lp[i]->point());
-        if (p.x < lo_xy.x || (p.x == lo_xy.x && p.y < lo_xy.y)) lo = i, lo_xy = p;
-      }
-      // summed from the smallest vertex, as the ring starts there
-      for (size_t k = 0; k < lp.size(); ++k) {
-        const XY p = approx_xy(lp[(lo + k) % lp.size()]->point()),
-                 q = approx_xy(lp[(lo + k + 1) % lp.size()]->point());
-        l.area += p.x * q.y - q.x * p.y;
-      }
-      l.area /= 2;
-      l.ring.reserve(lp.size() + 1);
-      for (size_t i = 0; i < lp.size(); ++i) l.ring.push_back(m.to_global(lp[(lo + i) % lp.size()]->point()));
-      l.ring.push_back(l.ring.front());
-      it->second.push_back(std::move(l));
+      } while (g != h);
+      const int32_t part = find(parent_, h->face()->data().info);
+      auto [it, fresh] = parts_.try_emplace(part);
+      if (fresh) part_order_.push_back(part);
+      loops.clear();
+      split_walk(walk, loops);
+      for (const std::vector<V>& lp : loops) it->second.push_back(loop_of(lp));
     }
+    m_.poll();
   }
-  m.poll();
-  // The area of a region: its loops' areas (local units) added in the order
-  // of their first vertex, not in the order the walks found them.
-  std::unordered_map<Region*, std::vector<std::pair<XY, double>>> loop_areas;
-  // One part: its shells (normally one) and its holes.
-  for (int32_t part : part_order) {
-    std::vector<Loop>& ls = parts[part];
-    Region& r = by_code[m.faces[part].code];
-    ++r.parts;
-    MultiPolygon shells;
-    std::vector<Ring> holes;
-    for (Loop& l : ls) {
-      loop_areas[&r].push_back({l.ring[0], l.area});
-      if (l.area > 0)
-        shells.push_back(Polygon{std::move(l.ring), {}});
-      else
-        holes.push_back(std::move(l.ring));
+
+  // A loop's ring from its smallest vertex, and its area summed from there.
+  Loop loop_of(const std::vector<V>& lp) const {
+    Loop l;
+    l.area = 0;
+    size_t lo = 0;
+    XY lo_xy = approx_xy(lp[0]->point());
+    for (size_t i = 1; i < lp.size(); ++i) {
+      const XY p = approx_xy(lp[i]->point());
+      if (p.x < lo_xy.x || (p.x == lo_xy.x && p.y < lo_xy.y)) lo = i, lo_xy = p;
     }
-    attach_holes(shells, holes);  // (shells is never empty: a part has an outer boundary)
-    for (Polygon& p : shells) {
-      std::sort(p.holes.begin(), p.holes.end(), [](const Ring& a, const Ring& b) {
-        return std::tie(a[0].x, a[0].y) < std::tie(b[0].x, b[0].y);
+    for (size_t k = 0; k < lp.size(); ++k) {
+      const XY p = approx_xy(lp[(lo + k) % lp.size()]->point()), q = approx_xy(lp[(lo + k + 1) % lp.size()]->point());
+      l.area += p.x * q.y - q.x * p.y;
+    }
+    l.area /= 2;
+    l.ring.reserve(lp.size() + 1);
+    for (size_t i = 0; i < lp.size(); ++i) l.ring.push_back(m_.to_global(lp[(lo + i) % lp.size()]->point()));
+    l.ring.push_back(l.ring.front());
+    return l;
+  }
+
+  // Each part: its shells (normally one) with its holes. The area of a
+  // region: its loops' areas (local units) added in the order of their first
+  // vertex, not in the order the walks found them.
+  void assemble_regions() {
+    std::unordered_map<Region*, std::vector<std::pair<XY, double>>> loop_areas;
+    for (int32_t part : part_order_) {
+      std::vector<Loop>& ls = parts_[part];
+      Region& r = by_code_[m_.faces[part].code];
+      ++r.parts;
+      MultiPolygon shells;
+      std::vector<Ring> holes;
+      for (Loop& l : ls) {
+        loop_areas[&r].push_back({l.ring[0], l.area});
+        if (l.area > 0)
+          shells.push_back(Polygon{std::move(l.ring), {}});
+        else
+          holes.push_back(std::move(l.ring));
+      }
+      attach_holes(shells, holes);  // (shells is never empty: a part has an outer boundary)
+      for (Polygon& p : shells) {
+        std::sort(p.holes.begin(), p.holes.end(), [](const Ring& a, const Ring& b) {
+          return std::tie(a[0].x, a[0].y) < std::tie(b[0].x, b[0].y);
+        });
+        r.geom.push_back(std::move(p));
+      }
+      std::vector<Loop>().swap(ls);
+    }
+    m_.poll();
+    decltype(parts_)().swap(parts_);
+    for (auto& [r, la] : loop_areas) {
+      std::sort(la.begin(), la.end(), [](const auto& a, const auto& b) {
+        return std::tie(a.first.x, a.first.y, a.second) < std::tie(b.first.x, b.first.y, b.second);
       });
-      r.geom.push_back(std::move(p));
+      double area = 0;
+      for (const auto& x : la) area += x.second;
+      r->area = area * m_.snap * m_.snap;
     }
-    std::vector<Loop>().swap(ls);
+    m_.poll();
   }
-  m.poll();
-  decltype(parts)().swap(parts);
-  for (auto& [r, la] : loop_areas) {
-    std::sort(la.begin(), la.end(), [](const auto& a, const auto& b) {
-      return std::tie(a.first.x, a.first.y, a.second) < std::tie(b.first.x, b.first.y, b.second);
+
+  // Sorted by postcode set, the unassigned region (-1) last; the polygons
+  // of a region by their first shell vertex.
+  void order_regions() {
+    std::vector<Region> out;
+    for (auto& [code, r] : by_code_) {
+      r.q = r.faces ? r.q / r.faces : 0;
+      out.push_back(std::move(r));
+    }
+    std::sort(out.begin(), out.end(), [&](const Region& a, const Region& b) {
+      if ((a.code < 0) != (b.code < 0)) return b.code < 0;
+      if (a.code < 0) return false;
+      return m_.codes[a.code] < m_.codes[b.code];
     });
-    double area = 0;
-    for (const auto& x : la) area += x.second;
-    r->area = area * m.snap * m.snap;
+    for (Region& r : out)
+      std::sort(r.geom.begin(), r.geom.end(), [](const Polygon& a, const Polygon& b) {
+        return std::tie(a.shell[0].x, a.shell[0].y) < std::tie(b.shell[0].x, b.shell[0].y);
+      });
+    res_.regions = std::move(out);
   }
-  decltype(loop_areas)().swap(loop_areas);
-  m.poll();
-  // Sorted by postcode set; the unassigned region (-1) last.
-  std::vector<Region> out;
-  for (auto& [code, r] : by_code) {
-    r.q = r.faces ? r.q / r.faces : 0;
-    out.push_back(std::move(r));
+
+  void report(double t) {
+    size_t multi = 0;
+    for (const Region& r : res_.regions)
+      if (r.parts > 1) ++multi;
+    m_.stat("edges_removed", double(res_.edges_removed));
+    m_.stat("regions", double(res_.regions.size()));
+    m_.stat("regions_with_several_parts", double(multi));
+    m_.stat("map_q", res_.map_q);
+    m_.stat("seconds_M4", t);
+    char q[32];
+    std::snprintf(q, sizeof q, "%.4f", res_.map_q);
+    m_.note("M4 merge: " + std::to_string(res_.edges_removed) + " edges removed -> " +
+            std::to_string(res_.regions.size()) + " regions (" + std::to_string(multi) +
+            " with several parts), map Q = " + q + m_.secs(t));
   }
-  std::sort(out.begin(), out.end(), [&](const Region& a, const Region& b) {
-    if ((a.code < 0) != (b.code < 0)) return b.code < 0;
-    if (a.code < 0) return false;
-    return m.codes[a.code] < m.codes[b.code];
-  });
-  // Polygons of a region in a stable order (by first shell vertex).
-  for (Region& r : out)
-    std::sort(r.geom.begin(), r.geom.end(), [](const Polygon& a, const Polygon& b) {
-      return std::tie(a.shell[0].x, a.shell[0].y) < std::tie(b.shell[0].x, b.shell[0].y);
-    });
-  res.regions = std::move(out);
-  double t = sw.seconds();
-  size_t multi = 0;
-  for (const Region& r : res.regions)
-    if (r.parts > 1) ++multi;
-  m.stat("edges_removed", double(res.edges_removed));
-  m.stat("regions", double(res.regions.size()));
-  m.stat("regions_with_several_parts", double(multi));
-  m.stat("map_q", res.map_q);
-  m.stat("seconds_M4", t);
-  char q[32];
-  std::snprintf(q, sizeof q, "%.4f", res.map_q);
-  m.note("M4 merge: " + std::to_string(res.edges_removed) + " edges removed -> " +
-         std::to_string(res.regions.size()) + " regions (" + std::to_string(multi) +
-         " with several parts), map Q = " + q + m.secs(t));
-  return res;
-}
+
+  Model& m_;
+  const size_t n_;
+  MergeResult res_;
+  size_t seen_ = 0;
+  std::vector<int32_t> parent_;
+  std::map<int32_t, Region> by_code_;
+  std::unordered_map<int32_t, std::vector<Loop>> parts_;
+  std::vector<int32_t> part_order_;
+};
+
+}  // namespace
+
+MergeResult merge(Model& m) { return Merger(m).run(); }
 
 }  // namespace ppc

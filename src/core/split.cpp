@@ -176,6 +176,162 @@ std::vector<std::string> strip_order(const Model& m, const std::vector<EdgeRing>
 
 }  // namespace
 
+namespace {
+
+std::string parcel_of(const Model& m, const FaceInfo& info) {
+  return info.parcel >= 0 ? m.parcels[info.parcel].id : std::string();
+}
+
+// The positions along the plan's axis that cut the face's area into k
+// equal strips (bisection); lo..hi is the face's extent along the axis.
+std::vector<double> cut_positions(const std::vector<EdgeRing>& rings, const Plan& plan, double area, size_t k,
+                                  double lo, double hi) {
+  std::vector<double> out;
+  for (size_t i = 1; i < k; ++i) {
+    const double target = area * double(i) / double(k);
+    double a = lo, b = hi;
+    for (int it = 0; it < 100 && a < b; ++it) {
+      double mid = a + (b - a) / 2;
+      if (mid <= a || mid >= b) break;
+      if (area_below(rings, plan.c, plan.u, mid) < target)
+        a = mid;
+      else
+        b = mid;
+    }
+    out.push_back(a + (b - a) / 2);
+  }
+  return out;
+}
+
+// Each cut line of the plan clipped exactly to the face: the pieces inside
+// it, appended to cuts. False when a cut line has no piece inside.
+bool clip_cuts(Arrangement::Face_handle f, const Plan& plan, double wlo, double whi,
+               std::vector<Model::NewSegment>& cuts) {
+  const XY w{-plan.u.y, plan.u.x};
+  std::vector<Arrangement::Halfedge_const_handle> hes;
+  auto collect = [&](Arrangement::Ccb_halfedge_const_circulator first) {
+    auto c = first;
+    do hes.push_back(c);
+    while (++c != first);
+  };
+  if (f->has_outer_ccb()) collect(f->outer_ccb());
+  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) collect(*h);
+  for (double t : plan.cuts) {
+    XY base{plan.c.x + t * plan.u.x, plan.c.y + t * plan.u.y};
+    Point p0(base.x + (wlo - 1) * w.x, base.y + (wlo - 1) * w.y);
+    Point p1(base.x + (whi + 1) * w.x, base.y + (whi + 1) * w.y);
+    Kernel::Segment_2 chord(p0, p1);
+    std::vector<Point> hits;
+    for (auto h : hes) {
+      Kernel::Segment_2 e(h->source()->point(), h->target()->point());
+      if (!CGAL::do_intersect(chord, e)) continue;
+      auto x = CGAL::intersection(chord, e);
+      if (!x) continue;
+      if (const Point* p = boost::get<Point>(&*x)) {
+        hits.push_back(*p);
+      } else if (const Kernel::Segment_2* s = boost::get<Kernel::Segment_2>(&*x)) {
+        hits.push_back(s->source());
+        hits.push_back(s->target());
+      }
+    }
+    std::sort(hits.begin(), hits.end(), [&](const Point& a, const Point& b) {
+      return CGAL::compare_distance_to_point(p0, a, b) == CGAL::SMALLER;
+    });
+    hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
+    size_t pieces = 0;
+    for (size_t j = 0; j + 1 < hits.size(); ++j)
+      if (strictly_inside(hes, CGAL::midpoint(hits[j], hits[j + 1]))) {
+        cuts.push_back({hits[j], hits[j + 1], plan.face, EdgeKind::Split});
+        ++pieces;
+      }
+    if (pieces == 0) return false;
+  }
+  return true;
+}
+
+// The plan of one face with k > 1 postcodes: its major axis, the cut
+// positions, the cut segments (into cuts) and the strips' postcodes. False
+// (reported) when the face cannot be split.
+bool plan_face(Model& m, Arrangement::Face_handle f, Plan& plan, std::vector<Model::NewSegment>& cuts,
+               SplitResult& res) {
+  const int32_t fi = f->data().info;
+  const FaceInfo& info = m.faces[fi];
+  plan.face = fi;
+  plan.all = m.codes[info.code];
+  const size_t k = plan.all.size();
+  std::vector<EdgeRing> rings = rings_of(f);
+  Moments mo = moments(rings);
+  if (!(mo.area > 0)) {
+    ++res.failed;
+    m.add_anomaly("split_failed", parcel_of(m, info), fi, {}, "the face has no area to split");
+    return false;
+  }
+  // the major axis (towards +x; a square or a circle: the x axis)
+  double th = 0.5 * std::atan2(2 * mo.sxy, mo.sxx - mo.syy);
+  plan.c = mo.c;
+  plan.u = {std::cos(th), std::sin(th)};
+  const XY w{-plan.u.y, plan.u.x};
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, wlo = lo, whi = -lo;
+  for (const EdgeRing& r : rings)
+    for (const RingEdge& e : r) {
+      double t = proj(e.a, plan.c, plan.u), s = proj(e.a, plan.c, w);
+      lo = std::min(lo, t), hi = std::max(hi, t), wlo = std::min(wlo, s), whi = std::max(whi, s);
+    }
+  plan.cuts = cut_positions(rings, plan, mo.area, k, lo, hi);
+  const size_t before = cuts.size();
+  if (!clip_cuts(f, plan, wlo, whi, cuts)) {
+    cuts.resize(before);
+    ++res.failed;
+    m.add_anomaly("split_failed", parcel_of(m, info), fi, {},
+                  "no cut line could be placed inside the face; it keeps its " + std::to_string(k) + " postcodes");
+    return false;
+  }
+  plan.order = strip_order(m, rings, plan);
+  return true;
+}
+
+// After the cuts went into the arrangement: every part of a planned face
+// gets the postcode of the strip its centroid lies in.
+void give_strips(Model& m, const std::vector<Plan>& plans, const Model::SplitOutcome& split, SplitResult& res,
+                 size_t& seen) {
+  std::vector<int32_t> plan_of(m.faces.size(), -1);
+  for (size_t i = 0; i < plans.size(); ++i) plan_of[plans[i].face] = static_cast<int32_t>(i);
+  std::vector<std::vector<int32_t>> parts(plans.size());
+  std::vector<std::vector<size_t>> strips(plans.size());
+  for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+    if ((++seen & 255) == 0) m.poll();
+    const int32_t fi = f->data().info;
+    if (fi < 0) continue;
+    const int32_t src = split.part_of[fi];
+    const int32_t pi = src >= 0 && static_cast<size_t>(src) < plan_of.size() ? plan_of[src] : -1;
+    if (pi < 0) continue;
+    const Plan& plan = plans[pi];
+    Moments mo = moments(rings_of(f));
+    double t = proj(mo.c, plan.c, plan.u);
+    parts[pi].push_back(fi);
+    strips[pi].push_back(
+        static_cast<size_t>(std::upper_bound(plan.cuts.begin(), plan.cuts.end(), t) - plan.cuts.begin()));
+  }
+  for (size_t pi = 0; pi < plans.size(); ++pi) {
+    const Plan& plan = plans[pi];
+    std::vector<bool> used(plan.order.size(), false);
+    for (size_t s : strips[pi]) used[s] = true;
+    if (std::find(used.begin(), used.end(), false) != used.end()) {
+      // a strip without a part would lose its postcode: the parts keep them all
+      ++res.failed;
+      m.add_anomaly("split_failed", parcel_of(m, m.faces[plan.face]), plan.face, {},
+                    "a strip of the split found no part; the parts keep all " + std::to_string(plan.all.size()) +
+                        " postcodes");
+      continue;
+    }
+    for (size_t j = 0; j < parts[pi].size(); ++j) m.faces[parts[pi][j]].code = m.intern_codes({plan.order[strips[pi][j]]});
+    ++res.faces;
+    res.parts += parts[pi].size();
+  }
+}
+
+}  // namespace
+
 SplitResult split_multi_postcode_faces(Model& m) {
   Stopwatch sw;
   SplitResult res;
@@ -189,138 +345,16 @@ SplitResult split_multi_postcode_faces(Model& m) {
     const FaceInfo& info = m.faces[fi];
     if (info.code < 0 || m.codes[info.code].size() < 2) continue;
     Plan plan;
-    plan.face = fi;
-    plan.all = m.codes[info.code];
-    const size_t k = plan.all.size();
-    std::vector<EdgeRing> rings = rings_of(f);
-    Moments mo = moments(rings);
-    if (!(mo.area > 0)) {
-      ++res.failed;
-      m.add_anomaly("split_failed", info.parcel >= 0 ? m.parcels[info.parcel].id : std::string(), fi, {},
-                    "the face has no area to split");
-      continue;
-    }
-    // the major axis (towards +x; a square or a circle: the x axis)
-    double th = 0.5 * std::atan2(2 * mo.sxy, mo.sxx - mo.syy);
-    plan.c = mo.c;
-    plan.u = {std::cos(th), std::sin(th)};
-    const XY w{-plan.u.y, plan.u.x};
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo, wlo = lo, whi = -lo;
-    for (const EdgeRing& r : rings)
-      for (const RingEdge& e : r) {
-        double t = proj(e.a, plan.c, plan.u), s = proj(e.a, plan.c, w);
-        lo = std::min(lo, t), hi = std::max(hi, t), wlo = std::min(wlo, s), whi = std::max(whi, s);
-      }
-    // the positions that cut the area into k equal strips (bisection)
-    for (size_t i = 1; i < k; ++i) {
-      const double target = mo.area * double(i) / double(k);
-      double a = lo, b = hi;
-      for (int it = 0; it < 100 && a < b; ++it) {
-        double mid = a + (b - a) / 2;
-        if (mid <= a || mid >= b) break;
-        if (area_below(rings, plan.c, plan.u, mid) < target)
-          a = mid;
-        else
-          b = mid;
-      }
-      plan.cuts.push_back(a + (b - a) / 2);
-    }
-    // each cut line, clipped exactly to the face
-    std::vector<Arrangement::Halfedge_const_handle> hes;
-    auto collect = [&](Arrangement::Ccb_halfedge_const_circulator first) {
-      auto c = first;
-      do hes.push_back(c);
-      while (++c != first);
-    };
-    if (f->has_outer_ccb()) collect(f->outer_ccb());
-    for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) collect(*h);
-    size_t before = cuts.size();
-    bool every_cut = true;
-    for (double t : plan.cuts) {
-      XY base{plan.c.x + t * plan.u.x, plan.c.y + t * plan.u.y};
-      Point p0(base.x + (wlo - 1) * w.x, base.y + (wlo - 1) * w.y);
-      Point p1(base.x + (whi + 1) * w.x, base.y + (whi + 1) * w.y);
-      Kernel::Segment_2 chord(p0, p1);
-      std::vector<Point> hits;
-      for (auto h : hes) {
-        Kernel::Segment_2 e(h->source()->point(), h->target()->point());
-        if (!CGAL::do_intersect(chord, e)) continue;
-        auto x = CGAL::intersection(chord, e);
-        if (!x) continue;
-        if (const Point* p = boost::get<Point>(&*x)) {
-          hits.push_back(*p);
-        } else if (const Kernel::Segment_2* s = boost::get<Kernel::Segment_2>(&*x)) {
-          hits.push_back(s->source());
-          hits.push_back(s->target());
-        }
-      }
-      std::sort(hits.begin(), hits.end(), [&](const Point& a, const Point& b) {
-        return CGAL::compare_distance_to_point(p0, a, b) == CGAL::SMALLER;
-      });
-      hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
-      size_t pieces = 0;
-      for (size_t j = 0; j + 1 < hits.size(); ++j)
-        if (strictly_inside(hes, CGAL::midpoint(hits[j], hits[j + 1]))) {
-          cuts.push_back({hits[j], hits[j + 1], fi, EdgeKind::Split});
-          ++pieces;
-        }
-      if (pieces == 0) every_cut = false;
-    }
-    if (!every_cut) {
-      cuts.resize(before);
-      ++res.failed;
-      m.add_anomaly("split_failed", info.parcel >= 0 ? m.parcels[info.parcel].id : std::string(), fi, {},
-                    "no cut line could be placed inside the face; it keeps its " + std::to_string(k) + " postcodes");
-      continue;
-    }
-    plan.order = strip_order(m, rings, plan);
-    plans.push_back(std::move(plan));
+    if (plan_face(m, f, plan, cuts, res)) plans.push_back(std::move(plan));
   }
   res.cuts = cuts.size();
   double t_plan = sw.seconds();
-
   if (!cuts.empty()) {
     Model::SplitOutcome split = m.split_faces(cuts);
     std::vector<Model::NewSegment>().swap(cuts);
     if (split.lost)
       m.add_anomaly("face_without_source", {}, -1, {}, std::to_string(split.lost) + " faces could not be traced back");
-    std::vector<int32_t> plan_of(m.faces.size(), -1);
-    for (size_t i = 0; i < plans.size(); ++i) plan_of[plans[i].face] = static_cast<int32_t>(i);
-    // the strip of each part
-    std::vector<std::vector<int32_t>> parts(plans.size());
-    std::vector<std::vector<size_t>> strips(plans.size());
-    for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
-      if ((++seen & 255) == 0) m.poll();
-      const int32_t fi = f->data().info;
-      if (fi < 0) continue;
-      const int32_t src = split.part_of[fi];
-      const int32_t pi = src >= 0 && static_cast<size_t>(src) < plan_of.size() ? plan_of[src] : -1;
-      if (pi < 0) continue;
-      const Plan& plan = plans[pi];
-      Moments mo = moments(rings_of(f));
-      double t = proj(mo.c, plan.c, plan.u);
-      parts[pi].push_back(fi);
-      strips[pi].push_back(
-          static_cast<size_t>(std::upper_bound(plan.cuts.begin(), plan.cuts.end(), t) - plan.cuts.begin()));
-    }
-    for (size_t pi = 0; pi < plans.size(); ++pi) {
-      const Plan& plan = plans[pi];
-      std::vector<bool> used(plan.order.size(), false);
-      for (size_t s : strips[pi]) used[s] = true;
-      if (std::find(used.begin(), used.end(), false) != used.end()) {
-        // a strip without a part would lose its postcode: the parts keep them all
-        ++res.failed;
-        const FaceInfo& info = m.faces[plan.face];
-        m.add_anomaly("split_failed", info.parcel >= 0 ? m.parcels[info.parcel].id : std::string(), plan.face, {},
-                      "a strip of the split found no part; the parts keep all " + std::to_string(plan.all.size()) +
-                          " postcodes");
-        continue;
-      }
-      for (size_t j = 0; j < parts[pi].size(); ++j)
-        m.faces[parts[pi][j]].code = m.intern_codes({plan.order[strips[pi][j]]});
-      ++res.faces;
-      res.parts += parts[pi].size();
-    }
+    give_strips(m, plans, split, res, seen);
   }
   double t_all = sw.seconds();
   m.stat("split_faces", double(res.faces));

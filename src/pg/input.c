@@ -335,7 +335,7 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
           total += len + 1;
           if (len > PPC_MAX_POSTCODE || total > PPC_MAX_POSTCODES + 1) {
             ppc_handle_free(h);
-            ereport(ERROR, (errcode(ERRCODE_STRING_DATA_RIGHT_TRUNCATION),
+            ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
                             len > PPC_MAX_POSTCODE
                                 ? errmsg("ppc: %s, column %s: a postcode of parcel %s is %zu bytes long, at most %d are allowed",
                                          context, quote_identifier(a->postcode), id, len, PPC_MAX_POSTCODE)

@@ -102,7 +102,7 @@ Datum ppc_geom_from_wkb(PpcGeomOut *g, const uint8_t *wkb, size_t len);
 #define PPC_MAX_MAP_NAME 256
 /* The longest postcode and the longest set of a parcel (joined with ','),
  * in bytes: region postcodes are btree keys too (at most 2,704 bytes). */
-#define PPC_MAX_POSTCODE 64
+#define PPC_MAX_POSTCODE 32
 #define PPC_MAX_POSTCODES 2000
 
 /* True while ppc writes a map's rows itself (see ppc_region_rows_changed). */

@@ -184,9 +184,9 @@ CREATE TABLE t_h.p_cols AS SELECT * FROM public.small_parcels;
 GRANT SELECT ON t_h.p_long, t_h.p_many, t_h.e_unknown_srid, t_h.p_unknown_srid TO regress_ppc_alice;
 GRANT SELECT (parcel_id, geom, culture_code, postcode) ON t_h.p_cols TO regress_ppc_alice;
 SET LOCAL ROLE regress_ppc_alice;
-SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 't_h.p_long', 'x')$$, '22001', NULL,
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 't_h.p_long', 'x')$$, '22023', NULL,
                  'a postcode of 65 characters');
-SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 't_h.p_many', 'x')$$, '22001', NULL,
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 't_h.p_many', 'x')$$, '22023', NULL,
                  'a parcel with 300 postcodes');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('t_h.e_unknown_srid', 't_h.p_unknown_srid', 'x')$$, '22023',
                  'ppc: SRID 990001 is not in spatial_ref_sys', 'an SRID PostGIS does not know');
