@@ -6,9 +6,17 @@
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <CGAL/Spatial_sort_traits_adapter_2.h>
+#include <CGAL/property_map.h>
+#include <CGAL/hilbert_sort.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
 #include <list>
+#include <numeric>
 #include <set>
 #include <unordered_map>
 
@@ -37,6 +45,19 @@ using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predi
 using TFace = CDT::Face_handle;
 using TVertex = CDT::Vertex_handle;
 
+// What one regular Steiner point costs M2 at its peak: the CDT vertex and
+// its faces, the skeleton segment of its triangle, and that segment's edge
+// in the arrangement after S2.5. Measured as the peak RssAnon growth of M2
+// on one octagon road face with 1 and 2 million Steiner points (g++ 12 -O2,
+// glibc malloc, x86-64, CGAL 5.5): 1,053 bytes per point, of which the CDT
+// alone (vertex and 1.75 faces) is 176.
+constexpr double kSteinerPointBytes = 1053;
+// Steiner points of one face beyond which M2 refuses the spacing also
+// without a memory ceiling (ppc.max_memory = 0): about 10 GB by the figure
+// above, so that a mistyped spacing cannot take the machine's memory; it
+// also keeps the triangle and segment indices far inside int32.
+constexpr double kMaxSteinerPoints = 10e6;
+
 struct P2 {
   double x = 0, y = 0;
 };
@@ -54,38 +75,6 @@ struct Seg {
   int8_t type;  // triangle type, -1 branch
   std::vector<std::pair<double, P2>> splits;  // parameter along a->b, point
 };
-
-void mark_region(TFace start, int index, std::list<CDT::Edge>& border) {
-  if (start->info().nesting != -1) return;
-  std::list<TFace> queue{start};
-  while (!queue.empty()) {
-    TFace fh = queue.front();
-    queue.pop_front();
-    if (fh->info().nesting != -1) continue;
-    fh->info().nesting = index;
-    for (int i = 0; i < 3; ++i) {
-      TFace n = fh->neighbor(i);
-      if (n->info().nesting != -1) continue;
-      if (fh->is_constrained(i))
-        border.emplace_back(fh, i);
-      else
-        queue.push_back(n);
-    }
-  }
-}
-
-// Odd nesting level = inside the face (outer ring at level 1, holes at 2).
-void mark_domains(CDT& cdt) {
-  for (TFace f : cdt.all_face_handles()) f->info().nesting = -1;
-  std::list<CDT::Edge> border;
-  mark_region(cdt.infinite_face(), 0, border);
-  while (!border.empty()) {
-    CDT::Edge e = border.front();
-    border.pop_front();
-    TFace n = e.first->neighbor(e.second);
-    if (n->info().nesting == -1) mark_region(n, e.first->info().nesting + 1, border);
-  }
-}
 
 double tri_area(TFace t) {
   const auto &a = t->vertex(0)->point(), &b = t->vertex(1)->point(), &c = t->vertex(2)->point();
@@ -106,6 +95,7 @@ class FaceSkeleton {
     make_segments();
     if (opt_.branches != Branches::None) make_branches();
     for (Seg& s : segs_) {
+      tick();
       // vertex ids are local: rebase them onto the shared vertex table
       if (s.a.vertex >= 0) s.a.vertex = static_cast<int32_t>(verts_out.size()) + s.a.vertex;
       if (s.b.vertex >= 0) s.b.vertex = static_cast<int32_t>(verts_out.size()) + s.b.vertex;
@@ -134,46 +124,225 @@ class FaceSkeleton {
   void collect_boundary() {
     auto walk = [&](Arrangement::Ccb_halfedge_circulator first) {
       auto c = first;
-      do edges_.emplace_back(vid(c->source()), vid(c->target()));
-      while (++c != first);
+      do {
+        tick();
+        edges_.emplace_back(vid(c->source()), vid(c->target()));
+      } while (++c != first);
     };
     if (f_->has_outer_ccb()) walk(f_->outer_ccb());
     for (auto h = f_->inner_ccbs_begin(); h != f_->inner_ccbs_end(); ++h) walk(*h);
   }
 
-  bool triangulate() {
-    handles_.resize(pts_.size());
-    TFace hint;
-    for (size_t i = 0; i < pts_.size(); ++i) {
-      TVertex vh = cdt_.insert(K::Point_2(pts_[i].x, pts_[i].y), hint);
-      if (vh->info().v != -1) {
-        m_.add_anomaly("skeleton_skipped", face_parcel(), fi_, {},
-                       "two boundary vertices round to the same point; the face was not split");
-        return false;
+  // Every long loop of one face polls through this (a face can have
+  // millions of triangles); Model::poll() is cheap, every 1024 steps of any
+  // loop keeps the gaps short even under the sanitizers.
+  void tick() {
+    if ((++ticks_ & 1023) == 0) m_.poll();
+  }
+
+  // The order of CGAL::spatial_sort, a BRIO (a random order cut into
+  // rounds, each a quarter of the next, each round in Hilbert order), made
+  // in chunks with a poll between them: spatial_sort on millions of points
+  // is one call of a second. A chunk is a random sample of its round, so
+  // Hilbert order within chunks keeps the insertions local. Deterministic:
+  // the shuffle has a fixed seed.
+  std::vector<size_t> spatial_order(const std::vector<K::Point_2>& pts) {
+    constexpr size_t kChunk = 16384;
+    const size_t n = pts.size();
+    std::vector<size_t> order(n);
+    std::iota(order.begin(), order.end(), size_t(0));
+    uint64_t state = 0x9e3779b97f4a7c15ULL;
+    for (size_t i = n; i > 1; --i) {
+      tick();
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;  // (Knuth's MMIX LCG)
+      std::swap(order[i - 1], order[static_cast<size_t>((state >> 33) % i)]);
+    }
+    using Map = CGAL::Pointer_property_map<K::Point_2>::const_type;
+    const CGAL::Spatial_sort_traits_adapter_2<K, Map> traits(CGAL::make_property_map(pts));
+    for (size_t end = n; end > 16;) {  // (CGAL's thresholds: rounds of 16 points and more, ratio 1/4)
+      const size_t begin = end / 4;
+      for (size_t a = begin; a < end; a += kChunk) {
+        CGAL::hilbert_sort(order.begin() + a, order.begin() + std::min(end, a + kChunk), traits);
+        m_.poll();
       }
-      vh->info().v = static_cast<int32_t>(i);
-      handles_[i] = vh;
+      end = begin;
+    }
+    return order;
+  }
+
+  // Inserts pts in a spatial order (n log n, where points in boundary order
+  // make the Delaunay insertion quadratic, each point taking over the long
+  // fan of its predecessor); out[i] is the vertex of pts[i]. Stops early
+  // when inserted() returns false.
+  void insert_sorted(const std::vector<K::Point_2>& pts, std::vector<TVertex>& out,
+                     const std::function<bool(size_t, TVertex)>& inserted) {
+    const std::vector<size_t> order = spatial_order(pts);
+    out.assign(pts.size(), TVertex());
+    TFace hint;
+    for (size_t i : order) {
+      tick();
+      TVertex vh = cdt_.insert(pts[i], hint);
+      out[i] = vh;
       hint = vh->face();
+      if (!inserted(i, vh)) return;
+    }
+  }
+
+  // The regular Steiner points of boundary edge e at `spacing` grid units:
+  // floor(length / spacing) of them, evenly spaced strictly inside the edge.
+  double steiner_count(const std::pair<int32_t, int32_t>& e, double spacing, double* len = nullptr) const {
+    const P2 &a = pts_[e.first], &b = pts_[e.second];
+    const double l = std::hypot(b.x - a.x, b.y - a.y);  // (hypot: no overflow at 1e300)
+    if (len) *len = l;
+    return std::floor(l / spacing);  // +inf when spacing underflows; checked by the caller
+  }
+
+  // Throws InputError when the Steiner points would not fit: more than the
+  // memory ceiling allows, or than kMaxSteinerPoints. Counted in doubles
+  // before anything is allocated (a tiny spacing makes counts beyond int64).
+  void check_steiner_budget(double spacing) const {
+    double total = 0, longest = 0;
+    for (const auto& e : edges_) {
+      double len;
+      total += steiner_count(e, spacing, &len);
+      longest = std::max(longest, len);
+    }
+    if (total == 0) return;
+    const int64_t limit = m_.memory_limit();
+    double allowed = kMaxSteinerPoints;
+    double room = 0;
+    if (limit > 0) {
+      room = std::max(0.0, double(limit) - double(m_.memory_used()));
+      allowed = std::min(allowed, std::floor(room / kSteinerPointBytes));
+    }
+    if (total <= allowed) return;  // (an infinite count fails this too)
+    auto number = [](double n) {
+      char buf[48];
+      if (!std::isfinite(n))
+        std::snprintf(buf, sizeof buf, "more than %g", std::numeric_limits<double>::max());
+      else if (n < 1e15)
+        std::snprintf(buf, sizeof buf, "%.0f", n);
+      else
+        std::snprintf(buf, sizeof buf, "%.3g", n);
+      return std::string(buf);
+    };
+    char len_buf[64], spacing_buf[48];
+    std::snprintf(len_buf, sizeof len_buf, "%.6g", longest * m_.snap);
+    std::snprintf(spacing_buf, sizeof spacing_buf, "%g", opt_.steiner_spacing);
+    const std::string parcel = face_parcel();
+    std::string msg = "M2: steiner_spacing " + std::string(spacing_buf) + " m puts " + number(total) +
+                      " Steiner points on the boundary of infrastructure face " + std::to_string(m_.faces[fi_].id) +
+                      (parcel.empty() ? std::string() : " (parcel " + parcel + ")") + ", whose longest edge is " +
+                      len_buf + " m; ";
+    const bool by_memory = limit > 0 && allowed < kMaxSteinerPoints;
+    if (by_memory) {
+      char mem[128];
+      std::snprintf(mem, sizeof mem, "about %s MB, more than the %.0f MB left under the memory limit of %.0f MB",
+                    number(std::ceil(total * kSteinerPointBytes / 1048576.0)).c_str(), room / 1048576.0,
+                    double(limit) / 1048576.0);
+      msg += mem;
+    } else {
+      msg += "at most " + number(kMaxSteinerPoints) + " are allowed per face";
+    }
+    throw InputError(msg, std::string("Use a larger steiner_spacing, or steiner_spacing => 0 to add no regular Steiner "
+                                      "points") +
+                              (by_memory ? ", or raise the memory limit." : "."));
+  }
+
+  bool triangulate() {
+    // The boundary vertices first, then the Steiner points: a Steiner point
+    // that lands on a boundary vertex is dropped, two boundary vertices on
+    // one point make the face untriangulable.
+    std::vector<K::Point_2> points;
+    points.reserve(pts_.size());
+    for (const P2& p : pts_) points.emplace_back(p.x, p.y);
+    bool ok = true;
+    insert_sorted(points, handles_, [&](size_t i, TVertex vh) {
+      if (vh->info().v != -1) return ok = false;
+      vh->info().v = static_cast<int32_t>(i);
+      return true;
+    });
+    if (!ok) {
+      m_.add_anomaly("skeleton_skipped", face_parcel(), fi_, {},
+                     "two boundary vertices round to the same point; the face was not split");
+      return false;
     }
     const double spacing = opt_.steiner_spacing > 0 ? opt_.steiner_spacing / m_.snap : 0;
-    for (auto [a, b] : edges_) {
-      TVertex prev = handles_[a];
-      if (spacing > 0) {
-        double dx = pts_[b].x - pts_[a].x, dy = pts_[b].y - pts_[a].y;
-        double len = std::sqrt(dx * dx + dy * dy);
-        int n = static_cast<int>(std::min(10000.0, std::floor(len / spacing)));
-        for (int k = 1; k <= n; ++k) {
-          double t = double(k) / (n + 1);
-          TVertex s = cdt_.insert(K::Point_2(pts_[a].x + t * dx, pts_[a].y + t * dy), prev->face());
-          if (s == prev || s->info().v >= 0) continue;
-          cdt_.insert_constraint(prev, s);
-          prev = s;
+    std::vector<TVertex> steiner;
+    std::vector<size_t> first(edges_.size() + 1, 0);  // edge k's Steiner points: [first[k], first[k + 1])
+    if (spacing > 0) {
+      check_steiner_budget(spacing);  // the counts below fit in size_t from here on
+      for (size_t k = 0; k < edges_.size(); ++k)
+        first[k + 1] = first[k] + static_cast<size_t>(steiner_count(edges_[k], spacing));
+      points.clear();
+      points.reserve(first.back());
+      for (size_t k = 0; k < edges_.size(); ++k) {
+        const P2 &a = pts_[edges_[k].first], &b = pts_[edges_[k].second];
+        const double dx = b.x - a.x, dy = b.y - a.y;
+        const size_t n = first[k + 1] - first[k];
+        for (size_t i = 1; i <= n; ++i) {
+          tick();
+          const double t = double(i) / double(n + 1);
+          points.emplace_back(a.x + t * dx, a.y + t * dy);
         }
       }
+      insert_sorted(points, steiner, [](size_t, TVertex) { return true; });
+      std::vector<K::Point_2>().swap(points);
+    }
+    // The constraints along each edge, through its Steiner points in order
+    // (one that coincides with the previous point or a boundary vertex is
+    // left out).
+    for (size_t k = 0; k < edges_.size(); ++k) {
+      const auto [a, b] = edges_[k];
+      TVertex prev = handles_[a];
+      for (size_t i = first[k]; i < first[k + 1]; ++i) {
+        tick();
+        const TVertex s = steiner[i];
+        if (s == prev || s->info().v >= 0) continue;
+        cdt_.insert_constraint(prev, s);
+        prev = s;
+      }
+      tick();
       if (prev != handles_[b]) cdt_.insert_constraint(prev, handles_[b]);
     }
-    mark_domains(cdt_);
+    mark_domains();
     return true;
+  }
+
+  void mark_region(TFace start, int index, std::list<CDT::Edge>& border) {
+    if (start->info().nesting != -1) return;
+    std::list<TFace> queue{start};
+    while (!queue.empty()) {
+      tick();
+      TFace fh = queue.front();
+      queue.pop_front();
+      if (fh->info().nesting != -1) continue;
+      fh->info().nesting = index;
+      for (int i = 0; i < 3; ++i) {
+        TFace n = fh->neighbor(i);
+        if (n->info().nesting != -1) continue;
+        if (fh->is_constrained(i))
+          border.emplace_back(fh, i);
+        else
+          queue.push_back(n);
+      }
+    }
+  }
+
+  // Odd nesting level = inside the face (outer ring at level 1, holes at 2).
+  void mark_domains() {
+    for (TFace f : cdt_.all_face_handles()) {
+      tick();
+      f->info().nesting = -1;
+    }
+    std::list<CDT::Edge> border;
+    mark_region(cdt_.infinite_face(), 0, border);
+    while (!border.empty()) {
+      CDT::Edge e = border.front();
+      border.pop_front();
+      TFace n = e.first->neighbor(e.second);
+      if (n->info().nesting == -1) mark_region(n, e.first->info().nesting + 1, border);
+    }
   }
 
   bool blocked(TFace t, int i) const {
@@ -184,6 +353,7 @@ class FaceSkeleton {
 
   void classify() {
     for (TFace t : cdt_.finite_face_handles()) {
+      tick();
       if (!t->info().inside()) continue;
       t->info().tri = static_cast<int32_t>(tris_.size());
       tris_.push_back(t);
@@ -194,10 +364,13 @@ class FaceSkeleton {
     // (ii) false 2-triangles: small bulges are not road ends.
     if (opt_.false2_max_area > 0) {
       const double max_units = opt_.false2_max_area / (m_.snap * m_.snap);
-      for (TFace t : tris_)
+      for (TFace t : tris_) {
+        tick();
         if (t->info().type == 2 && tri_area(t) < max_units) t->info().type = 4, ++false2;
+      }
       if (false2) {
         for (TFace t : tris_) {
+          tick();
           if (t->info().type == 4) continue;
           int c = 0;
           for (int i = 0; i < 3; ++i) c += blocked(t, i) ? 1 : 0;
@@ -205,10 +378,13 @@ class FaceSkeleton {
         }
       }
     }
-    for (TFace t : tris_)
+    for (TFace t : tris_) {
+      tick();
       if (t->info().type >= 0 && t->info().type <= 3) ++counts[t->info().type];
+    }
     if (opt_.keep_triangles) {
       for (TFace t : tris_) {
+        tick();
         SkeletonTriangle st;
         st.face = fi_;
         st.type = t->info().type;
@@ -274,6 +450,7 @@ class FaceSkeleton {
   void make_segments() {
     std::vector<TFace> zeros;
     for (TFace t : tris_) {
+      tick();
       switch (t->info().type) {
         case 2: {
           for (int k = 0; k < 3; ++k)
@@ -303,6 +480,7 @@ class FaceSkeleton {
       // Crossings: two adjacent 0-triangles join their four segments at the
       // midpoint of the edge they share.
       for (TFace t : zeros) {
+        tick();
         if (paired.count(t)) continue;
         int best = -1;
         double best_len = 0;
@@ -326,6 +504,7 @@ class FaceSkeleton {
       }
     }
     for (TFace t : zeros) {
+      tick();
       if (paired.count(t)) continue;
       if (opt_.junctions == Junctions::Jones) {
         junction_jones(t);
@@ -355,10 +534,12 @@ class FaceSkeleton {
   void make_branches() {
     std::vector<bool> reached(verts_.size(), false);
     for (const Seg& s : segs_) {
+      tick();
       if (s.a.vertex >= 0) reached[s.a.vertex] = true;
       if (s.b.vertex >= 0) reached[s.b.vertex] = true;
     }
     for (int32_t v = 0; v < static_cast<int32_t>(verts_.size()); ++v) {
+      tick();
       if (reached[v] || !needs_branch(v)) continue;
       TVertex vh = handles_[v];
       P2 p = pts_[v];
@@ -423,6 +604,7 @@ class FaceSkeleton {
     // Split the skeleton segments where branches end on them.
     std::vector<Seg> extra;
     for (Seg& s : segs_) {
+      tick();
       if (s.splits.empty()) continue;
       std::sort(s.splits.begin(), s.splits.end(), [](auto& x, auto& y) { return x.first < y.first; });
       End prev = s.a;
@@ -459,6 +641,7 @@ class FaceSkeleton {
   std::unordered_map<const void*, int32_t> index_;
   std::vector<std::pair<int32_t, int32_t>> edges_;
   CDT cdt_;
+  size_t ticks_ = 0;
   std::vector<TVertex> handles_;
   std::vector<TFace> tris_;
   std::vector<std::vector<int32_t>> seg_of_tri_;
@@ -471,7 +654,9 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   Stopwatch sw;
   SkeletonResult res;
   std::vector<Arrangement::Face_handle> infra;
+  size_t seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+    if ((++seen & 4095) == 0) m.poll();
     int32_t fi = f->data().info;
     if (fi >= 0 && m.faces[fi].infrastructure) infra.push_back(f);
   }
@@ -499,6 +684,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
     for (int i = 0; i < 4; ++i) counts[i] += fs.counts[i];
     segs_fh.resize(segs.size(), infra[k]);
     for (size_t i = first; i < segs.size(); ++i) {
+      if ((i & 4095) == 0) m.poll();
       const Seg& s = segs[i];
       res.segments.push_back(SkeletonSegment{fi, s.kind, s.type, s.a.p.x, s.a.p.y, s.b.p.x, s.b.p.y});
     }
@@ -509,6 +695,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   std::vector<Model::NewSegment> news;
   news.reserve(segs.size());
   for (size_t i = 0; i < segs.size(); ++i) {
+    if ((i & 4095) == 0) m.poll();
     const Seg& g = segs[i];
     Model::NewSegment n{g.a.vertex >= 0 ? verts[g.a.vertex]->point() : Point(g.a.p.x, g.a.p.y),
                         g.b.vertex >= 0 ? verts[g.b.vertex]->point() : Point(g.b.p.x, g.b.p.y), segs_fh[i]->data().info,
@@ -537,8 +724,9 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   if (boundary_splits)
     m.add_anomaly("skeleton_touches_boundary", {}, -1, {},
                   std::to_string(boundary_splits) + " boundary edges were split by skeleton segments");
-  size_t parts = 0;
+  size_t parts = 0, parts_seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+    if ((++parts_seen & 4095) == 0) m.poll();
     int32_t fi = f->data().info;
     if (fi >= 0 && m.faces[fi].infrastructure) ++parts;
   }
