@@ -719,6 +719,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
     for (const auto& e : check) pairs.insert(pair_key(e[0], e[1]));
     std::vector<EdgeKind> kinds;
     for (size_t k = i; k < j; ++k) {
+      if (((k - i) & 4095) == 4095) poll();
       const NewSegment& s = segs[k];
       int32_t end[2];
       for (int e = 0; e < 2; ++e) {
@@ -736,7 +737,9 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       check.push_back({end[0], end[1]});
       kinds.push_back(s.kind);
     }
+    poll();
     if (const char* why = not_noded(check, first_new, plan.nodes)) return refuse(why);
+    poll();
 
     // Bridges split nothing: the new segments with each boundary cycle
     // reduced to a cycle through the nodes new segments touch.
@@ -752,6 +755,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       for (size_t k = 0; on.size() >= 2 && k < on.size(); ++k) graph.push_back({on[k], on[(k + 1) % on.size()]});
     }
     const std::vector<bool> bridge = bridges(plan.nodes.size(), graph);
+    poll();
 
     // Insertion order: first the components that touch no boundary (while
     // the face is still whole: they go in as holes of it), then outwards
@@ -762,7 +766,8 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
     const Csr adj(plan.nodes.size(), graph, &skip);
     std::vector<bool> reached(plan.nodes.size(), false), used(n_new, false);
     auto bfs = [&](std::vector<int32_t> queue) {
-      for (size_t q = 0; q < queue.size(); ++q)
+      for (size_t q = 0; q < queue.size(); ++q) {
+        if ((q & 4095) == 4095) poll();
         for (size_t k = adj.begin(queue[q]); k < adj.end(queue[q]); ++k) {
           const auto [w, e] = adj.to[k];
           if (used[e]) continue;
@@ -770,6 +775,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
           plan.edges.push_back({queue[q], w, kinds[e]});
           if (!reached[w]) reached[w] = true, queue.push_back(w);
         }
+      }
     };
     std::vector<int32_t> comp(plan.nodes.size(), -1);
     {
@@ -777,6 +783,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       std::vector<int32_t> stack;
       int32_t nc = 0;
       for (size_t v = 0; v < plan.nodes.size(); ++v) {
+        if ((v & 4095) == 4095) poll();
         if (comp[v] >= 0 || adj.empty(static_cast<int32_t>(v))) continue;
         bool touches = false;
         std::vector<int32_t> members;
