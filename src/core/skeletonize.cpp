@@ -62,6 +62,15 @@ struct P2 {
   double x = 0, y = 0;
 };
 inline P2 mid(P2 a, P2 b) { return {(a.x + b.x) / 2, (a.y + b.y) / 2}; }
+// The centroid, summed in sorted order: the same doubles whichever vertex
+// CGAL stores first in the triangle (which depends on the insertion order).
+inline double sum3(double a, double b, double c) {
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return (a + b) + c;
+}
+inline P2 centroid(P2 a, P2 b, P2 c) { return {sum3(a.x, b.x, c.x) / 3, sum3(a.y, b.y, c.y) / 3}; }
 inline P2 of(const K::Point_2& p) { return {p.x(), p.y()}; }
 
 // An end of a skeleton segment: a computed point, or an arrangement vertex.
@@ -420,8 +429,7 @@ class FaceSkeleton {
       default:
         break;
     }
-    P2 a = pt(n, 0), b = pt(n, 1), c = pt(n, 2);
-    return {(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3};
+    return centroid(pt(n, 0), pt(n, 1), pt(n, 2));
   }
 
   void junction_jones(TFace t) {
@@ -509,8 +517,7 @@ class FaceSkeleton {
       if (opt_.junctions == Junctions::Jones) {
         junction_jones(t);
       } else {
-        P2 a = pt(t, 0), b = pt(t, 1), c = pt(t, 2);
-        P2 g{(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3};
+        const P2 g = centroid(pt(t, 0), pt(t, 1), pt(t, 2));
         for (int i = 0; i < 3; ++i) add(t, End{m(t, i)}, End{g});
       }
     }
