@@ -15,7 +15,7 @@
 #include "model.h"
 #include "output.h"
 #include "skeletonize.h"
-#include "split.h"
+#include "split_multi_postcode.h"
 #include "wkb.h"
 #include "ppc_core.h"
 

@@ -1,4 +1,5 @@
 #include "load.h"
+#include "sweep.h"
 
 #include <CGAL/Arr_batched_point_location.h>
 

@@ -152,7 +152,7 @@ TEST(SkeletonLimits, LargeFaceCompletesAndCancelsPromptly) {
   EXPECT_GT(in_place.triangles, 100000);
   EXPECT_GE(in_place.max_gap, 0);
   EXPECT_LT(in_place.s2_gap, 0.1 * kSlow);
-  // The in-place split's noding check (not_noded in model.cpp) runs without
+  // The in-place split's noding check (not_noded in split_faces.cpp) runs without
   // polls, and on this face, whose skeleton lies on the 8 spokes of the
   // octagon, it takes longer than all the rest: the bound on the whole
   // phase is asserted with the split by the sweep.
@@ -165,7 +165,7 @@ TEST(SkeletonLimits, LargeFaceCompletesAndCancelsPromptly) {
   // Cancels a few hundred milliseconds into the triangulation (within S2
   // wherever the machine is) and, with the sweep, in the middle of S2.5.
   // The latter's bound is looser: stopping a sweep also frees its event
-  // queue and the split's tables (model.h, model.cpp), which took up to
+  // queue and the split's tables (sweep.h, split_faces.cpp), which took up to
   // 0.9 s under ASan on a busy machine.
   struct Case {
     const char* where;

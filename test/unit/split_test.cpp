@@ -1,4 +1,4 @@
-// Recommendation 3 (split.cpp): faces with several postcodes split into equal
+// Recommendation 3 (split_multi_postcode.cpp): faces with several postcodes split into equal
 // strips, one postcode each, placed next to their neighbours.
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include "helpers.h"
 #include "merge.h"
 #include "output.h"
-#include "split.h"
+#include "split_multi_postcode.h"
 
 using namespace ppc;
 using namespace ppc::test;

@@ -1,4 +1,4 @@
-#include "split.h"
+#include "split_multi_postcode.h"
 
 #include <CGAL/intersections.h>
 
