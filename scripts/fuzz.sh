@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Fuzzes the core with libFuzzer (test/fuzz/README.md).
 #
-#   scripts/fuzz.sh [SECONDS_PER_TARGET]   default 30: about 60 s for both targets
+#   scripts/fuzz.sh [SECONDS_PER_TARGET]   default 30: about 90 s for the three targets
 #   scripts/fuzz.sh 600                    the longer run
 #
 # Builds build-fuzz/ (clang, ASan + UBSan + libFuzzer), runs every target on a
 # temporary copy of its seed corpus and stored crash inputs
 # (test/fuzz/corpus/<target>/, test/fuzz/regress/<target>/: never written), prints one line per target and exits non-zero if any target
 # crashed; the crashing input is kept under build-fuzz/crashes/<target>/.
-# Environment: FUZZ_TARGETS="fuzz_wkb fuzz_pipeline" (which to run),
+# Environment: FUZZ_TARGETS="fuzz_wkb fuzz_pipeline fuzz_locator" (which to run),
 # FUZZ_JOBS=2 (build parallelism), FUZZ_FLAGS (more libFuzzer flags; the
 # last of a flag wins, e.g. FUZZ_FLAGS=-timeout=30).
 set -uo pipefail
@@ -16,7 +16,7 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top" || exit 1
 secs=${1:-30}
 case "$secs" in '' | *[!0-9]*) echo "usage: scripts/fuzz.sh [SECONDS_PER_TARGET]" >&2; exit 2 ;; esac
-targets=${FUZZ_TARGETS:-fuzz_wkb fuzz_pipeline}
+targets=${FUZZ_TARGETS:-fuzz_wkb fuzz_pipeline fuzz_locator}
 build="build-fuzz"
 
 gen=()

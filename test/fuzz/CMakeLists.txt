@@ -53,7 +53,7 @@ target_compile_definitions(ppc_core_fuzz PUBLIC CGAL_HEADER_ONLY=1)
 target_compile_options(ppc_core_fuzz PRIVATE ${PPC_FUZZ_WARNINGS} -fsanitize=fuzzer-no-link ${PPC_FUZZ_SAN_FLAGS})
 target_link_libraries(ppc_core_fuzz PUBLIC ${MPFR_LIB} ${GMP_LIB})
 
-foreach(target fuzz_wkb fuzz_pipeline)
+foreach(target fuzz_wkb fuzz_pipeline fuzz_locator)
   add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_compile_options(${target} PRIVATE ${PPC_FUZZ_WARNINGS} -fsanitize=fuzzer ${PPC_FUZZ_SAN_FLAGS})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer ${PPC_FUZZ_SAN_FLAGS})

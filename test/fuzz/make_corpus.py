@@ -158,3 +158,47 @@ pipeline["fine_shallow_crossing"] = (
 
 for name, data in pipeline.items():
     write("fuzz_pipeline", name, data)
+
+
+# ---- fuzz_locator: the byte format of locator_inputs.h ----
+def lring(*ps):
+    """a kind-1 ring: points on the 16 x 16 grid (coordinate bytes)"""
+    out = [len(ps)]
+    for x, y in ps:
+        out += [x, y]
+    return out
+
+
+def lrow(id_byte, p, *rings, op=0x04):
+    """a kind-1 row; id_byte: 1 + (id_byte & 7) for op & 3 == 0, the
+    negative-id code for 3, unused for 2 (INT32_MAX), four bytes for 1"""
+    out = [op] + ([] if op & 3 == 2 else list(struct.pack("<i", id_byte)) if op & 3 == 1 else [id_byte]) + [p]
+    for r in rings:
+        out += r
+    return out
+
+
+SQ = lring((0, 0), (10, 0), (10, 10), (0, 10))
+HOLE = lring((2, 2), (4, 2), (4, 4), (2, 4))
+locator = {
+    "square": [0, 0] + lrow(0, 0, SQ),
+    # region 1 with a hole that region 2 fills, region 3 next to it (1/3 and 1 mm coordinates)
+    "hole_and_neighbour": [0, 0] + lrow(0, 2, SQ, HOLE) + lrow(1, 0, HOLE)
+    + lrow(2, 0, lring((10, 0), (15, 0), (15, 0xc8), (0x9a, 10))),
+    # overlapping rows: INT32_MAX under a small id, a duplicate id, refused ids and a LINESTRING
+    "overlaps_and_bad_ids": [1, 0] + lrow(0, 0, SQ, op=0x06) + lrow(4, 0, lring((5, 5), (15, 5), (15, 15), (5, 15)))
+    + lrow(4, 0, lring((1, 1), (12, 3), (3, 12))) + lrow(0, 0, SQ, op=0x07) + lrow(-7, 0, HOLE, op=0x05)
+    + [0x00, 0x00, 45] + list(hdr(2, SRID) + pts([(0, 0), (1, 1)])),
+    # garbage bytes, raw doubles far away (kind 2, MULTIPOLYGON), unclosed rings
+    "garbage_and_raw_doubles": [0, 0] + [0x00, 3, 5, 1, 2, 3, 4, 5]
+    + [0x18, 1, 0, 4] + list(struct.pack("<8d", -1e300, -1e300, 1e300, -1e300, 1e300, 1e300, -1e300, 1.5e300))
+    + lrow(2, 3, SQ, lring((1, 1), (9, 1), (9, 9)), lring((11, 0), (14, 0), (14, 3)), lring((12, 1), (13, 1), (13, 2)), op=0x24),
+    # far from the origin (kScale/kShift 1 and 3) and a small memory ceiling
+    "far_and_tiny_ceiling": [2, 40] + lrow(0, 0, SQ, op=0x44) + lrow(1, 0, SQ, op=0xc4),
+    # issue 15's crash in small: a zig-zag ring between opposite corners of its box,
+    # a square over it, points from the bytes (NaN, infinity, on the diagonal)
+    "zigzag": [4, 3] + [0x0c, 0, 0xb7, 0x0b, 99, 99] + lrow(1, 0, lring((0, 0), (15, 0), (15, 15), (0, 15)), op=0x04)
+    + list(struct.pack("<6d", math.nan, 1, math.inf, 50, 50, 50)),
+}
+for name, data in locator.items():
+    write("fuzz_locator", name, data)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../fuzz/fuzz_inputs.h"
+#include "../fuzz/locator_inputs.h"
 
 namespace fs = std::filesystem;
 
@@ -55,3 +56,5 @@ void replay(const std::string& target, Check check) {
 TEST(FuzzRegress, WkbInputs) { replay("fuzz_wkb", ppc_fuzz::check_wkb); }
 
 TEST(FuzzRegress, PipelineInputs) { replay("fuzz_pipeline", ppc_fuzz::check_pipeline); }
+
+TEST(FuzzRegress, LocatorInputs) { replay("fuzz_locator", ppc_fuzz::check_locator); }
