@@ -206,9 +206,9 @@ int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
     ppc::SkeletonOptions opt;
     opt.steiner_spacing = o->steiner_spacing;
     opt.false2_max_area = o->false2_max_area;
-    opt.junctions = o->junctions ? ppc::Junctions::Jones : ppc::Junctions::DeLuciaBlack;
-    opt.branches = o->branches == 0 ? ppc::Branches::None
-                   : o->branches == 1 ? ppc::Branches::ShortestEdge
+    opt.junctions = o->junctions == PPC_JUNCTIONS_JONES ? ppc::Junctions::Jones : ppc::Junctions::DeLuciaBlack;
+    opt.branches = o->branches == PPC_BRANCHES_NONE            ? ppc::Branches::None
+                   : o->branches == PPC_BRANCHES_SHORTEST_EDGE ? ppc::Branches::ShortestEdge
                                       : ppc::Branches::ClosestPoint;
     opt.branches_at_postcode_boundaries_only = o->branches_at_postcode_boundaries_only != 0;
     opt.keep_triangles = o->keep_triangles != 0;

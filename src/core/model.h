@@ -236,6 +236,8 @@ class Model {
   // not hold (or a boundary point is not a double), so that the caller can
   // fall back to split_faces().
   bool split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out);
+  // One face's planned segments into the arrangement (split_faces.cpp).
+  void insert_plan(struct FacePlan& plan, SplitOutcome& out, size_t& done);
 
   void add_anomaly(std::string kind, std::string parcel_id, int32_t face, std::vector<uint8_t> wkb,
                    std::string detail = {}) {

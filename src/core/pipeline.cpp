@@ -50,8 +50,8 @@ void ppc_pipeline_init(ppc_pipeline* p, ppc_target until) {
   p->until = until;
   p->skeletonize = until >= PPC_UNTIL_SKELETON;
   p->skeleton.steiner_spacing = 25;
-  p->skeleton.junctions = 1;
-  p->skeleton.branches = 2;
+  p->skeleton.junctions = PPC_JUNCTIONS_JONES;
+  p->skeleton.branches = PPC_BRANCHES_CLOSEST;
   p->next = 0;
 }
 

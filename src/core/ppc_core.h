@@ -65,11 +65,20 @@ int ppc_run_load(ppc_ctx *ctx);
 int ppc_run_split_multi(ppc_ctx *ctx);
 
 /* M2: skeletonize and split infrastructure faces. */
+typedef enum ppc_junctions {
+  PPC_JUNCTIONS_DELUCIA_BLACK = 0, /* the paper's centroid rule in 0-triangles */
+  PPC_JUNCTIONS_JONES = 1          /* the best-aligned pair joined, the third to its middle */
+} ppc_junctions;
+typedef enum ppc_branches {
+  PPC_BRANCHES_NONE = 0,
+  PPC_BRANCHES_SHORTEST_EDGE = 1, /* S2.4.2: the node's shortest triangle edge to its midpoint */
+  PPC_BRANCHES_CLOSEST = 2        /* S2.4.2 (better): to the closest skeleton point */
+} ppc_branches;
 typedef struct ppc_skeleton_options {
   double steiner_spacing;  /* metres, 0: none */
   double false2_max_area;  /* square metres, 0: off */
-  int junctions;           /* 0 DeLucia-Black, 1 Jones */
-  int branches;            /* 0 none, 1 shortest triangle edge, 2 closest skeleton point */
+  ppc_junctions junctions;
+  ppc_branches branches;
   int branches_at_postcode_boundaries_only;
   int keep_triangles;
   int force_sweep; /* 1: split the faces by one sweep even where in place works (tests) */

@@ -255,6 +255,8 @@ struct XYHash {
 
 // One face's split: its nodes (boundary vertices and new points) and the
 // segments to insert, in insertion order.
+}  // namespace
+
 struct FacePlan {
   struct Node {
     XY p;
@@ -270,6 +272,8 @@ struct FacePlan {
   std::vector<Edge> edges;
   size_t stubs = 0;
 };
+
+namespace {
 
 // True when no segment of `segs` (indices >= first_new are new, the others
 // boundary) meets another one except at a common end node, and no two
@@ -398,153 +402,157 @@ std::vector<bool> bridges(size_t n_nodes, const std::vector<std::array<int32_t, 
 
 }  // namespace
 
-bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out) {
-  out = SplitOutcome{};
-  Stopwatch sw;
-  // Only on an arrangement whose every vertex is a pair of doubles: with a
-  // constructed crossing point anywhere (M1 noded crossings) the sweep is
-  // used, which rebuilds and traces everything exactly.
-  {
-    size_t k = 0;
-    XY p;
-    for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
-      if ((++k & 4095) == 0) poll();
-      if (!exact_double(v->point(), p)) {
-        out.refused = "the arrangement has constructed crossing points";
-        return false;
+namespace {
+
+// The open-addressing index of a face's nodes by their doubles.
+class NodeIndex {
+ public:
+  explicit NodeIndex(FacePlan& plan) : plan_(plan) {}
+  int32_t node_of(XY p, Arrangement::Vertex_handle v, int32_t ccb_of, bool& fresh) {
+    if (2 * (plan_.nodes.size() + 1) > cap_ || slots_.empty()) {
+      while (2 * (plan_.nodes.size() + 1) > cap_) cap_ <<= 1;
+      slots_.assign(cap_, -1);
+      for (size_t k = 0; k < plan_.nodes.size(); ++k) {
+        size_t h = XYHash()({plan_.nodes[k].p.x, plan_.nodes[k].p.y}) & (cap_ - 1);
+        while (slots_[h] >= 0) h = (h + 1) & (cap_ - 1);
+        slots_[h] = static_cast<int32_t>(k);
       }
     }
+    size_t h = XYHash()({p.x, p.y}) & (cap_ - 1);
+    for (;; h = (h + 1) & (cap_ - 1)) {
+      const int32_t k = slots_[h];
+      if (k < 0) break;
+      if (plan_.nodes[k].p.x == p.x && plan_.nodes[k].p.y == p.y) return fresh = false, k;
+    }
+    fresh = true;
+    slots_[h] = static_cast<int32_t>(plan_.nodes.size());
+    plan_.nodes.push_back({p, v, ccb_of});
+    return slots_[h];
   }
-  std::vector<FacePlan> plans;
-  std::unordered_set<const void*> seen_faces;
-  FlatU64Set pairs;
-  // splits times edges of a face above which the sweep is used (Cambridge's
-  // largest road face: ~1e8; the generated towns' at most ~1e6)
-  constexpr double kMaxSplitCost = 2e7;
-  double max_cost = 0;
-  for (size_t i = 0; i < segs.size();) {
-    poll();
-    const Arrangement::Face_handle f = segs[i].fh;
-    auto refuse = [&](const std::string& why) {
-      out.refused = "face " + std::to_string(segs[i].face) + ": " + why;
-      return false;
-    };
-    if (f == Arrangement::Face_handle() || f->is_unbounded()) return refuse("no face given");
-    if (!seen_faces.insert(&*f).second) return refuse("segments not grouped by face");
-    size_t j = i;
-    while (j < segs.size() && segs[j].fh == f) ++j;
 
-    FacePlan plan;
-    plan.f = f;
-    // node of a point: open addressing over plan.nodes
-    std::vector<int32_t> node_slots;
-    size_t cap = 16;
-    auto node_of = [&](XY p, Arrangement::Vertex_handle v, int32_t ccb_of, bool& fresh) -> int32_t {
-      if (2 * (plan.nodes.size() + 1) > cap || node_slots.empty()) {
-        while (2 * (plan.nodes.size() + 1) > cap) cap <<= 1;
-        node_slots.assign(cap, -1);
-        for (size_t k = 0; k < plan.nodes.size(); ++k) {
-          size_t h = XYHash()({plan.nodes[k].p.x, plan.nodes[k].p.y}) & (cap - 1);
-          while (node_slots[h] >= 0) h = (h + 1) & (cap - 1);
-          node_slots[h] = static_cast<int32_t>(k);
-        }
-      }
-      size_t h = XYHash()({p.x, p.y}) & (cap - 1);
-      for (;; h = (h + 1) & (cap - 1)) {
-        const int32_t k = node_slots[h];
-        if (k < 0) break;
-        if (plan.nodes[k].p.x == p.x && plan.nodes[k].p.y == p.y) return fresh = false, k;
-      }
-      fresh = true;
-      node_slots[h] = static_cast<int32_t>(plan.nodes.size());
-      plan.nodes.push_back({p, v, ccb_of});
-      return node_slots[h];
-    };
-    std::vector<std::array<int32_t, 2>> check;  // boundary edges, then the new segments
-    std::vector<std::vector<int32_t>> cycles;   // the nodes of each boundary cycle, in order
+ private:
+  FacePlan& plan_;
+  std::vector<int32_t> slots_;
+  size_t cap_ = 16;
+};
+
+// Plans the in-place split of one face (the segments segs[i, j), all in
+// face segs[i].fh), step by step; each step returns false with the reason
+// in `why` when the face must go by the sweep.
+class FacePlanner {
+ public:
+  FacePlanner(const Model& m, const std::vector<Model::NewSegment>& segs, size_t i, size_t j, FlatU64Set& pairs)
+      : m_(m), segs_(segs), i_(i), j_(j), pairs_(pairs), index_(plan) {
+    plan.f = segs[i].fh;
+  }
+
+  bool run(double& cost) {
+    if (!walk_boundary()) return false;
+    if (!add_new_segments()) return false;
+    m_.poll();
+    if (const char* w = not_noded(m_, check_, first_new_, plan.nodes)) return why = w, false;
+    m_.poll();
+    find_bridges();
+    order_insertions();
+    return joins_then_closes(cost);
+  }
+
+  FacePlan plan;
+  std::string why;
+
+ private:
+  // The boundary cycles as nodes, and their edges as the first entries of
+  // check_ (the noding check's segments).
+  bool walk_boundary() {
     auto walk = [&](Arrangement::Ccb_halfedge_circulator first, int32_t ccb) {
-      cycles.emplace_back();
+      cycles_.emplace_back();
       auto c = first;
       do {
         XY a;
         if (!exact_double(c->source()->point(), a)) return false;
         bool fresh;
-        cycles.back().push_back(node_of(a, c->source(), ccb, fresh));
+        cycles_.back().push_back(index_.node_of(a, c->source(), ccb, fresh));
       } while (++c != first);
-      const auto& cy = cycles.back();
-      for (size_t k = 0; k < cy.size(); ++k) check.push_back({cy[k], cy[(k + 1) % cy.size()]});
+      const auto& cy = cycles_.back();
+      for (size_t k = 0; k < cy.size(); ++k) check_.push_back({cy[k], cy[(k + 1) % cy.size()]});
       return true;
     };
+    const Arrangement::Face_handle f = plan.f;
     int32_t ccb = 0;
-    if (f->has_outer_ccb() && !walk(f->outer_ccb(), ccb++)) return refuse("a boundary vertex is no double");
+    if (f->has_outer_ccb() && !walk(f->outer_ccb(), ccb++)) return why = "a boundary vertex is no double", false;
     if (!f->has_outer_ccb()) ++ccb;
     for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h)
-      if (!walk(*h, ccb++)) return refuse("a boundary vertex is no double");
-    const size_t first_new = check.size();
+      if (!walk(*h, ccb++)) return why = "a boundary vertex is no double", false;
+    first_new_ = check_.size();
+    return true;
+  }
 
-    // Node pairs already joined: the boundary edges (a new segment along
-    // one is that edge, as the sweep would make it), then the new segments.
+  // The new segments, after the node pairs already joined: the boundary
+  // edges (a new segment along one is that edge, as the sweep would make
+  // it), then the new segments (one given twice counts once).
+  bool add_new_segments() {
     auto pair_key = [](int32_t a, int32_t b) {
       return (uint64_t(uint32_t(std::min(a, b))) << 32) | uint32_t(std::max(a, b));
     };
-    pairs.reset(check.size() + (j - i));
-    for (const auto& e : check) pairs.insert(pair_key(e[0], e[1]));
-    std::vector<EdgeKind> kinds;
-    for (size_t k = i; k < j; ++k) {
-      if (((k - i) & 4095) == 4095) poll();
-      const NewSegment& s = segs[k];
+    pairs_.reset(check_.size() + (j_ - i_));
+    for (const auto& e : check_) pairs_.insert(pair_key(e[0], e[1]));
+    for (size_t k = i_; k < j_; ++k) {
+      if (((k - i_) & 4095) == 4095) m_.poll();
+      const Model::NewSegment& s = segs_[k];
       int32_t end[2];
       for (int e = 0; e < 2; ++e) {
         const Arrangement::Vertex_handle v = e == 0 ? s.va : s.vb;
         XY p;
         if (!exact_double(v != Arrangement::Vertex_handle() ? v->point() : (e == 0 ? s.a : s.b), p))
-          return refuse("a segment end is no double");
+          return why = "a segment end is no double", false;
         bool fresh;
-        end[e] = node_of(p, Arrangement::Vertex_handle(), -1, fresh);
+        end[e] = index_.node_of(p, Arrangement::Vertex_handle(), -1, fresh);
         if (fresh && v != Arrangement::Vertex_handle())
-          return refuse("a segment ends at a vertex off the face's boundary");
+          return why = "a segment ends at a vertex off the face's boundary", false;
       }
       if (end[0] == end[1]) continue;
-      if (!pairs.insert(pair_key(end[0], end[1]))) continue;  // a boundary edge, or a segment twice
-      check.push_back({end[0], end[1]});
-      kinds.push_back(s.kind);
+      if (!pairs_.insert(pair_key(end[0], end[1]))) continue;  // a boundary edge, or a segment twice
+      check_.push_back({end[0], end[1]});
+      kinds_.push_back(s.kind);
     }
-    poll();
-    if (const char* why = not_noded(*this, check, first_new, plan.nodes)) return refuse(why);
-    poll();
+    return true;
+  }
 
-    // Bridges split nothing: the new segments with each boundary cycle
-    // reduced to a cycle through the nodes new segments touch.
-    std::vector<std::array<int32_t, 2>> graph(check.begin() + first_new, check.end());
-    const size_t n_new = graph.size();
+  // Bridges split nothing: found among the new segments with each boundary
+  // cycle reduced to a cycle through the nodes new segments touch.
+  void find_bridges() {
+    graph_.assign(check_.begin() + static_cast<std::ptrdiff_t>(first_new_), check_.end());
+    n_new_ = graph_.size();
     std::vector<bool> touched(plan.nodes.size(), false);
-    for (const auto& e : graph) touched[e[0]] = touched[e[1]] = true;
-    for (const auto& cy : cycles) {
+    for (const auto& e : graph_) touched[e[0]] = touched[e[1]] = true;
+    for (const auto& cy : cycles_) {
       std::vector<int32_t> on;
       for (int32_t v : cy)
         if (touched[v] && (on.empty() || on.back() != v)) on.push_back(v);
       if (on.size() >= 2 && on.front() == on.back()) on.pop_back();
-      for (size_t k = 0; on.size() >= 2 && k < on.size(); ++k) graph.push_back({on[k], on[(k + 1) % on.size()]});
+      for (size_t k = 0; on.size() >= 2 && k < on.size(); ++k) graph_.push_back({on[k], on[(k + 1) % on.size()]});
     }
-    const std::vector<bool> bridge = bridges(plan.nodes.size(), graph);
-    poll();
+    bridge_ = bridges(plan.nodes.size(), graph_);
+    m_.poll();
+  }
 
-    // Insertion order: first the components that touch no boundary (while
-    // the face is still whole: they go in as holes of it), then outwards
-    // from the outer boundary, then from the inner ones.
-    graph.resize(n_new);  // the new segments only; bridges left out
-    std::vector<bool> skip(bridge.begin(), bridge.begin() + n_new);
-    for (size_t e = 0; e < n_new; ++e) plan.stubs += bridge[e] ? 1 : 0;
-    const Csr adj(plan.nodes.size(), graph, &skip);
-    std::vector<bool> reached(plan.nodes.size(), false), used(n_new, false);
+  // Insertion order: first the components that touch no boundary (while
+  // the face is still whole: they go in as holes of it), then outwards
+  // from the outer boundary, then from the inner ones.
+  void order_insertions() {
+    graph_.resize(n_new_);  // the new segments only; bridges left out
+    std::vector<bool> skip(bridge_.begin(), bridge_.begin() + static_cast<std::ptrdiff_t>(n_new_));
+    for (size_t e = 0; e < n_new_; ++e) plan.stubs += bridge_[e] ? 1 : 0;
+    const Csr adj(plan.nodes.size(), graph_, &skip);
+    std::vector<bool> reached(plan.nodes.size(), false), used(n_new_, false);
     auto bfs = [&](std::vector<int32_t> queue) {
       for (size_t q = 0; q < queue.size(); ++q) {
-        if ((q & 4095) == 4095) poll();
+        if ((q & 4095) == 4095) m_.poll();
         for (size_t k = adj.begin(queue[q]); k < adj.end(queue[q]); ++k) {
           const auto [w, e] = adj.to[k];
           if (used[e]) continue;
           used[e] = true;
-          plan.edges.push_back({queue[q], w, kinds[e]});
+          plan.edges.push_back({queue[q], w, kinds_[e]});
           if (!reached[w]) reached[w] = true, queue.push_back(w);
         }
       }
@@ -555,7 +563,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
       std::vector<int32_t> stack;
       int32_t nc = 0;
       for (size_t v = 0; v < plan.nodes.size(); ++v) {
-        if ((v & 4095) == 4095) poll();
+        if ((v & 4095) == 4095) m_.poll();
         if (comp[v] >= 0 || adj.empty(static_cast<int32_t>(v))) continue;
         bool touches = false;
         std::vector<int32_t> members;
@@ -575,57 +583,170 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
         const int32_t a = members.front();
         const auto [b, e] = adj.to[adj.begin(a)];
         used[e] = true;
-        plan.edges.push_back({a, b, kinds[e]});
+        plan.edges.push_back({a, b, kinds_[e]});
         reached[a] = reached[b] = true;
         bfs({a, b});
       }
     }
     for (int pass = 0; pass < 2; ++pass) {
       std::vector<int32_t> start;
-      for (const auto& cy : cycles)
+      for (const auto& cy : cycles_)
         for (int32_t v : cy)
           if ((pass == 0) == (plan.nodes[v].ccb == 0) && !reached[v] && !adj.empty(v))
             reached[v] = true, start.push_back(v);
       bfs(std::move(start));
     }
-    for (size_t e = 0; e < n_new; ++e)
-      if (!bridge[e] && !used[e]) throw std::logic_error("S2.5 in place: a segment was not ordered");
-    // First the segments that join two pieces (a new point, or another
-    // boundary cycle: a hole becomes part of the outer boundary), then the
-    // ones that close a cycle and split the face. A split moves every hole
-    // the face still has into whichever part contains it, at a cost of the
-    // part's boundary per hole: on a road face with thousands of blocks as
-    // holes that made splitting quadratic; joined first, few holes remain.
-    {
-      std::vector<int32_t> uf(plan.nodes.size());
-      std::iota(uf.begin(), uf.end(), 0);
-      auto find = [&](int32_t x) {
-        while (uf[x] != x) x = uf[x] = uf[uf[x]];
-        return x;
-      };
-      for (const auto& cy : cycles)
-        for (int32_t v : cy) uf[find(v)] = find(cy.front());
-      std::vector<FacePlan::Edge> joins, closes;
-      for (const FacePlan::Edge& e : plan.edges) {
-        const int32_t a = find(e.u), b = find(e.w);
-        if (a != b)
-          uf[a] = b, joins.push_back(e);
-        else
-          closes.push_back(e);
-      }
-      // Each split walks the boundary of one of its two parts (CGAL picks
-      // it by direction, not by size): many splits of a long boundary, as on
-      // Cambridge's road faces (thousands of holes, 15,000 parts), are
-      // quadratic; the sweep is the faster way there.
-      const double cost = double(closes.size()) * double(check.size());
-      max_cost = std::max(max_cost, cost);
-      if (cost > kMaxSplitCost)
-        return refuse(std::to_string(closes.size()) + " splits of a face of " + std::to_string(check.size()) +
-                      " edges");
-      plan.edges = std::move(joins);
-      plan.edges.insert(plan.edges.end(), closes.begin(), closes.end());
+    for (size_t e = 0; e < n_new_; ++e)
+      if (!bridge_[e] && !used[e]) throw std::logic_error("S2.5 in place: a segment was not ordered");
+  }
+
+  // First the segments that join two pieces (a new point, or another
+  // boundary cycle: a hole becomes part of the outer boundary), then the
+  // ones that close a cycle and split the face. A split moves every hole
+  // the face still has into whichever part contains it, at a cost of the
+  // part's boundary per hole: on a road face with thousands of blocks as
+  // holes that made splitting quadratic; joined first, few holes remain.
+  bool joins_then_closes(double& cost) {
+    // splits times edges of a face above which the sweep is used (Cambridge's
+    // largest road face: ~1e8; the generated towns' at most ~1e6)
+    constexpr double kMaxSplitCost = 2e7;
+    std::vector<int32_t> uf(plan.nodes.size());
+    std::iota(uf.begin(), uf.end(), 0);
+    auto find = [&](int32_t x) {
+      while (uf[x] != x) x = uf[x] = uf[uf[x]];
+      return x;
+    };
+    for (const auto& cy : cycles_)
+      for (int32_t v : cy) uf[find(v)] = find(cy.front());
+    std::vector<FacePlan::Edge> joins, closes;
+    for (const FacePlan::Edge& e : plan.edges) {
+      const int32_t a = find(e.u), b = find(e.w);
+      if (a != b)
+        uf[a] = b, joins.push_back(e);
+      else
+        closes.push_back(e);
     }
-    plans.push_back(std::move(plan));
+    // Each split walks the boundary of one of its two parts (CGAL picks it
+    // by direction, not by size): many splits of a long boundary, as on
+    // Cambridge's road faces (thousands of holes, 15,000 parts), are
+    // quadratic; the sweep is the faster way there.
+    cost = double(closes.size()) * double(check_.size());
+    if (cost > kMaxSplitCost)
+      return why = std::to_string(closes.size()) + " splits of a face of " + std::to_string(check_.size()) + " edges",
+             false;
+    plan.edges = std::move(joins);
+    plan.edges.insert(plan.edges.end(), closes.begin(), closes.end());
+    return true;
+  }
+
+  const Model& m_;
+  const std::vector<Model::NewSegment>& segs_;
+  const size_t i_, j_;
+  FlatU64Set& pairs_;
+  NodeIndex index_;
+  std::vector<std::array<int32_t, 2>> check_;  // boundary edges, then the new segments
+  size_t first_new_ = 0;
+  std::vector<std::vector<int32_t>> cycles_;  // the nodes of each boundary cycle, in order
+  std::vector<EdgeKind> kinds_;               // of the new segments in check_
+  std::vector<std::array<int32_t, 2>> graph_;
+  size_t n_new_ = 0;
+  std::vector<bool> bridge_;
+};
+
+}  // namespace
+
+// Inserts one planned face's segments at their vertices; a segment that
+// closes a cycle splits the face, and the new part gets a copy of the
+// FaceInfo of the face it is part of.
+void Model::insert_plan(FacePlan& plan, SplitOutcome& out, size_t& done) {
+  std::vector<Point> points(plan.nodes.size());
+  std::vector<bool> made(plan.nodes.size(), false);
+  for (size_t k = 0; k < plan.nodes.size(); ++k) {
+    if (plan.nodes[k].v != Arrangement::Vertex_handle()) {
+      points[k] = plan.nodes[k].v->point();
+      made[k] = true;
+    } else {
+      points[k] = Point(plan.nodes[k].p.x, plan.nodes[k].p.y);
+    }
+  }
+  auto left_of = [&](int32_t a, int32_t b) {
+    const XY &p = plan.nodes[a].p, &q = plan.nodes[b].p;
+    return p.x < q.x || (p.x == q.x && p.y < q.y);
+  };
+  for (const FacePlan::Edge& e : plan.edges) {
+    if ((++done & 1023) == 0) poll();
+    const Segment seg(points[e.u], points[e.w]);
+    Arrangement::Halfedge_handle h;
+    if (!made[e.u] && !made[e.w]) {
+      h = arr.insert_in_face_interior(seg, plan.f);  // directed left to right
+      const bool u_left = left_of(e.u, e.w);
+      plan.nodes[e.u].v = u_left ? h->source() : h->target();
+      plan.nodes[e.w].v = u_left ? h->target() : h->source();
+      made[e.u] = made[e.w] = true;
+    } else if (made[e.u] != made[e.w]) {
+      const int32_t from = made[e.u] ? e.u : e.w, to = made[e.u] ? e.w : e.u;
+      h = left_of(from, to) ? arr.insert_from_left_vertex(seg, plan.nodes[from].v)
+                            : arr.insert_from_right_vertex(seg, plan.nodes[from].v);
+      plan.nodes[to].v = h->target();
+      made[to] = true;
+    } else {
+      h = arr.insert_at_vertices(seg, plan.nodes[e.u].v, plan.nodes[e.w].v);
+      const Arrangement::Face_handle fa = h->face(), fb = h->twin()->face();
+      if (fa != fb) {
+        const bool a_new = fa->data().info < 0, b_new = fb->data().info < 0;
+        if (a_new == b_new) throw std::logic_error("S2.5 in place: cannot tell the new face of a split");
+        const Arrangement::Face_handle nf = a_new ? fa : fb, of = a_new ? fb : fa;
+        const int32_t src = out.part_of[of->data().info];
+        nf->data().info = static_cast<int32_t>(faces.size());
+        faces.push_back(faces[src]);
+        out.part_of.push_back(src);
+      }
+    }
+    h->data().kind = h->twin()->data().kind = e.kind;
+  }
+  out.stubs += plan.stubs;
+}
+
+bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out) {
+  out = SplitOutcome{};
+  Stopwatch sw;
+  // Only on an arrangement whose every vertex is a pair of doubles: with a
+  // constructed crossing point anywhere (M1 noded crossings) the sweep is
+  // used, which rebuilds and traces everything exactly.
+  {
+    size_t k = 0;
+    XY p;
+    for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
+      if ((++k & 4095) == 0) poll();
+      if (!exact_double(v->point(), p)) {
+        out.refused = "the arrangement has constructed crossing points";
+        return false;
+      }
+    }
+  }
+  // Every face is planned before anything changes: a refusal leaves the
+  // arrangement untouched.
+  std::vector<FacePlan> plans;
+  std::unordered_set<const void*> seen_faces;
+  FlatU64Set pairs;
+  double max_cost = 0;
+  for (size_t i = 0; i < segs.size();) {
+    poll();
+    const Arrangement::Face_handle f = segs[i].fh;
+    auto refuse = [&](const std::string& why) {
+      out.refused = "face " + std::to_string(segs[i].face) + ": " + why;
+      return false;
+    };
+    if (f == Arrangement::Face_handle() || f->is_unbounded()) return refuse("no face given");
+    if (!seen_faces.insert(&*f).second) return refuse("segments not grouped by face");
+    size_t j = i;
+    while (j < segs.size() && segs[j].fh == f) ++j;
+    FacePlanner planner(*this, segs, i, j, pairs);
+    double cost = 0;
+    const bool ok = planner.run(cost);
+    max_cost = std::max(max_cost, cost);
+    if (!ok) return refuse(planner.why);
+    plans.push_back(std::move(planner.plan));
     i = j;
   }
 
@@ -636,52 +757,7 @@ bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutco
   size_t done = 0;
   for (FacePlan& plan : plans) {
     poll();
-    std::vector<Point> points(plan.nodes.size());
-    std::vector<bool> made(plan.nodes.size(), false);
-    for (size_t k = 0; k < plan.nodes.size(); ++k) {
-      if (plan.nodes[k].v != Arrangement::Vertex_handle()) {
-        points[k] = plan.nodes[k].v->point();
-        made[k] = true;
-      } else {
-        points[k] = Point(plan.nodes[k].p.x, plan.nodes[k].p.y);
-      }
-    }
-    auto left_of = [&](int32_t a, int32_t b) {
-      const XY &p = plan.nodes[a].p, &q = plan.nodes[b].p;
-      return p.x < q.x || (p.x == q.x && p.y < q.y);
-    };
-    for (const FacePlan::Edge& e : plan.edges) {
-      if ((++done & 1023) == 0) poll();
-      const Segment seg(points[e.u], points[e.w]);
-      Arrangement::Halfedge_handle h;
-      if (!made[e.u] && !made[e.w]) {
-        h = arr.insert_in_face_interior(seg, plan.f);  // directed left to right
-        const bool u_left = left_of(e.u, e.w);
-        plan.nodes[e.u].v = u_left ? h->source() : h->target();
-        plan.nodes[e.w].v = u_left ? h->target() : h->source();
-        made[e.u] = made[e.w] = true;
-      } else if (made[e.u] != made[e.w]) {
-        const int32_t from = made[e.u] ? e.u : e.w, to = made[e.u] ? e.w : e.u;
-        h = left_of(from, to) ? arr.insert_from_left_vertex(seg, plan.nodes[from].v)
-                              : arr.insert_from_right_vertex(seg, plan.nodes[from].v);
-        plan.nodes[to].v = h->target();
-        made[to] = true;
-      } else {
-        h = arr.insert_at_vertices(seg, plan.nodes[e.u].v, plan.nodes[e.w].v);
-        const Arrangement::Face_handle fa = h->face(), fb = h->twin()->face();
-        if (fa != fb) {
-          const bool a_new = fa->data().info < 0, b_new = fb->data().info < 0;
-          if (a_new == b_new) throw std::logic_error("S2.5 in place: cannot tell the new face of a split");
-          const Arrangement::Face_handle nf = a_new ? fa : fb, of = a_new ? fb : fa;
-          const int32_t src = out.part_of[of->data().info];
-          nf->data().info = static_cast<int32_t>(faces.size());
-          faces.push_back(faces[src]);
-          out.part_of.push_back(src);
-        }
-      }
-      h->data().kind = h->twin()->data().kind = e.kind;
-    }
-    out.stubs += plan.stubs;
+    insert_plan(plan, out, done);
   }
   stat("S25_max_split_cost", max_cost);
   stat("seconds_S25_check", t_plan);

@@ -35,19 +35,19 @@ void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_tri
                     errhint("0 turns the false 2-triangle filter off.")));
   junctions = text_to_cstring(PG_GETARG_TEXT_PP(first + 2));
   if (strcmp(junctions, "jones") == 0)
-    o->junctions = 1;
+    o->junctions = PPC_JUNCTIONS_JONES;
   else if (strcmp(junctions, "delucia-black") == 0)
-    o->junctions = 0;
+    o->junctions = PPC_JUNCTIONS_DELUCIA_BLACK;
   else
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: unknown junctions rule \"%s\"", junctions),
                     errhint("Use 'jones' or 'delucia-black'.")));
   branches = text_to_cstring(PG_GETARG_TEXT_PP(first + 3));
   if (strcmp(branches, "closest") == 0)
-    o->branches = 2;
+    o->branches = PPC_BRANCHES_CLOSEST;
   else if (strcmp(branches, "shortest-edge") == 0)
-    o->branches = 1;
+    o->branches = PPC_BRANCHES_SHORTEST_EDGE;
   else if (strcmp(branches, "none") == 0)
-    o->branches = 0;
+    o->branches = PPC_BRANCHES_NONE;
   else
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: unknown branches rule \"%s\"", branches),
                     errhint("Use 'closest', 'shortest-edge' or 'none'.")));

@@ -346,8 +346,9 @@ inline Case decode(const uint8_t* data, size_t size) {
   c.skeletonize = c.mode <= 2;
   c.faces_only = c.mode == 3 && (b0 & 0x40);
   c.check_order = (b0 & 0x80) != 0;
-  c.opt.junctions = (b0 & 4) ? 0 : 1;
-  static const int branches[4] = {2, 1, 0, 2};
+  c.opt.junctions = (b0 & 4) ? PPC_JUNCTIONS_DELUCIA_BLACK : PPC_JUNCTIONS_JONES;
+  static const ppc_branches branches[4] = {PPC_BRANCHES_CLOSEST, PPC_BRANCHES_SHORTEST_EDGE, PPC_BRANCHES_NONE,
+                                           PPC_BRANCHES_CLOSEST};
   c.opt.branches = branches[(b0 >> 3) & 3];
   // ppc_build_map(two_phase => true) branches at postcode boundaries only
   c.opt.branches_at_postcode_boundaries_only = ((b0 & 0x20) || c.two_phase) ? 1 : 0;
@@ -618,32 +619,33 @@ inline Run run_case(const Case& c, bool reversed) {
       return finish();
   }
 
-  // ---- the steps, in the order of src/pg ----
-  if (!ok(ppc_run_load(ctx), "ppc_run_load")) return finish();
-  if (c.split_multi && !ok(ppc_run_split_multi(ctx), "ppc_run_split_multi")) return finish();
+  // ---- the steps, as src/pg runs them (src/core/pipeline.cpp) ----
+  ppc_pipeline pl;
+  ppc_pipeline_init(&pl, c.faces_only ? PPC_UNTIL_FACES : c.mode == 2 ? PPC_UNTIL_SKELETON : PPC_UNTIL_MAP);
+  pl.skeletonize = c.skeletonize;
+  pl.two_phase = c.two_phase;
+  pl.split_multi = c.split_multi;
+  pl.skeleton = c.opt;
   const int32_t srid = ppc_ctx_srid(ctx);
   double m1_faces = -1;
-  for (size_t i = 0; i < ppc_stat_count(ctx); ++i) {
-    const char* name;
-    double val;
-    ppc_stat_get(ctx, i, &name, &val);
-    if (std::strcmp(name, "faces") == 0) m1_faces = val;
+  for (int more = 1; more;) {
+    const char* step = nullptr;
+    const int rc = ppc_pipeline_step(ctx, &pl, &more, &step);
+    if (!ok(rc, step ? step : "ppc_pipeline_step")) return finish();
+    if (step && std::strcmp(step, "M1 load") == 0) {
+      for (size_t i = 0; i < ppc_stat_count(ctx); ++i) {
+        const char* name;
+        double val;
+        ppc_stat_get(ctx, i, &name, &val);
+        if (std::strcmp(name, "faces") == 0) m1_faces = val;
+      }
+      if (m1_faces < 0) {
+        v = "M1 reported no face count";
+        return finish();
+      }
+    }
   }
-  if (m1_faces < 0) {
-    v = "M1 reported no face count";
-    return finish();
-  }
-  if (!c.faces_only) {
-    if (c.two_phase && !ok(ppc_run_assign_phase1(ctx), "ppc_run_assign_phase1")) return finish();
-    if (c.skeletonize && !ok(ppc_run_skeletonize(ctx, &c.opt), "ppc_run_skeletonize")) return finish();
-    if (c.mode != 2 && !ok(ppc_run_assign(ctx), "ppc_run_assign")) return finish();
-  }
-  if (!ok(ppc_prepare_faces(ctx), "ppc_prepare_faces")) return finish();
-  const bool map = c.mode != 2 && !c.faces_only;
-  if (map) {
-    if (!ok(ppc_prepare_edges(ctx), "ppc_prepare_edges")) return finish();
-    if (!ok(ppc_run_merge(ctx), "ppc_run_merge")) return finish();
-  }
+  const bool map = pl.until == PPC_UNTIL_MAP;
   run.complete = true;
   std::string& d = run.dump;
   ppc::WkbGeometry g;

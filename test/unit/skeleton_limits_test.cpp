@@ -83,8 +83,8 @@ ppc_ctx* octagon(double side, Alarm* alarm) {
 ppc_skeleton_options options(double spacing) {
   ppc_skeleton_options o{};
   o.steiner_spacing = spacing;
-  o.junctions = 1;
-  o.branches = 2;
+  o.junctions = PPC_JUNCTIONS_JONES;
+  o.branches = PPC_BRANCHES_CLOSEST;
   o.no_rows = 1;
   return o;
 }
