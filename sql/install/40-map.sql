@@ -222,8 +222,9 @@ COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, na
                                   float8, float8, text, text, boolean, boolean, boolean, boolean) IS
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
 
--- Drops a stored map of the caller's (true: it existed).
-CREATE FUNCTION ppc_drop_map(map_name text) RETURNS boolean
+-- Drops a stored map of the caller's (true: it existed). A map that does
+-- not exist is an error, as for DROP TABLE; with if_exists, false.
+CREATE FUNCTION ppc_drop_map(map_name text, if_exists boolean DEFAULT false) RETURNS boolean
 AS 'MODULE_PATHNAME', 'ppc_drop_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- ---- reverse geocoding ----

@@ -89,8 +89,8 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
     m.stat("assign_phase1_rounds", st.rounds);
     m.stat("faces_assigned_phase1", double(st.assigned));
     m.stat("seconds_M3_phase1", t1);
-    m.note("M3 assign, phase 1 (up to infrastructure): " + std::to_string(st.assigned) + " faces got a postcode in " +
-           std::to_string(st.rounds) + " rounds" + m.secs(t1));
+    m.note("M3 assign, phase 1 (up to infrastructure): " + count_of(st.assigned, "face", "faces") +
+           " got a postcode in " + count_of(st.rounds, "round", "rounds") + m.secs(t1));
     return st;
   }
   // by M1 face (the id the anomaly shows), not by index: parts of a split
@@ -108,9 +108,9 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
   m.stat("faces_unassigned", double(st.unassigned));
   m.stat("assign_ties", double(st.ties));
   m.stat("seconds_M3", t);
-  m.note("M3 assign: " + std::to_string(st.assigned) + " faces got a postcode in " + std::to_string(st.rounds) +
-         " rounds (" + std::to_string(st.ties) + " ties), " + std::to_string(st.unassigned) + " faces unassignable" +
-         m.secs(t));
+  m.note("M3 assign: " + count_of(st.assigned, "face", "faces") + " got a postcode in " +
+         count_of(st.rounds, "round", "rounds") + " (" + count_of(st.ties, "tie", "ties") + "), " +
+         count_of(st.unassigned, "face", "faces") + " unassignable" + m.secs(t));
   return st;
 }
 

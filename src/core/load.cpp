@@ -342,12 +342,14 @@ void Loader::report(const LoadCounts& c, double t_l1, double t_all) {
   m.stat("faces_without_parcel", double(c.no_parcel));
   m.stat("seconds_L1", t_l1);
   m.stat("seconds_L2", t_all - t_l1);
-  m.note("M1 load: " + fmt_count(c.segments) + " segments (" + fmt_count(c.duplicates) + " duplicates, " +
-         fmt_count(c.crossings) + " crossings noded, " + fmt_count(c.dangling) + " dangling edges removed) -> " +
-         fmt_count(m.faces.size()) + " faces" + m.secs(t_l1) + "; " + fmt_count(c.located) + " of " +
-         fmt_count(m.parcels.size()) + " parcels located (" + fmt_count(c.outside) + " outside, " +
+  m.note("M1 load: " + count_of(c.segments, "segment", "segments") + " (" +
+         count_of(c.duplicates, "duplicate", "duplicates") + ", " +
+         count_of(c.crossings, "crossing", "crossings") + " noded, " +
+         count_of(c.dangling, "dangling edge", "dangling edges") + " removed) -> " +
+         count_of(m.faces.size(), "face", "faces") + m.secs(t_l1) + "; " + fmt_count(c.located) + " of " +
+         count_of(m.parcels.size(), "parcel", "parcels") + " located (" + fmt_count(c.outside) + " outside, " +
          fmt_count(c.on_boundary) + " on a boundary, " + fmt_count(c.shared) + " sharing a face; " +
-         fmt_count(c.no_parcel) + " faces without parcel)" + m.secs(t_all - t_l1));
+         count_of(c.no_parcel, "face", "faces") + " without parcel)" + m.secs(t_all - t_l1));
 }
 
 void Loader::build() {

@@ -254,8 +254,8 @@ class Merger {
     m_.stat("seconds_M4", t);
     char q[32];
     std::snprintf(q, sizeof q, "%.4f", res_.map_q);
-    m_.note("M4 merge: " + std::to_string(res_.edges_removed) + " edges removed -> " +
-            std::to_string(res_.regions.size()) + " regions (" + std::to_string(multi) +
+    m_.note("M4 merge: " + count_of(res_.edges_removed, "edge", "edges") + " removed -> " +
+            count_of(res_.regions.size(), "region", "regions") + " (" + std::to_string(multi) +
             " with several parts), map Q = " + q + m_.secs(t));
   }
 

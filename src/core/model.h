@@ -253,6 +253,11 @@ class Model {
   mutable std::chrono::steady_clock::duration max_poll_gap_{};
 };
 
+// "1 face", "2 faces": a count and its noun, for the progress lines.
+inline std::string count_of(size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 // Wall-clock seconds since construction.
 class Stopwatch {
  public:

@@ -754,11 +754,13 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   m.stat("split_in_place", in_place ? 1 : 0);
   m.stat("seconds_S2", t_skel);
   m.stat("seconds_S25", t_all - t_skel);
-  m.note("M2 skeletonize: " + std::to_string(infra.size()) + " infrastructure faces, " + std::to_string(triangles) +
-         " triangles (" + std::to_string(counts[0]) + " 0-, " + std::to_string(counts[1]) + " 1-, " +
-         std::to_string(counts[2]) + " 2-triangles, " + std::to_string(false2) + " false 2-triangles ignored), " +
-         std::to_string(n_segments) + " skeleton segments incl. " + std::to_string(branches) + " branches" +
-         m.secs(t_skel) + "; split into " + std::to_string(parts) + " parts" +
+  m.note("M2 skeletonize: " + count_of(infra.size(), "infrastructure face", "infrastructure faces") + ", " +
+         count_of(triangles, "triangle", "triangles") + " (" + std::to_string(counts[0]) + " 0-, " +
+         std::to_string(counts[1]) + " 1-, " + std::to_string(counts[2]) + " 2-triangles, " +
+         count_of(false2, "false 2-triangle", "false 2-triangles") + " ignored), " +
+         count_of(n_segments, "skeleton segment", "skeleton segments") + " incl. " +
+         count_of(branches, "branch", "branches") + m.secs(t_skel) + "; split into " +
+         count_of(parts, "part", "parts") +
          (in_place ? " in place" : " by a sweep" + (refused.empty() ? "" : " (" + refused + ")")) +
          m.secs(t_all - t_skel));
   return res;

@@ -362,8 +362,8 @@ SplitResult split_multi_postcode_faces(Model& m) {
   m.stat("split_cuts", double(res.cuts));
   m.stat("split_failed", double(res.failed));
   m.stat("seconds_split", t_all);
-  m.note("split: " + std::to_string(res.faces) + " faces with several postcodes split into " +
-         std::to_string(res.parts) + " parts by " + std::to_string(res.cuts) + " cut segments (" +
+  m.note("split: " + count_of(res.faces, "face", "faces") + " with several postcodes split into " +
+         count_of(res.parts, "part", "parts") + " by " + count_of(res.cuts, "cut segment", "cut segments") + " (" +
          std::to_string(res.failed) + " left whole)" + m.secs(t_plan) + "; rebuilt" + m.secs(t_all - t_plan));
   return res;
 }

@@ -479,14 +479,11 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   INSTR_TIME_SET_CURRENT(t_now);
   INSTR_TIME_SUBTRACT(t_now, t0);
   seconds_store = INSTR_TIME_GET_DOUBLE(t_now) - seconds_build;
-  if (ppc_report_timings)
-    ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " faces, " UINT64_FORMAT " edges, " UINT64_FORMAT
-                            " regions, " UINT64_FORMAT " anomalies (%.2f s)",
-                            map_name, counts[0], counts[1], counts[2], counts[3], seconds_store)));
-  else
-    ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " faces, " UINT64_FORMAT " edges, " UINT64_FORMAT
-                            " regions, " UINT64_FORMAT " anomalies",
-                            map_name, counts[0], counts[1], counts[2], counts[3])));
+  ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " face%s, " UINT64_FORMAT " edge%s, " UINT64_FORMAT
+                          " region%s, " UINT64_FORMAT " anomal%s%s",
+                          map_name, counts[0], counts[0] == 1 ? "" : "s", counts[1], counts[1] == 1 ? "" : "s",
+                          counts[2], counts[2] == 1 ? "" : "s", counts[3], counts[3] == 1 ? "y" : "ies",
+                          ppc_report_timings ? psprintf(" (%.2f s)", seconds_store) : "")));
   return_regions(rsinfo, map_name);
   SPI_finish();
   return (Datum)0;

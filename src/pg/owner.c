@@ -195,18 +195,29 @@ static void delete_map(const char *map_name) {
   PG_END_TRY();
 }
 
-/* ppc_drop_map(map_name): true when the map existed and is gone. */
+/* ppc_drop_map(map_name, if_exists): true when the map existed and is
+ * gone; a map that does not exist is an error, as for DROP TABLE, or false
+ * with if_exists. */
 Datum ppc_drop_map(PG_FUNCTION_ARGS) {
   char *map_name;
-  bool existed;
+  bool existed, if_exists;
   if (PG_ARGISNULL(0))
     ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: map_name must not be NULL")));
+  if (PG_ARGISNULL(1))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: if_exists must not be NULL")));
   map_name = text_to_cstring(PG_GETARG_TEXT_PP(0));
-  if (strlen(map_name) > PPC_MAX_MAP_NAME) PG_RETURN_BOOL(false); /* no map has such a name */
-  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  existed = ppc_map_claim(map_name);
-  if (existed) delete_map(map_name);
-  SPI_finish();
+  if_exists = PG_GETARG_BOOL(1);
+  existed = false;
+  if (strlen(map_name) <= PPC_MAX_MAP_NAME) { /* longer: no map has such a name */
+    if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+    existed = ppc_map_claim(map_name);
+    if (existed) delete_map(map_name);
+    SPI_finish();
+  }
+  if (!existed && !if_exists)
+    ereport(ERROR, (errcode(ERRCODE_UNDEFINED_OBJECT), errmsg("ppc: there is no map \"%s\"", map_name),
+                    errhint("ppc_drop_map(map_name, if_exists => true) drops a map only if it exists; stored maps "
+                            "are in ppc.maps.")));
   PG_RETURN_BOOL(existed);
 }
 

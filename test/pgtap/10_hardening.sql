@@ -2,7 +2,7 @@
 -- change another's maps or answers, degenerate builds keep the old map,
 -- arguments at their extremes get clear errors before any work.
 BEGIN;
-SELECT plan(43);
+SELECT plan(44);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 CREATE SCHEMA t_h;
@@ -158,7 +158,9 @@ SELECT throws_ok(format($$SELECT * FROM _ppc_store_map(%L, 28992, '', '', '{}', 
                  '42622', NULL, 'also for the internal store');
 SELECT throws_ok(format($$SELECT count(*) FROM ppc_voronoi_map('public.small_parcels', NULL, %L)$$, repeat('m', 300)),
                  '42622', NULL, 'and for a Voronoi map');
-SELECT is(ppc_drop_map(repeat('m', 300)), false, 'no map has such a name to drop');
+SELECT is(ppc_drop_map(repeat('m', 300), if_exists => true), false, 'no map has such a name to drop');
+SELECT throws_ok($$SELECT ppc_drop_map('no such map')$$, '42704', 'ppc: there is no map "no such map"',
+                 'dropping a map that does not exist: an error, as for DROP TABLE');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'x', snap => 1e-300)$$,
                  '22023', NULL, 'snap 1e-300');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'x', snap => 1e300)$$,

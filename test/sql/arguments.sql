@@ -49,7 +49,7 @@ FROM fn WHERE f = 'ppc_skeletonize' AND arg <> 'with_triangles';
 INSERT INTO fn VALUES
   ('ppc_build_map', 3, 'map_name', 'new_map', '''args'''), ('ppc_build_map', 17, 'skeletonize', 'flag', 'true'),
   ('ppc_build_map', 18, 'two_phase', 'flag', 'false'), ('ppc_build_map', 19, 'split_multi', 'flag', 'false'),
-  ('ppc_drop_map', 1, 'map_name', 'map', '''no map of this name'''),
+  ('ppc_drop_map', 1, 'map_name', 'map', '''no map of this name'''), ('ppc_drop_map', 2, 'if_exists', 'flag', 'true'),
   ('ppc_locate', 1, 'point', 'point', '''SRID=28992;POINT(15 10)''::geometry'), ('ppc_locate', 2, 'map_name', 'map', '''args'''),
   ('ppc_postcode', 1, 'point', 'point', '''SRID=28992;POINT(15 10)''::geometry'), ('ppc_postcode', 2, 'map_name', 'map', '''args'''),
   ('ppc_locate_many', 1, 'points', 'points', 'ARRAY[''SRID=28992;POINT(15 10)''::geometry]'),

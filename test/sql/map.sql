@@ -58,7 +58,8 @@ SELECT postcode, n_regions, round(ST_Area(geom)::numeric, 1) AS area FROM ppc_co
 -- Rebuilding under the same name replaces the map; dropping removes it.
 SELECT count(*) FROM ppc_build_map('edges', 'parcels', 'demo', skeletonize => false);
 SELECT count(*) AS maps FROM ppc.map WHERE name = 'demo';
-SELECT ppc_drop_map('demo'), ppc_drop_map('demo');
+SELECT ppc_drop_map('demo'), ppc_drop_map('demo', if_exists => true);
+SELECT ppc_drop_map('demo');
 SELECT count(*) AS faces_left FROM ppc.map_face WHERE map = 'demo';
 
 -- The rows of a build are read only by ppc_build_map itself (as the
