@@ -25,8 +25,13 @@ mkdir -p "$build"
 if ! cmake -S test/fuzz -B "$build" -DCMAKE_CXX_COMPILER=clang++ "${gen[@]}" >"$build/configure.log" 2>&1; then
   cat "$build/configure.log"; echo "fuzz: configuring $build failed" >&2; exit 1
 fi
+# the compiler's progress as it goes ("fuzz: [3/21] Building ..."), the
+# whole output in build.log
+echo "fuzz: building $build (clang, ASan + UBSan + libFuzzer)"
 # shellcheck disable=SC2086
-if ! cmake --build "$build" -j "${FUZZ_JOBS:-2}" --target $targets >"$build/build.log" 2>&1; then
+cmake --build "$build" -j "${FUZZ_JOBS:-2}" --target $targets 2>&1 | tee "$build/build.log" |
+  grep --line-buffered -E '^\[ *[0-9]+(/[0-9]+|%)\] (Building|Linking)' | sed -u 's/^/fuzz: /'
+if [ "${PIPESTATUS[0]}" -ne 0 ]; then
   tail -n 60 "$build/build.log"; echo "fuzz: building $build failed" >&2; exit 1
 fi
 

@@ -72,9 +72,13 @@ reliability "two sessions on one map name" test/reliability/concurrent.sh ppc_re
 
 # ---- 5. fuzzing (libFuzzer, bounded time) ----
 echo "== fuzz (${PPC_FUZZ_SECONDS:-30} s per target; building build-fuzz/ with clang first: a few minutes on a clean clone)"
-fout=$(scripts/fuzz.sh "${PPC_FUZZ_SECONDS:-30}" 2>&1)
+scripts/fuzz.sh "${PPC_FUZZ_SECONDS:-30}" >"$tmp/fuzz.log" 2>&1 &
+fpid=$!
+tail -n +1 -f "$tmp/fuzz.log" --pid=$fpid | grep --line-buffered -E '^fuzz'
+wait $fpid
 frc=$?
-echo "$fout" | grep -E '^fuzz ' || echo "$fout" | tail -20
+fout=$(cat "$tmp/fuzz.log")
+[ "$frc" -eq 0 ] || echo "$fout" | tail -20
 fp=$(echo "$fout" | grep -E '^fuzz [a-z_]+: ' | grep -cE ' 0 crashes' || true)
 ff=$(echo "$fout" | grep -E '^fuzz [a-z_]+: ' | grep -cvE ' 0 crashes' || true)
 if [ "$frc" -ne 0 ] && [ "$ff" -eq 0 ]; then ff=1; fi
