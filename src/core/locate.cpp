@@ -143,18 +143,30 @@ int32_t RegionLocator::region_of(int32_t v) const {
   return region_[static_cast<size_t>(-int64_t(v) - 2)];
 }
 
+void RegionLocator::tick(uint64_t w) {
+  poll_work_ += w;
+  if (poll_work_ >= kPollWork) {
+    poll_work_ = 0;
+    if (poll_ && *poll_) (*poll_)();
+  }
+}
+
 void RegionLocator::build(const std::function<void()>& poll, uint64_t budget_bytes) {
   if (built_) throw std::logic_error("RegionLocator: build twice");
   built_ = true;
   if (edges_.empty()) return;
-  uint64_t work = 0;
-  auto tick = [&](uint64_t w) {
-    work += w;
-    if (work >= kPollWork) {
-      work = 0;
-      if (poll) poll();
-    }
-  };
+  poll_ = &poll;
+  poll_work_ = 0;
+  measure_extent();
+  const uint64_t budget = budget_bytes ? budget_bytes : kDefaultBudget;
+  const uint64_t fixed = fixed_bytes(budget);
+  choose_grid(budget - fixed);
+  fill_items();
+  classify_empty_cells();
+  poll_ = nullptr;
+}
+
+void RegionLocator::measure_extent() {
   x0_ = y0_ = INFINITY;
   x1_ = y1_ = -INFINITY;
   for (const Edge& e : edges_) {
@@ -163,28 +175,37 @@ void RegionLocator::build(const std::function<void()>& poll, uint64_t budget_byt
   }
   x0h_ = x0_ * 0.5, y0h_ = y0_ * 0.5;
   magnitude_ = std::max({std::fabs(x0_), std::fabs(x1_), std::fabs(y0_), std::fabs(y1_)});
+}
 
-  // The memory: what every grid needs (per edge a stamp and a place in the
-  // build's run list, per layer its scratch) and, per grid, its cells and
-  // items (while the items are filled, a cursor per cell takes the place
-  // uniform_ takes later). The one-cell grid has one item per
-  // edge; if even that does not fit, no grid does.
-  const uint64_t budget = budget_bytes ? budget_bytes : kDefaultBudget;
+uint64_t RegionLocator::grid_bytes(uint64_t cells, uint64_t items) {
+  return items * sizeof(uint32_t) + (cells + 1) * sizeof(uint32_t) + cells * sizeof(int32_t);
+}
+
+// The memory: what every grid needs (per edge a stamp and a place in the
+// build's run list, per layer its scratch) and, per grid, its cells and
+// items (while the items are filled, a cursor per cell takes the place
+// uniform_ takes later). The one-cell grid has one item per edge; if even
+// that does not fit, no grid does. Returns the bytes every grid needs.
+uint64_t RegionLocator::fixed_bytes(uint64_t budget) const {
   const uint64_t n_edges = edges_.size(), n_layers = region_.size();
   const uint64_t fixed = n_edges * 2 * sizeof(uint32_t) + n_layers * kBytesPerLayer;
-  auto grid_bytes = [](uint64_t cells, uint64_t items) {
-    return items * sizeof(uint32_t) + (cells + 1) * sizeof(uint32_t) + cells * sizeof(int32_t);
-  };
   if (fixed + grid_bytes(1, n_edges) > budget)
     throw MemoryLimit("region locator: the index of " + std::to_string(n_edges) + " edges needs at least " +
                           std::to_string(fixed + grid_bytes(1, n_edges)) + " bytes, over its budget of " +
                           std::to_string(budget) + " bytes",
                       static_cast<int64_t>(std::min<uint64_t>(fixed + grid_bytes(1, n_edges), INT64_MAX)),
                       static_cast<int64_t>(std::min<uint64_t>(budget, INT64_MAX)));
+  return fixed;
+}
 
+// The grid: about two edges per cell, coarsened until its cells and items
+// fit `room` bytes (> grid_bytes(1, edges), checked by fixed_bytes).
+// Leaves the per-cell item counts in start_.
+void RegionLocator::choose_grid(uint64_t room) {
   // About two edges per cell, at most kMaxCellsPerAxis cells a side. Half
   // extents: finite even when the extent (e.g. 1e308 - -1e308) is not.
   const double wh = x1_ * 0.5 - x0_ * 0.5, hh = y1_ * 0.5 - y0_ * 0.5;
+  const uint64_t n_edges = edges_.size();
   const double target = std::max(1.0, double(n_edges) / 2);
   double size = 2 * std::sqrt(wh / target) * std::sqrt(hh);
   // the floor keeps a cell many ulps of the coordinates wide (margin_)
@@ -203,7 +224,6 @@ void RegionLocator::build(const std::function<void()>& poll, uint64_t budget_byt
     nx_ = cells_for(wh, size), ny_ = cells_for(hh, size);
     margin_ = 1e-3 * size_ + 64 * DBL_EPSILON * magnitude_;
     const uint64_t cells = static_cast<uint64_t>(nx_) * static_cast<uint64_t>(ny_);
-    const uint64_t room = budget - fixed;  // > grid_bytes(1, n_edges) (above)
     const uint64_t cells_bytes = grid_bytes(cells, 0);
     // the items that fit (and that uint32_t offsets can count)
     const uint64_t cap = cells_bytes > room ? 0 : std::min<uint64_t>((room - cells_bytes) / sizeof(uint32_t), UINT32_MAX);
@@ -226,7 +246,12 @@ void RegionLocator::build(const std::function<void()>& poll, uint64_t budget_byt
       throw std::logic_error("RegionLocator: the one-cell grid does not fit");
     size *= 2;
   }
+}
+
+// The items: every edge in the cells its segment crosses (CSR).
+void RegionLocator::fill_items() {
   const size_t n_cells = static_cast<size_t>(nx_ * ny_);
+  auto cell = [&](int64_t i, int64_t j) { return static_cast<size_t>(j * nx_ + i); };
   for (size_t c = 0; c < n_cells; ++c) start_[c + 1] += start_[c];  // the total fits: <= cap <= UINT32_MAX
   items_.resize(start_[n_cells]);
   {
@@ -245,6 +270,9 @@ void RegionLocator::build(const std::function<void()>& poll, uint64_t budget_byt
   layer_odd_.assign(region_.size(), 0);
   walk_id_ = 0;
 
+}
+
+void RegionLocator::classify_empty_cells() {
   // What lies in each cell without edges, row by row from the right, along
   // the line through the cells' centres: beyond the grid nothing; moving
   // left to the centre of the next cell without edges, the layers of the
@@ -253,6 +281,8 @@ void RegionLocator::build(const std::function<void()>& poll, uint64_t budget_byt
   // toggle. A cell whose centre does not map back to it (coordinates so
   // large that the centre rounds away) stays -1: walks pass it like a cell
   // with edges.
+  const size_t n_cells = static_cast<size_t>(nx_ * ny_);
+  auto cell = [&](int64_t i, int64_t j) { return static_cast<size_t>(j * nx_ + i); };
   uniform_.assign(n_cells, -1);
   std::vector<uint8_t> in(region_.size(), 0), flip(region_.size(), 0);
   std::vector<uint32_t> flipped;  // the layers crossed in the run

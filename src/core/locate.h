@@ -61,6 +61,17 @@ class RegionLocator {
   size_t memory_bytes() const;
 
  private:
+  // The steps of build(), in order.
+  void measure_extent();
+  uint64_t fixed_bytes(uint64_t budget) const;
+  void choose_grid(uint64_t room);
+  void fill_items();
+  void classify_empty_cells();
+  static uint64_t grid_bytes(uint64_t cells, uint64_t items);
+  void tick(uint64_t work);  // polls after every kPollWork units of work
+  const std::function<void()>* poll_ = nullptr;
+  uint64_t poll_work_ = 0;
+
   struct Edge {
     double ax, ay, bx, by;
     uint32_t layer;  // the add_region call (index into region_)

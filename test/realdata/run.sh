@@ -109,8 +109,21 @@ pipeline() {
   local s=${P}$1 t; t=$(now)
   if [ -z "$PPC_SCHEMA" ]; then echo "  skip ppc_build_map on $1 (ppc extension not installed)"; return; fi
   local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata $1"
-  local out
-  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$s.parcels', '$map')" 2>&1); then
+  local out pc="$s.parcels"
+  # A dataset without any postcode (the BGT) makes no postal code map (a
+  # build without one is an ERROR): its parcels other than road, rail and
+  # water get pseudo-postcodes, one per 300 m cell of a grid.
+  if [ "$(q "SELECT count(*) FROM $s.parcels WHERE postcode IS NOT NULL")" = 0 ]; then
+    pc="$s.parcels_pseudo"
+    q "DROP TABLE IF EXISTS $pc; CREATE TABLE $pc AS
+         SELECT p.parcel_id, p.geom, p.culture_code,
+                CASE WHEN coalesce(k.kind, 'other') = 'other'
+                     THEN ARRAY['G' || floor(ST_X(p.geom) / 300)::int || '_' || floor(ST_Y(p.geom) / 300)::int] END AS postcode
+         FROM $s.parcels p LEFT JOIN ppc.culture_code k ON k.code = p.culture_code;
+       ALTER TABLE $pc ADD PRIMARY KEY (parcel_id)" >/dev/null
+    echo "  ..   $1: no postcodes in the data: pseudo-postcodes of a 300 m grid for the map checks ($pc)"
+  fi
+  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$pc', '$map')" 2>&1); then
     bad "$1: ppc_build_map runs without error" "$out"; return
   fi
   ok "$1: ppc_build_map runs ($(secs "$t") s, $out regions)"
@@ -144,14 +157,14 @@ pipeline() {
     "SELECT count(*) = 0 FROM ppc.map_face f WHERE f.map = '$map' AND f.origin = 'addressed' AND NOT EXISTS (
        SELECT 1 FROM ppc.map_region r WHERE r.map = '$map' AND r.postcodes = f.postcodes AND ST_CoveredBy(f.geom, r.geom))"
   check "$1: ppc_locate at every located parcel point returns its face's postcode(s)" \
-    "$X SELECT count(*) = 0 FROM ppc.map_face f JOIN $s.parcels p USING (parcel_id)
+    "$X SELECT count(*) = 0 FROM ppc.map_face f JOIN $pc p USING (parcel_id)
        WHERE f.map = '$map' AND f.origin IN ('addressed', 'unaddressed') AND (ppc_locate(p.geom, '$map')).postcodes IS DISTINCT FROM f.postcodes"
   check "$1: ppc_locate_many at every parcel point and every region vertex agrees with ppc_postcode" \
     "$X WITH pts AS (SELECT row_number() OVER () AS i, g FROM (SELECT geom AS g FROM $s.parcels
                        UNION ALL SELECT (ST_DumpPoints(geom)).geom FROM ppc.map_region WHERE map = '$map') x),
           got AS (SELECT * FROM ppc_locate_many((SELECT array_agg(g ORDER BY i) FROM pts), '$map'))
        SELECT count(*) = 0 FROM pts JOIN got ON got.ord = pts.i WHERE got.postcode IS DISTINCT FROM ppc_postcode(pts.g, '$map')"
-  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$s.parcels', '$map split', split_multi => true)" 2>&1); then
+  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$pc', '$map split', split_multi => true)" 2>&1); then
     bad "$1: ppc_build_map(split_multi => true) runs without error" "$out"
   else
     fact "$1: split_multi: faces with several postcodes split / parts / failed" \
@@ -162,7 +175,7 @@ pipeline() {
   fi
   if [ "${2:-}" = shuffle ]; then
     q "CREATE TABLE $s.edges_shuffled AS SELECT * FROM $s.edges ORDER BY md5(edge_id::text);
-       CREATE TABLE $s.parcels_shuffled AS SELECT * FROM $s.parcels ORDER BY md5(parcel_id)" >/dev/null
+       CREATE TABLE $s.parcels_shuffled AS SELECT * FROM $pc ORDER BY md5(parcel_id)" >/dev/null
     q "$X SELECT count(*) FROM ppc_build_map('$s.edges_shuffled', '$s.parcels_shuffled', '$map shuffled')" >/dev/null
     check "$1: shuffled input rows give byte-identical regions" \
       "SELECT (SELECT md5(string_agg(coalesce(postcode, '') || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = '$map')

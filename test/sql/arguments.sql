@@ -46,6 +46,10 @@ INSERT INTO fn VALUES
   ('ppc_skeletonize', 16, 'with_triangles', 'flag', 'false');
 INSERT INTO fn SELECT 'ppc_build_map', CASE WHEN pos <= 2 THEN pos ELSE pos + 1 END, arg, kind, good
 FROM fn WHERE f = 'ppc_skeletonize' AND arg <> 'with_triangles';
+INSERT INTO fn SELECT 'ppc_assign', pos, arg, kind, good FROM fn WHERE f = 'ppc_skeletonize' AND arg <> 'with_triangles';
+INSERT INTO fn VALUES
+  ('ppc_assign', 16, 'skeletonize', 'flag', 'true'), ('ppc_assign', 17, 'two_phase', 'flag', 'false'),
+  ('ppc_assign', 18, 'split_multi', 'flag', 'false');
 INSERT INTO fn VALUES
   ('ppc_build_map', 3, 'map_name', 'new_map', '''args'''), ('ppc_build_map', 17, 'skeletonize', 'flag', 'true'),
   ('ppc_build_map', 18, 'two_phase', 'flag', 'false'), ('ppc_build_map', 19, 'split_multi', 'flag', 'false'),
