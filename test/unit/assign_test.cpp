@@ -7,6 +7,7 @@
 #include <set>
 
 #include "assign.h"
+#include "merge.h"
 #include "skeletonize.h"
 #include "towns.h"
 

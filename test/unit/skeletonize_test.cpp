@@ -6,6 +6,8 @@
 #include <random>
 #include <set>
 
+#include "assign.h"
+#include "merge.h"
 #include "skeletonize.h"
 #include "towns.h"
 
