@@ -18,14 +18,10 @@ PPC_FUNCTION(ppc_load_anomalies);
 /* Runs M1 on the function's inputs: returns a handle with the faces ready. */
 static PpcHandle *run_load(FunctionCallInfo fcinfo) {
   PpcInputArgs a;
-  PpcHandle *h;
   ppc_pipeline p;
   ppc_read_input_args(fcinfo, &a, 2);
-  h = ppc_handle_new(a.snap);
-  ppc_read_input(h, &a);
   ppc_pipeline_init(&p, PPC_UNTIL_FACES);
-  ppc_run_pipeline(h, &p);
-  return h;
+  return ppc_run_build(&a, &p);
 }
 
 Datum ppc_faces(PG_FUNCTION_ARGS) {

@@ -175,6 +175,13 @@ void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p) {
   ppc_debug_stats(h);
 }
 
+PpcHandle *ppc_run_build(const PpcInputArgs *a, ppc_pipeline *p) {
+  PpcHandle *h = ppc_handle_new(a->snap);
+  ppc_read_input(h, a);
+  ppc_run_pipeline(h, p);
+  return h;
+}
+
 void ppc_geom_out_init(PpcGeomOut *g) {
   Oid argtypes[1] = {BYTEAOID};
   List *name = list_make2(makeString(get_namespace_name(ppc_postgis_namespace())), makeString("st_geomfromewkb"));

@@ -87,6 +87,9 @@ void ppc_debug_stats(PpcHandle *h);
 /* Runs the steps of p (src/core/pipeline.cpp) to its end, checking for
  * cancel between them. */
 void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p);
+/* A new handle, the input read into it, the steps of p run: the body of
+ * ppc_faces, ppc_skeletonize and ppc_assign. */
+PpcHandle *ppc_run_build(const PpcInputArgs *a, ppc_pipeline *p);
 
 /* PostGIS geometries from (E)WKB, through PostGIS's own ST_GeomFromEWKB
  * (PostGIS has no C API): look it up once per call, then convert rows. */

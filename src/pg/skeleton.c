@@ -70,9 +70,7 @@ Datum ppc_skeletonize(PG_FUNCTION_ARGS) {
   ppc_read_input_args(fcinfo, &a, 2);
   ppc_read_skeleton_options(fcinfo, 10, true, &p.skeleton);
   ppc_geom_out_init(&g);
-  h = ppc_handle_new(a.snap);
-  ppc_read_input(h, &a);
-  ppc_run_pipeline(h, &p);
+  h = ppc_run_build(&a, &p);
 
   n = ppc_skeleton_count(h->ctx);
   for (i = 0; i < n; ++i) {
