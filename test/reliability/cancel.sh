@@ -11,7 +11,9 @@
 #     within one second, with SQLSTATE 57014;
 #   * statement_timeout: the statement must stop within one second of it;
 #   * both again during M2 of one octagonal road face with 100,000 Steiner
-#     points (steiner_spacing 1.6 m on 20 km sides);
+#     points (steiner_spacing 1.6 m on 20 km sides), the spacing halved until
+#     a full build of it takes three seconds (cancel at a quarter of it, the
+#     timeout at half);
 #   * after each stop, nothing half-written: a new map name has no rows in
 #     any ppc.map* table, and rebuilding "rel_big" left it byte-identical.
 # Prints TAP-like "ok N - ..." / "not ok N - ..." lines and the latencies.
@@ -142,7 +144,7 @@ if [ "$(rows_of rel_timeout)" -eq 0 ]; then ok "statement_timeout: no rows of th
 
 # ---- M2 on one face with 100,000 Steiner points: an octagonal road of
 # 20 km sides around an addressed block, steiner_spacing 1.6 m
-q "DROP TABLE IF EXISTS rel_oct_edges, rel_oct_parcels;
+q "SET client_min_messages = warning; DROP TABLE IF EXISTS rel_oct_edges, rel_oct_parcels;
    CREATE TABLE rel_oct_edges AS
      SELECT ST_SetSRID(ST_ExteriorRing(ST_Buffer(ST_MakePoint(150000, 450000), 26131.3, 2)), 28992) AS geom
      UNION ALL SELECT ST_SetSRID(ST_MakeLine(ARRAY[ST_MakePoint(149900, 449900), ST_MakePoint(150100, 449900),
@@ -151,17 +153,37 @@ q "DROP TABLE IF EXISTS rel_oct_edges, rel_oct_parcels;
    CREATE TABLE rel_oct_parcels(parcel_id text, geom geometry, culture_code text, postcode text[]);
    INSERT INTO rel_oct_parcels VALUES ('road', 'SRID=28992;POINT(150000 430000)', '41', NULL),
                                       ('block', 'SRID=28992;POINT(150000 450000)', '11', '{9999ZZ}');" >/dev/null
-oct_sql="SET ppc.report_timings = on; SELECT count(*) FROM ppc_build_map('rel_oct_edges', 'rel_oct_parcels', 'rel_oct', steiner_spacing => 1.6);"
+oct_build() { # $1 spacing, $2 map name: prints the seconds of a full build
+  local t0
+  t0=$(now)
+  psql -qXAt -v ON_ERROR_STOP=1 -d "$db" -c "SELECT count(*) FROM ppc_build_map('rel_oct_edges', 'rel_oct_parcels', '$2', steiner_spacing => $1);" >/dev/null 2>"$tmp/octfull.err" ||
+    { cat "$tmp/octfull.err" >&2; return 1; }
+  calc "$(now) - $t0"
+}
+# the spacing halves (four times the points) from 1.6 m until a full build
+# takes three seconds, so that the cancel and the timeout below land in M2
+# on fast and slow machines alike
+spacing=1.6
+while :; do
+  if ! oct_full=$(oct_build "$spacing" rel_oct_full); then notok "the octagon builds in full"; exit 1; fi
+  q "SELECT ppc_drop_map('rel_oct_full')" >/dev/null
+  if less "$oct_full" 3 && less 0.2 "$spacing"; then spacing=$(calc "$spacing / 2"); continue; fi
+  break
+done
+oct_timeout_ms=$(awk "BEGIN { printf \"%d\", $oct_full * 1000 / 2 }")
+oct_delay=$(calc "$oct_full / 4")
+echo "# octagon: steiner_spacing $spacing m builds in $oct_full s; cancel after ${oct_delay} s, statement_timeout ${oct_timeout_ms} ms"
+oct_sql="SET ppc.report_timings = on; SELECT count(*) FROM ppc_build_map('rel_oct_edges', 'rel_oct_parcels', 'rel_oct', steiner_spacing => $spacing);"
 steiner_cancel() { # label, how: cancel | timeout
   local label=$1 how=$2 app="ppc_cancel_$RANDOM" bg waited=0 t1 lat
   if [ "$how" = timeout ]; then
-    PGAPPNAME=$app PGOPTIONS="-c client_min_messages=notice -c statement_timeout=1500" psql -qXAt -d "$db" -c '\timing on' \
+    PGAPPNAME=$app PGOPTIONS="-c client_min_messages=notice -c statement_timeout=$oct_timeout_ms" psql -qXAt -d "$db" -c '\timing on' \
       -c "$oct_sql" >"$tmp/oct.out" 2>"$tmp/oct.err"
     local ms
     ms=$(grep -oE 'Time: [0-9.]+ ms' "$tmp/oct.out" | tail -1 | grep -oE '[0-9.]+' | head -1)
-    lat=$(calc "${ms:-999999} / 1000 - 1.5")
+    lat=$(calc "${ms:-999999} / 1000 - $oct_timeout_ms / 1000")
     if grep -q "canceling statement due to statement timeout" "$tmp/oct.err" && less "$lat" 1.0; then
-      ok "$label: statement_timeout 1.5 s stopped it ${lat} s after"
+      ok "$label: statement_timeout $oct_timeout_ms ms stopped it ${lat} s after"
     else
       notok "$label: statement_timeout stopped it ${lat} s after (limit 1 s)"; cat "$tmp/oct.err"
     fi
@@ -172,7 +194,7 @@ steiner_cancel() { # label, how: cancel | timeout
       sleep 0.02; waited=$((waited + 1))
       if ! kill -0 $bg 2>/dev/null || [ $waited -gt 3000 ]; then break; fi
     done
-    sleep 0.5
+    sleep "$oct_delay"
     if ! kill -0 $bg 2>/dev/null; then wait $bg; notok "$label: the build ended before it could be cancelled"; cat "$tmp/oct.err"; return; fi
     t1=$(now)
     q "SELECT pg_cancel_backend(pid) FROM pg_stat_activity WHERE application_name = '$app' AND state = 'active'" >/dev/null
@@ -187,8 +209,8 @@ steiner_cancel() { # label, how: cancel | timeout
   latencies="$latencies $label=${lat}s"
   if [ "$(rows_of rel_oct)" -eq 0 ]; then ok "$label: no rows of the map"; else notok "$label: rows left behind"; fi
 }
-steiner_cancel "M2 with 100,000 Steiner points (cancel)" cancel
-steiner_cancel "M2 with 100,000 Steiner points (statement_timeout)" timeout
+steiner_cancel "M2 with Steiner points every $spacing m (cancel)" cancel
+steiner_cancel "M2 with Steiner points every $spacing m (statement_timeout)" timeout
 
 # ---- the backend and the old map are fine
 if q "SELECT count(*) FROM ppc_locate((SELECT geom FROM rel_parcels ORDER BY parcel_id LIMIT 1), 'rel_big')" >/dev/null; then
