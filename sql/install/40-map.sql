@@ -27,7 +27,8 @@ CREATE TABLE ppc.map (
   parameters jsonb NOT NULL,
   stats jsonb NOT NULL,
   q float8 NOT NULL,
-  rows_changed bigint NOT NULL DEFAULT 0  -- ppc.map_region rows written by hand since the build
+  rows_changed bigint NOT NULL DEFAULT 0, -- ppc.map_region rows written by hand since the build
+  extent geometry          -- the territory the map tiles (the extent argument), NULL: none given
 );
 
 CREATE TABLE ppc.map_face (
@@ -142,7 +143,7 @@ CREATE TRIGGER map_region_truncated AFTER TRUNCATE ON ppc.map_region
 -- The maps, with their owners' names (NULL: the owner role was dropped).
 CREATE VIEW ppc.maps AS
   SELECT m.name, r.rolname AS owner, m.owner AS owner_oid, m.srid, m.built_at, m.edges_table, m.parcels_table,
-         m.q, m.rows_changed, m.parameters, m.stats
+         m.q, m.rows_changed, m.parameters, m.stats, m.extent
   FROM ppc.map m LEFT JOIN pg_catalog.pg_roles r ON r.oid OPERATOR(pg_catalog.=) m.owner;
 GRANT SELECT ON ppc.maps TO PUBLIC;
 
@@ -214,12 +215,14 @@ CREATE FUNCTION ppc_build_map(
   infrastructure_codes text[] DEFAULT NULL,
   steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
-  skeletonize boolean DEFAULT true, two_phase boolean DEFAULT false, split_multi boolean DEFAULT false)
+  skeletonize boolean DEFAULT true, two_phase boolean DEFAULT false, split_multi boolean DEFAULT false,
+  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore', unreachable text DEFAULT 'nearest')
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 AS 'MODULE_PATHNAME', 'ppc_build_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
-                                  float8, float8, text, text, boolean, boolean, boolean, boolean) IS
+                                  float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
+                                  text) IS
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
 
 -- Drops a stored map of the caller's (true: it existed). A map that does

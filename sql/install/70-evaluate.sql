@@ -107,17 +107,40 @@ $$;
 --                      counted on ST_MakeValid of an invalid region)
 --   several_postcodes  a region of more than one postcode (apartment blocks)
 --   no_postcode        a face without postcode (the region with postcode NULL)
+--   outside_extent     a piece of a region outside the territory (the extent)
+-- The outline is the map's own (its regions and faces, holes filled) joined
+-- with the territory: the extent argument, else the extent the map was
+-- built with (ppc.map.extent). A map built without one can so be checked
+-- against the territory it should cover.
 -- Pieces smaller than min_area (m², default 1 mm²) are floating-point noise
 -- of the overlay and are not reported.
 
-CREATE FUNCTION _ppc_validate_rows(map_name text, min_area float8)
+CREATE FUNCTION _ppc_validate_rows(map_name text, min_area float8, extent geometry)
 RETURNS TABLE(kind text, ord bigint, id text, detail text, area float8, geom geometry)
 LANGUAGE plpgsql VOLATILE SECURITY INVOKER AS $$
 DECLARE
   v_srid integer := _ppc_eval_map_srid(map_name);
   v_union geometry;
   v_outline geometry;
+  v_extent geometry := extent;
 BEGIN
+  IF v_extent IS NULL THEN
+    SELECT m.extent INTO v_extent FROM ppc.map m WHERE m.name = map_name;
+  ELSIF ST_SRID(v_extent) <> v_srid THEN
+    IF ST_SRID(v_extent) = 0 THEN
+      RAISE EXCEPTION 'ppc: the extent has no SRID'
+        USING HINT = pg_catalog.format('Give it the map''s SRID: ST_SetSRID(extent, %s).', v_srid),
+              ERRCODE = 'invalid_parameter_value';
+    END IF;
+    v_extent := ST_Transform(v_extent, v_srid);
+  END IF;
+  IF v_extent IS NOT NULL THEN
+    IF ST_Dimension(v_extent) <> 2 THEN
+      RAISE EXCEPTION 'ppc: the extent is a %, not a polygon', ST_GeometryType(v_extent)
+        USING HINT = 'Give the territory as a (multi)polygon.', ERRCODE = 'invalid_parameter_value';
+    END IF;
+    IF NOT ST_IsValid(v_extent) THEN v_extent := ST_CollectionExtract(ST_MakeValid(v_extent), 3); END IF;
+  END IF;
   IF min_area IS NULL OR NOT (min_area >= 0) OR min_area IN ('Infinity'::float8, 'NaN'::float8) THEN
     RAISE EXCEPTION 'ppc: min_area must be a non-negative number of square metres, got %', min_area
       USING HINT = 'Leave it out for the default 0.000001 (1 mm²).', ERRCODE = 'invalid_parameter_value';
@@ -134,13 +157,18 @@ BEGIN
         UNION ALL
         SELECT ST_MakePolygon(ST_ExteriorRing(d.geom))
         FROM ppc.map_face f, ST_Dump(f.geom) d
-        WHERE f.map = map_name AND (v_union IS NULL OR NOT ST_Covers(v_union, f.geom))) o;
+        WHERE f.map = map_name AND (v_union IS NULL OR NOT ST_Covers(v_union, f.geom))
+        UNION ALL
+        SELECT v_extent WHERE v_extent IS NOT NULL) o;
 
   RETURN QUERY
   WITH gap AS (
     SELECT d.geom FROM ST_Dump(ST_CollectionExtract(
              CASE WHEN v_union IS NULL THEN v_outline ELSE ST_Difference(v_outline, v_union) END, 3)) d
     WHERE ST_Area(d.geom) >= min_area AND ST_Area(d.geom) > 0
+  ), outside AS (
+    SELECT d.geom FROM ST_Dump(ST_CollectionExtract(ST_Difference(v_union, v_extent), 3)) d
+    WHERE v_extent IS NOT NULL AND v_union IS NOT NULL AND ST_Area(d.geom) >= min_area AND ST_Area(d.geom) > 0
   ), overlap AS (
     SELECT a.region_id AS a, b.region_id AS b, ST_CollectionExtract(ST_Intersection(a.geom, b.geom), 3) AS geom
     FROM _ppc_eval_region a JOIN _ppc_eval_region b ON a.region_id < b.region_id AND a.geom && b.geom
@@ -198,35 +226,43 @@ BEGIN
   UNION ALL
   SELECT 'no_postcode', row_number() OVER w, f.face_id::text,
          pg_catalog.format('face %s (%s%s): no postcode', f.face_id, f.origin, ', parcel ' || f.parcel_id), ST_Area(f.geom), f.geom
-  FROM ppc.map_face f WHERE f.map = map_name AND f.postcodes IS NULL WINDOW w AS (ORDER BY f.face_id);
+  FROM ppc.map_face f WHERE f.map = map_name AND f.postcodes IS NULL WINDOW w AS (ORDER BY f.face_id)
+  UNION ALL
+  SELECT 'outside_extent', row_number() OVER w, (row_number() OVER w)::text,
+         pg_catalog.format('%s m² of the regions outside the extent', round(ST_Area(o.geom)::numeric, 6)),
+         ST_Area(o.geom), o.geom
+  FROM outside o WINDOW w AS (ORDER BY ST_Area(o.geom) DESC, ST_XMin(o.geom), ST_YMin(o.geom));
   IF to_regclass('pg_temp._ppc_eval_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_region; END IF;
 END
 $$;
 
-CREATE FUNCTION ppc_validate_findings(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001)
+CREATE FUNCTION ppc_validate_findings(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001,
+                                      extent geometry DEFAULT NULL)
 RETURNS TABLE(kind text, id text, detail text, area float8, geom geometry)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT v.kind, v.id, v.detail, v.area, v.geom
-  FROM _ppc_validate_rows($1, $2) v
+  FROM _ppc_validate_rows($1, $2, $3) v
   ORDER BY pg_catalog.array_position(ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
-                                'several_postcodes', 'no_postcode'], v.kind), v.ord
+                                'several_postcodes', 'no_postcode', 'outside_extent'], v.kind), v.ord
 $$;
-COMMENT ON FUNCTION ppc_validate_findings(text, float8) IS
-'the offending geometries of each check of ppc_validate: gap, overlap, invalid_region, addressed_cut, several_parts, several_postcodes, no_postcode';
+COMMENT ON FUNCTION ppc_validate_findings(text, float8, geometry) IS
+'the offending geometries of each check of ppc_validate: gap, overlap, invalid_region, addressed_cut, several_parts, several_postcodes, no_postcode, outside_extent';
 
-CREATE FUNCTION ppc_validate(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001)
+CREATE FUNCTION ppc_validate(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001,
+                             extent geometry DEFAULT NULL)
 RETURNS TABLE(kind text, n bigint, area float8, value float8, detail text)
 LANGUAGE plpgsql VOLATILE SECURITY INVOKER AS $$
 DECLARE
   checks text[] := ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
-                         'several_postcodes', 'no_postcode'];
-  what text[] := ARRAY['pieces of the outline no region covers', 'overlapping pairs of regions',
+                         'several_postcodes', 'no_postcode', 'outside_extent'];
+  what text[] := ARRAY['pieces of the outline (with the extent) no region covers', 'overlapping pairs of regions',
                        'invalid region polygons', 'addressed faces not wholly in a region of their postcode(s)',
-                       'regions with several parts', 'regions with several postcodes', 'faces without postcode'];
+                       'regions with several parts', 'regions with several postcodes', 'faces without postcode',
+                       'pieces of regions outside the extent'];
 BEGIN
   PERFORM _ppc_eval_map_srid(map_name);
   IF to_regclass('pg_temp._ppc_eval_rows') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_rows; END IF;
-  CREATE TEMPORARY TABLE _ppc_eval_rows ON COMMIT DROP AS SELECT * FROM _ppc_validate_rows(map_name, min_area);
+  CREATE TEMPORARY TABLE _ppc_eval_rows ON COMMIT DROP AS SELECT * FROM _ppc_validate_rows(map_name, min_area, extent);
   RETURN QUERY
   SELECT c.k, pg_catalog.count(v.kind), coalesce(sum(v.area), 0), NULL::float8,
          what[c.i::integer] || CASE WHEN pg_catalog.count(v.kind) = 0 THEN '' ELSE
@@ -250,8 +286,8 @@ BEGIN
   IF to_regclass('pg_temp._ppc_eval_rows') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_rows; END IF;
 END
 $$;
-COMMENT ON FUNCTION ppc_validate(text, float8) IS
-'checks a stored map: gaps, overlaps, invalid regions, addressed parcels cut, disjoint regions, regions with several postcodes, faces without postcode, and the distribution of Q';
+COMMENT ON FUNCTION ppc_validate(text, float8, geometry) IS
+'checks a stored map: gaps (against the extent too), regions outside the extent, overlaps, invalid regions, addressed parcels cut, disjoint regions, regions with several postcodes, faces without postcode, and the distribution of Q';
 
 -- ---- ppc_buildings_cut / ppc_buildings_cut_list ----
 --

@@ -31,5 +31,6 @@ $ppc$;
 -- (0.08 s a statement on the 100k town: inlining 0.06 s) saves nothing for
 -- a few expressions per row.
 ALTER FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
-                             float8, float8, text, text, boolean, boolean, boolean, boolean) SET jit = off;
+                             float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
+                             text) SET jit = off;
 ALTER FUNCTION ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;

@@ -3,11 +3,209 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <limits>
 #include <unordered_map>
+
+#include "wkb.h"
 
 namespace ppc {
 
-AssignStats assign(Model& m, bool skip_infrastructure) {
+namespace {
+
+double point_segment(const XY& p, const XY& a, const XY& b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+  double t = l2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2 : 0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+}
+
+// The boundary edges of the faces that have a postcode, with samples along
+// them in a uniform grid (counting sort by cell): a segment within d of a
+// point has a sample within d + cell/2 of it.
+class CodedEdges {
+ public:
+  struct Seg {
+    XY a, b;
+    int32_t code;  // the better-ranked postcode set of its coded sides
+  };
+  CodedEdges(const Model& m, const std::vector<int32_t>& rank) {
+    for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+      if ((segs_.size() & 4095) == 0) m.poll();
+      int32_t best = -1;
+      for (int32_t fi : {e->face()->data().info, e->twin()->face()->data().info}) {
+        if (fi < 0 || m.faces[fi].code < 0) continue;
+        const int32_t c = m.faces[fi].code;
+        if (best < 0 || rank[c] < rank[best]) best = c;
+      }
+      if (best >= 0) segs_.push_back({m.to_global(e->source()->point()), m.to_global(e->target()->point()), best});
+    }
+    if (segs_.empty()) return;
+    x0_ = x1_ = segs_[0].a.x, y0_ = y1_ = segs_[0].a.y;
+    for (const Seg& g : segs_)
+      for (const XY& p : {g.a, g.b}) x0_ = std::min(x0_, p.x), x1_ = std::max(x1_, p.x), y0_ = std::min(y0_, p.y), y1_ = std::max(y1_, p.y);
+    const double w = std::max(x1_ - x0_, 1e-3), h = std::max(y1_ - y0_, 1e-3);
+    cell_ = std::max(std::sqrt(w * h / double(segs_.size())), 1e-3);
+    cell_ = std::max(cell_, std::max(w, h) / double(4 * segs_.size() + 16));  // a grid of O(segments) cells
+    nx_ = static_cast<int64_t>(w / cell_) + 1, ny_ = static_cast<int64_t>(h / cell_) + 1;
+    // samples: both ends and every cell along the segment, counted first
+    std::vector<int64_t> cell_of;
+    std::vector<int32_t> seg_of;
+    for (size_t i = 0; i < segs_.size(); ++i) {
+      if ((i & 4095) == 0) m.poll();
+      const Seg& g = segs_[i];
+      const double len = std::hypot(g.b.x - g.a.x, g.b.y - g.a.y);
+      const int64_t k = static_cast<int64_t>(len / cell_) + 1;
+      for (int64_t j = 0; j <= k; ++j) {
+        const double t = double(j) / double(k);
+        cell_of.push_back(cell(g.a.x + t * (g.b.x - g.a.x), g.a.y + t * (g.b.y - g.a.y)));
+        seg_of.push_back(static_cast<int32_t>(i));
+      }
+    }
+    start_.assign(static_cast<size_t>(nx_ * ny_ + 1), 0);
+    for (int64_t c : cell_of) ++start_[static_cast<size_t>(c) + 1];
+    for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
+    items_.resize(cell_of.size());
+    std::vector<int64_t> fill(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < cell_of.size(); ++i) {
+      if ((i & 65535) == 0) m.poll();
+      items_[static_cast<size_t>(fill[static_cast<size_t>(cell_of[i])]++)] = seg_of[i];
+    }
+  }
+  bool empty() const { return segs_.empty(); }
+
+  // The nearest coded edge to any of the points (all inside [bx0, bx1] x
+  // [by0, by1]): its postcode set and distance; ties go to the better rank.
+  std::pair<int32_t, double> nearest(const Model& m, const std::vector<XY>& pts, double bx0, double by0, double bx1,
+                                     double by1, const std::vector<int32_t>& rank, size_t* which) const {
+    int32_t best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    if (stamp_.size() != segs_.size()) stamp_.assign(segs_.size(), 0);
+    ++call_;
+    const int64_t cx0 = clampx(bx0), cx1 = clampx(bx1), cy0 = clampy(by0), cy1 = clampy(by1);
+    for (int64_t r = 0;; ++r) {
+      m.poll();
+      // a cell of ring r is at least (r - 1) cells from the box
+      if (best >= 0 && double(r - 1) * cell_ > best_d + cell_) break;
+      const int64_t lx = cx0 - r, hx = cx1 + r, ly = cy0 - r, hy = cy1 + r;
+      auto visit = [&](int64_t x, int64_t y) {
+        if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return;
+        const size_t c = static_cast<size_t>(y * nx_ + x);
+        for (int64_t i = start_[c]; i < start_[c + 1]; ++i) {
+          const int32_t s = items_[static_cast<size_t>(i)];
+          if (stamp_[static_cast<size_t>(s)] == call_) continue;
+          stamp_[static_cast<size_t>(s)] = call_;
+          const Seg& g = segs_[static_cast<size_t>(s)];
+          for (size_t k = 0; k < pts.size(); ++k) {
+            const double d = point_segment(pts[k], g.a, g.b);
+            if (d < best_d || (d == best_d && rank[g.code] < rank[best])) best = g.code, best_d = d, *which = k;
+          }
+        }
+      };
+      for (int64_t x = lx; x <= hx; ++x) {
+        visit(x, ly);
+        if (hy != ly) visit(x, hy);
+      }
+      for (int64_t y = ly + 1; y < hy; ++y) {
+        visit(lx, y);
+        if (hx != lx) visit(hx, y);
+      }
+      if (r == 0)
+        for (int64_t y = ly + 1; y < hy; ++y)
+          for (int64_t x = lx + 1; x < hx; ++x) visit(x, y);
+      if (lx <= 0 && ly <= 0 && hx >= nx_ - 1 && hy >= ny_ - 1) break;  // every cell seen
+    }
+    return {best, best_d};
+  }
+
+ private:
+  int64_t clampx(double x) const { return static_cast<int64_t>(std::clamp((x - x0_) / cell_, 0.0, double(nx_ - 1))); }
+  int64_t clampy(double y) const { return static_cast<int64_t>(std::clamp((y - y0_) / cell_, 0.0, double(ny_ - 1))); }
+  int64_t cell(double x, double y) const { return clampy(y) * nx_ + clampx(x); }
+  std::vector<Seg> segs_;
+  double x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0, cell_ = 1;
+  int64_t nx_ = 1, ny_ = 1;
+  std::vector<int64_t> start_;
+  std::vector<int32_t> items_;
+  mutable std::vector<uint32_t> stamp_;  // segments seen by the current call
+  mutable uint32_t call_ = 0;
+};
+
+}  // namespace
+
+// Every connected group of faces without postcode that region growing
+// cannot reach gets, at one face, the postcode of the nearest face with
+// one: the shortest distance from the group's boundary vertices to that
+// face's boundary. The face seeded is the group's face at that vertex;
+// growing then fills the rest of the group from it.
+size_t seed_unreachable(Model& m, const std::vector<int32_t>& todo,
+                        const std::vector<std::unordered_map<int32_t, int64_t>>& adj, const std::vector<int32_t>& rank,
+                        int32_t iteration) {
+  CodedEdges coded(m, rank);
+  if (coded.empty()) return 0;
+  std::vector<int32_t> group(m.faces.size(), -1);
+  for (int32_t f : todo) group[f] = -2;
+  // groups in the order of their M1 faces (indices are deterministic too:
+  // the arrangement is built from sorted input)
+  std::vector<int32_t> order = todo;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int32_t a, int32_t b) { return m.faces[a].source_id < m.faces[b].source_id; });
+  std::vector<Arrangement::Face_const_handle> handle(m.faces.size());
+  for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
+    if (f->data().info >= 0) handle[f->data().info] = f;
+  size_t seeded = 0;
+  WkbWriter w(m.srid);
+  for (int32_t start : order) {
+    if (group[start] != -2) continue;
+    std::vector<int32_t> members{start};
+    group[start] = start;
+    for (size_t i = 0; i < members.size(); ++i)
+      for (const auto& [g, len] : adj[members[i]])
+        if (group[g] == -2) group[g] = start, members.push_back(g);
+    // the group's boundary vertices (edges to faces outside the group)
+    std::vector<XY> pts;
+    std::vector<int32_t> at;
+    double bx0 = 0, by0 = 0, bx1 = 0, by1 = 0;
+    for (int32_t f : members) {
+      m.poll();
+      auto fh = handle[f];
+      auto look = [&](Arrangement::Ccb_halfedge_const_circulator first) {
+        auto e = first;
+        do {
+          const int32_t other = e->twin()->face()->data().info;
+          if (other >= 0 && group[other] == start) continue;
+          const XY p = m.to_global(e->source()->point());
+          if (pts.empty()) bx0 = bx1 = p.x, by0 = by1 = p.y;
+          bx0 = std::min(bx0, p.x), bx1 = std::max(bx1, p.x), by0 = std::min(by0, p.y), by1 = std::max(by1, p.y);
+          pts.push_back(p);
+          at.push_back(f);
+        } while (++e != first);
+      };
+      if (fh->has_outer_ccb()) look(fh->outer_ccb());
+      for (auto h = fh->inner_ccbs_begin(); h != fh->inner_ccbs_end(); ++h) look(*h);
+    }
+    if (pts.empty()) continue;
+    size_t which = 0;
+    auto [code, dist] = coded.nearest(m, pts, bx0, by0, bx1, by1, rank, &which);
+    if (code < 0) continue;
+    FaceInfo& seed = m.faces[at[which]];
+    seed.code = code;
+    seed.iteration = iteration;
+    seed.nearest = true;
+    ++seeded;
+    std::string pcs;
+    for (const std::string& pc : m.codes[code]) pcs += (pcs.empty() ? "" : ",") + pc;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.3f", dist);
+    m.add_anomaly("face_unreachable", seed.parcel >= 0 ? m.parcels[seed.parcel].id : std::string(), at[which],
+                  w.point(pts[which]),
+                  "no face with a postcode can be reached from this group of " + count_of(members.size(), "face", "faces") +
+                      "; this face took postcode " + pcs + " of the nearest face, " + buf + " m away, and the group grew from it");
+  }
+  return seeded;
+}
+
+AssignStats assign(Model& m, bool skip_infrastructure, bool nearest) {
   Stopwatch sw;
   AssignStats st;
   const size_t n = m.faces.size();
@@ -45,6 +243,7 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
   }
   std::vector<std::pair<int32_t, int32_t>> decided;
   std::unordered_map<int32_t, int64_t> sum;
+  int32_t seeded_round = 0;
   while (!todo.empty()) {
     m.poll();
     decided.clear();
@@ -73,7 +272,20 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
       if (tie) ++st.ties;
       decided.emplace_back(f, best);
     }
-    if (decided.empty()) break;
+    if (decided.empty()) {
+      // stuck: seed the unreachable groups (once) and grow on from them
+      if (!nearest || skip_infrastructure || seeded_round > 0 || todo.empty()) break;
+      seeded_round = offset + st.rounds + 1;
+      st.nearest = seed_unreachable(m, todo, adj, rank, seeded_round);
+      if (st.nearest == 0) break;
+      ++st.rounds;
+      st.assigned += st.nearest;
+      std::vector<int32_t> rest2;
+      for (int32_t f : todo)
+        if (m.faces[f].code < 0) rest2.push_back(f);
+      todo.swap(rest2);
+      continue;
+    }
     ++st.rounds;
     for (auto [f, c] : decided) {
       m.faces[f].code = c;
@@ -106,10 +318,12 @@ AssignStats assign(Model& m, bool skip_infrastructure) {
   m.stat("assign_rounds", st.rounds);
   m.stat("faces_assigned", double(st.assigned));
   m.stat("faces_unassigned", double(st.unassigned));
+  m.stat("faces_seeded_nearest", double(st.nearest));
   m.stat("assign_ties", double(st.ties));
   m.stat("seconds_M3", t);
   m.note("M3 assign: " + count_of(st.assigned, "face", "faces") + " got a postcode in " +
-         count_of(st.rounds, "round", "rounds") + " (" + count_of(st.ties, "tie", "ties") + "), " +
+         count_of(st.rounds, "round", "rounds") + " (" + count_of(st.ties, "tie", "ties") + "; " +
+         count_of(st.nearest, "unreachable group", "unreachable groups") + " seeded from the nearest postcode), " +
          count_of(st.unassigned, "face", "faces") + " unassignable" + m.secs(t));
   return st;
 }

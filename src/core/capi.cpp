@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cmath>
 #include <thread>
 #include <new>
 #include <string>
@@ -188,6 +189,20 @@ int ppc_add_parcel(ppc_ctx* ctx, const char* parcel_id, const uint8_t* wkb, size
   });
 }
 
+int ppc_add_extent(ppc_ctx* ctx, const uint8_t* wkb, size_t len, const char* rowref) {
+  return guarded(ctx, [&] { ctx->loader.add_extent(wkb, len, rowref ? rowref : "the extent"); });
+}
+
+int ppc_set_territory_options(ppc_ctx* ctx, double gap_area, int keep_stray_points) {
+  return guarded(ctx, [&] {
+    if (!(gap_area >= 0) || !std::isfinite(gap_area))
+      throw ppc::InputError("gap_area must be a finite number of square metres, 0 or more",
+                            "0 leaves every face without parcel to M3; the default is 1000.");
+    ctx->model.gap_area = gap_area;
+    ctx->model.keep_stray_points = keep_stray_points != 0;
+  });
+}
+
 int ppc_run_load(ppc_ctx* ctx) {
   return guarded(ctx, [&] { ctx->loader.build(); });
 }
@@ -229,8 +244,8 @@ int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
   });
 }
 
-int ppc_run_assign(ppc_ctx* ctx) {
-  return guarded(ctx, [&] { ppc::assign(ctx->model); });
+int ppc_run_assign(ppc_ctx* ctx, int nearest) {
+  return guarded(ctx, [&] { ppc::assign(ctx->model, false, nearest != 0); });
 }
 
 int ppc_run_assign_phase1(ppc_ctx* ctx) {

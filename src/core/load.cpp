@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
+#include <climits>
+#include <map>
 #include <unordered_set>
 
 namespace ppc {
@@ -14,6 +16,12 @@ namespace ppc {
 namespace {
 
 std::string fmt_count(size_t n) { return std::to_string(n); }
+
+// The origin of the local coordinates: a multiple of 1,000,000 grid units.
+int64_t floor_block(int64_t v) {
+  const int64_t block = 1000000;
+  return (v >= 0 ? v / block : -((-v + block - 1) / block)) * block;
+}
 
 }  // namespace
 
@@ -129,8 +137,6 @@ void Loader::prepare_segments(LoadCounts& c) {
 
   int64_t minx = segs[0][0], miny = segs[0][1];
   for (const auto& s : segs) minx = std::min({minx, s[0], s[2]}), miny = std::min({miny, s[1], s[3]});
-  const int64_t block = 1000000;
-  auto floor_block = [&](int64_t v) { return (v >= 0 ? v / block : -((-v + block - 1) / block)) * block; };
   m.ox = floor_block(minx);
   m.oy = floor_block(miny);
 }
@@ -184,28 +190,154 @@ size_t Loader::report_crossings(const EndPoints& endpoints, const WkbWriter& w) 
 }
 
 // Edges with the same face on both sides separate nothing: dangling edges,
-// unclosed rings, bridges. They are removed.
-size_t Loader::remove_dangling(const WkbWriter& w) {
+// unclosed rings, bridges. They are removed (their end points in
+// `removed`), reported when `report`.
+size_t Loader::remove_dangling(const WkbWriter& w, std::vector<std::pair<Point, Point>>& removed, bool report) {
   Model& m = m_;
   std::vector<Arrangement::Halfedge_handle> dangling;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e)
     if (e->face() == e->twin()->face()) dangling.push_back(e);
+  removed.reserve(removed.size() + dangling.size());
   for (auto e : dangling) {
-    m.add_anomaly("dangling_edge", {}, -1,
-                  w.linestring({m.to_global(e->source()->point()), m.to_global(e->target()->point())}),
-                  "the edge has the same face on both sides and was removed");
+    if (report)
+      m.add_anomaly("dangling_edge", {}, -1,
+                    w.linestring({m.to_global(e->source()->point()), m.to_global(e->target()->point())}),
+                    "the edge has the same face on both sides and was removed");
+    removed.emplace_back(e->source()->point(), e->target()->point());
     m.arr.remove_edge(e);
   }
   m.poll();
   return dangling.size();
 }
 
-// Every bounded face gets its FaceInfo slot.
+namespace {
+using KeyXY = std::pair<double, double>;
+KeyXY key_of(const Point& p) {
+  const XY a = key_xy(p);
+  return {a.x, a.y};
+}
+// the removed edges by their end points
+std::multimap<KeyXY, size_t> ends_of(const std::vector<std::pair<Point, Point>>& removed) {
+  std::multimap<KeyXY, size_t> at;
+  for (size_t i = 0; i < removed.size(); ++i) {
+    at.emplace(key_of(removed[i].first), i);
+    at.emplace(key_of(removed[i].second), i);
+  }
+  return at;
+}
+}  // namespace
+
+// For every input segment: whether the removed edges cover it from end to
+// end (walking from its start along removed edges on its line to its end).
+std::vector<char> Loader::gone_segments(const std::vector<std::pair<Point, Point>>& removed) const {
+  const Model& m = m_;
+  const auto at = ends_of(removed);
+  auto gone = [&](const Point& a, const Point& b) {
+    Point cur = a;
+    for (size_t steps = 0; steps <= removed.size(); ++steps) {
+      bool moved = false;
+      auto [lo, hi] = at.equal_range(key_of(cur));
+      for (auto it = lo; it != hi && !moved; ++it) {
+        const auto& [p, q] = removed[it->second];
+        const Point* other = p == cur ? &q : q == cur ? &p : nullptr;
+        if (other == nullptr) continue;
+        if (*other == b) return true;
+        if (CGAL::collinear(a, b, *other) && CGAL::collinear_are_strictly_ordered_along_line(cur, *other, b)) {
+          cur = *other;
+          moved = true;
+        }
+      }
+      if (!moved) return false;
+    }
+    return false;
+  };
+  std::vector<char> out(in_.segments.size(), 0);
+  for (size_t i = 0; i < in_.segments.size(); ++i) {
+    if ((i & 4095) == 0) m.poll();
+    const auto& s = in_.segments[i];
+    const KeyXY ka{double(s[0] - m.ox), double(s[1] - m.oy)}, kb{double(s[2] - m.ox), double(s[3] - m.oy)};
+    if (at.count(ka) && at.count(kb)) out[i] = gone(Point(ka.first, ka.second), Point(kb.first, kb.second));
+  }
+  return out;
+}
+
+// Removing dangling edges leaves no trace of them. The arrangement is
+// built relative to an origin below the smallest coordinate: when only
+// dangling segments reached below the origin of the others, it is built
+// again without them (the constructions of M2 depend on the origin in
+// their last bits). Then the vertices the removed edges made on other
+// edges (a crossing, an end on an edge's interior) are merged away.
+size_t Loader::remove_dangling_without_trace(const WkbWriter& w) {
+  Model& m = m_;
+  std::vector<std::pair<Point, Point>> removed;
+  const size_t n = remove_dangling(w, removed, true);
+  if (n == 0) return 0;
+  std::vector<char> gone = gone_segments(removed);
+  int64_t minx = INT64_MAX, miny = INT64_MAX;
+  for (size_t i = 0; i < gone.size(); ++i)
+    if (!gone[i]) {
+      const auto& s = in_.segments[i];
+      minx = std::min({minx, s[0], s[2]}), miny = std::min({miny, s[1], s[3]});
+    }
+  if (minx != INT64_MAX && (floor_block(minx) != m.ox || floor_block(miny) != m.oy)) {
+    size_t k = 0;
+    for (size_t i = 0; i < gone.size(); ++i)
+      if (!gone[i]) in_.segments[k++] = in_.segments[i];
+    in_.segments.resize(k);
+    m.arr.clear();
+    LoadCounts again;
+    prepare_segments(again);
+    (void)insert_segments();
+    removed.clear();
+    remove_dangling(w, removed, false);
+    gone = gone_segments(removed);
+  }
+  merge_traces(removed, gone);
+  return n;
+}
+
+// The vertices at the ends of the removed edges that are left with two
+// edges on one line, and that no remaining input segment ends at, were made
+// by the removed edges: the two edges are merged into one again.
+void Loader::merge_traces(const std::vector<std::pair<Point, Point>>& removed, const std::vector<char>& gone) {
+  Model& m = m_;
+  const auto at = ends_of(removed);
+  std::map<KeyXY, Arrangement::Vertex_handle> traces;
+  for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v)
+    if (v->degree() == 2 && at.count(key_of(v->point()))) traces.emplace(key_of(v->point()), v);
+  if (traces.empty()) return;
+  // keep those that a remaining input segment ends at
+  for (size_t i = 0; i < in_.segments.size(); ++i) {
+    if ((i & 4095) == 0) m.poll();
+    if (gone[i]) continue;
+    const auto& s = in_.segments[i];
+    const KeyXY ka{double(s[0] - m.ox), double(s[1] - m.oy)}, kb{double(s[2] - m.ox), double(s[3] - m.oy)};
+    for (const KeyXY& k : {ka, kb}) {
+      auto it = traces.find(k);
+      if (it != traces.end() && it->second->point() == Point(k.first, k.second)) traces.erase(it);
+    }
+  }
+  for (auto& [k, v] : traces) {
+    auto h1 = v->incident_halfedges(), h2 = std::next(h1);
+    const Point &p = h1->source()->point(), &q = h2->source()->point();
+    if (!CGAL::collinear_are_strictly_ordered_along_line(p, v->point(), q)) continue;
+    // h1 runs p -> v: merge it with the edge v -> q
+    const uint8_t extent = h1->data().extent && h2->data().extent;
+    auto e = m.arr.merge_edge(h1, h2->twin(), Segment(p, q));
+    e->data().kind = e->twin()->data().kind = EdgeKind::Boundary;
+    e->data().extent = e->twin()->data().extent = extent;
+  }
+  m.poll();
+}
+
+// Every bounded face (with an extent: every face inside it) gets its
+// FaceInfo slot.
 void Loader::number_faces() {
   Model& m = m_;
   m.faces.clear();
+  const bool extent = !in_.extent.empty();
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
-    if (f->is_unbounded()) {
+    if (f->is_unbounded() || (extent && f->data().info != 1)) {
       f->data().info = -1;
       continue;
     }
@@ -274,7 +406,9 @@ void Loader::locate_parcels(LoadCounts& c, const WkbWriter& w) {
     int32_t fi = (*fh)->data().info;
     if (fi < 0) {
       ++c.outside;
-      m.add_anomaly("parcel_outside", p.id, -1, w.point(g), "the location point lies outside every face");
+      m.add_anomaly("parcel_outside", p.id, -1, w.point(g),
+                    in_.extent.empty() ? "the location point lies outside every face"
+                                       : "the location point lies outside every face of the extent");
       continue;
     }
     FaceInfo& face = m.faces[fi];
@@ -291,7 +425,11 @@ void Loader::locate_parcels(LoadCounts& c, const WkbWriter& w) {
 }
 
 // Face attributes: the lowest parcel id gives culture and infrastructure;
-// postcodes are the union over all parcels located in the face.
+// postcodes are the union over all parcels located in the face. A face an
+// infrastructure parcel's point lies in is infrastructure: the points of
+// other parcels there (a sliver of an addressed parcel whose location point
+// fell into the road) are ignored for it unless keep_stray_points. A face
+// without parcel of at least gap_area m² is split like infrastructure.
 void Loader::attach_attributes(LoadCounts& c, const WkbWriter& w) {
   Model& m = m_;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
@@ -302,10 +440,16 @@ void Loader::attach_attributes(LoadCounts& c, const WkbWriter& w) {
       ++c.no_parcel;
       face.origin = FaceOrigin::NoParcel;
       auto polys = m.face_polygons(f);
+      const double area = m.gap_area > 0 ? m.face_area(f) : 0;
+      const bool gap = m.gap_area > 0 && area >= m.gap_area;
+      if (gap) face.infrastructure = true, ++c.gaps;
       m.add_anomaly("face_without_parcel", {}, fi, polys.empty() ? std::vector<uint8_t>{} : w.multipolygon(polys),
-                    "no parcel location point lies in this face");
+                    gap ? "no parcel location point lies in this face; it is split like infrastructure (" +
+                              std::to_string(static_cast<long long>(std::llround(area))) + " m2)"
+                        : "no parcel location point lies in this face");
       continue;
     }
+    if (!m.keep_stray_points && !face.extra.empty()) drop_stray_points(face, fi, c, w);
     const Parcel& p = m.parcels[face.parcel];
     std::vector<std::string> pcs = p.postcodes;
     for (int32_t e : face.extra)
@@ -319,6 +463,28 @@ void Loader::attach_attributes(LoadCounts& c, const WkbWriter& w) {
     else
       face.origin = face.code >= 0 ? FaceOrigin::Addressed : FaceOrigin::Unaddressed;
     face.iteration = face.code >= 0 ? 0 : -1;
+  }
+}
+
+// In a face with an infrastructure parcel's point, the points of the other
+// parcels do not count: the face's parcel becomes the infrastructure parcel
+// with the lowest id, the others are reported.
+void Loader::drop_stray_points(FaceInfo& face, int32_t fi, LoadCounts& c, const WkbWriter& w) {
+  Model& m = m_;
+  std::vector<int32_t> all{face.parcel};
+  all.insert(all.end(), face.extra.begin(), face.extra.end());
+  std::vector<int32_t> infra, stray;
+  for (int32_t i : all) (m.parcels[i].infrastructure ? infra : stray).push_back(i);
+  if (infra.empty() || stray.empty()) return;
+  face.parcel = infra.front();
+  face.extra.assign(infra.begin() + 1, infra.end());
+  for (int32_t i : stray) {
+    const Parcel& p = m.parcels[i];
+    ++c.stray;
+    m.add_anomaly("point_in_infrastructure", p.id, fi,
+                  w.point(m.to_global(p.gx - double(m.ox), p.gy - double(m.oy))),
+                  "the location point lies in the face of infrastructure parcel " + m.parcels[face.parcel].id +
+                      "; it is ignored for that face (keep_stray_points keeps it)");
   }
 }
 
@@ -340,6 +506,14 @@ void Loader::report(const LoadCounts& c, double t_l1, double t_all) {
   m.stat("parcels_on_boundary", double(c.on_boundary));
   m.stat("parcels_sharing_a_face", double(c.shared));
   m.stat("faces_without_parcel", double(c.no_parcel));
+  m.stat("faces_without_parcel_split", double(c.gaps));
+  m.stat("points_in_infrastructure_ignored", double(c.stray));
+  if (!in_.extent.empty()) {
+    m.stat("extent_rings", double(in_.extent_rings));
+    m.stat("edges_outside_extent_removed", double(c.outside_edges));
+    m.stat("faces_outside_extent_removed", double(c.outside_faces));
+    m.stat("faces_clipped_by_extent", double(c.clipped));
+  }
   m.stat("seconds_L1", t_l1);
   m.stat("seconds_L2", t_all - t_l1);
   m.note("M1 load: " + count_of(c.segments, "segment", "segments") + " (" +
@@ -349,7 +523,12 @@ void Loader::report(const LoadCounts& c, double t_l1, double t_all) {
          count_of(m.faces.size(), "face", "faces") + m.secs(t_l1) + "; " + fmt_count(c.located) + " of " +
          count_of(m.parcels.size(), "parcel", "parcels") + " located (" + fmt_count(c.outside) + " outside, " +
          fmt_count(c.on_boundary) + " on a boundary, " + fmt_count(c.shared) + " sharing a face; " +
-         count_of(c.no_parcel, "face", "faces") + " without parcel)" + m.secs(t_all - t_l1));
+         count_of(c.no_parcel, "face", "faces") + " without parcel, " + fmt_count(c.gaps) + " of them split like " +
+         "infrastructure; " + count_of(c.stray, "point", "points") + " in infrastructure ignored)" + m.secs(t_all - t_l1));
+  if (!in_.extent.empty())
+    m.note("M1 extent: " + count_of(in_.extent_rings, "ring", "rings") + "; " +
+           count_of(c.outside_edges, "edge", "edges") + " outside it removed, " +
+           count_of(c.clipped, "face", "faces") + " clipped by it");
 }
 
 void Loader::build() {
@@ -366,11 +545,13 @@ void Loader::build() {
     const EndPoints endpoints = insert_segments();
     c.crossings = report_crossings(endpoints, w);
   }
-  c.dangling = remove_dangling(w);
+  c.dangling = remove_dangling_without_trace(w);
+  classify_extent(c);
   const double t_l1 = sw.seconds();
   number_faces();
   locate_parcels(c, w);
   attach_attributes(c, w);
+  report_clipped(c);
   report(c, t_l1, sw.seconds());
 }
 

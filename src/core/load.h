@@ -21,6 +21,10 @@ struct LoadInput {
   size_t edge_rows = 0;
   size_t zero_length = 0;  // segments whose ends snap to one grid point
   size_t three_d = 0;      // rows whose Z/M ordinates were dropped
+  // The territory's boundary (territory.cpp), each segment directed with
+  // the territory on its left; empty: no extent was given.
+  std::vector<std::array<int64_t, 4>> extent;
+  size_t extent_rings = 0;
 };
 
 class Loader {
@@ -34,6 +38,12 @@ class Loader {
   // One row of the parcels table: location must be a POINT.
   void add_parcel(Parcel p, const uint8_t* location_wkb, size_t len);
 
+  // The territory the map must cover (POLYGON or MULTIPOLYGON, valid: one
+  // ST_Union of the territory's polygons). Its rings are inserted with the
+  // edges; faces outside it and the edges between them are removed, parcels
+  // reaching out of it are clipped (territory.cpp).
+  void add_extent(const uint8_t* wkb, size_t len, const std::string& rowref);
+
   // L1 + L2: builds the arrangement and attaches parcels to faces.
   void build();
 
@@ -44,6 +54,7 @@ class Loader {
   struct LoadCounts {
     size_t segments = 0, duplicates = 0, crossings = 0, dangling = 0;
     size_t located = 0, outside = 0, on_boundary = 0, shared = 0, no_parcel = 0;
+    size_t outside_faces = 0, outside_edges = 0, clipped = 0, gaps = 0, stray = 0;
   };
   struct PairHash {
     size_t operator()(const std::pair<int64_t, int64_t>& p) const {
@@ -57,10 +68,19 @@ class Loader {
   void prepare_segments(LoadCounts& c);
   EndPoints insert_segments();
   size_t report_crossings(const EndPoints& endpoints, const WkbWriter& w);
-  size_t remove_dangling(const WkbWriter& w);
+  size_t remove_dangling(const WkbWriter& w, std::vector<std::pair<Point, Point>>& removed, bool report);
+  size_t remove_dangling_without_trace(const WkbWriter& w);
+  std::vector<char> gone_segments(const std::vector<std::pair<Point, Point>>& removed) const;
+  void merge_traces(const std::vector<std::pair<Point, Point>>& removed, const std::vector<char>& gone);
+  // With an extent: faces inside it get info 1, the others 0; the edges
+  // with no inside face on either side are removed (territory.cpp).
+  void classify_extent(LoadCounts& c);
+  std::vector<Arrangement::Halfedge_handle> follow_extent();
+  void report_clipped(LoadCounts& c);
   void number_faces();
   void locate_parcels(LoadCounts& c, const WkbWriter& w);
   void attach_attributes(LoadCounts& c, const WkbWriter& w);
+  void drop_stray_points(FaceInfo& face, int32_t fi, LoadCounts& c, const WkbWriter& w);
   void report(const LoadCounts& c, double t_l1, double t_all);
 
   int64_t grid(double v) const;
@@ -70,6 +90,7 @@ class Loader {
 
   Model& m_;
   LoadInput in_;
+  std::vector<Arrangement::Face_handle> clipped_;  // inside faces that the extent cut off land from
 };
 
 }  // namespace ppc

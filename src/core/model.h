@@ -69,6 +69,8 @@ struct HalfedgeData {
   // scratch flag of one walk over the edges (edge chains, M4 ring walks),
   // cleared by the walk that uses it
   mutable uint8_t mark = 0;
+  // 1: the edge lies on the boundary of the territory (the extent)
+  uint8_t extent = 0;
 };
 struct FaceData {
   int32_t info = -1;  // index into Model::faces, -1 for the unbounded face
@@ -100,6 +102,7 @@ struct FaceInfo {
   std::vector<int32_t> extra;     // further parcels located in the same face
   int32_t code = -1;              // postcode set (index into Model::codes), -1 none
   int32_t iteration = -1;         // M3 round that assigned `code`, 0 = addressed
+  bool nearest = false;           // M3 gave it the nearest face's code: it could not be reached
   int32_t parent = -1;            // the face this one was split from (M2), or -1
   int32_t id = 0;                 // public, deterministic face id (1-based), see output.h
   int32_t source = -1;            // the M1 face this face is (a part of)
@@ -126,6 +129,14 @@ class Model {
   bool srid_set = false;
   bool report_timings = true;  // progress lines carry seconds (off for reproducible tests)
   int64_t ox = 0, oy = 0;  // origin in grid units (global = local + origin)
+  // Faces without any parcel of at least this many square metres are
+  // skeletonized and split like infrastructure (M2); smaller ones go to a
+  // neighbour in M3. 0: none.
+  double gap_area = 1000;
+  // A location point of a non-infrastructure parcel inside a face that an
+  // infrastructure parcel's point also lies in: kept (its postcodes count
+  // for the face) or, by default, ignored for that face (reported).
+  bool keep_stray_points = false;
 
   // ---- state ----
   Arrangement arr;

@@ -32,7 +32,7 @@ const Step kSteps[] = {
        if (p.until >= PPC_UNTIL_ASSIGN) o.no_rows = 1, o.keep_triangles = 0;
        return ppc_run_skeletonize(c, &o);
      }},
-    {"M3 assign", PPC_UNTIL_ASSIGN, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_assign(c); }},
+    {"M3 assign", PPC_UNTIL_ASSIGN, always, [](ppc_ctx* c, const ppc_pipeline& p) { return ppc_run_assign(c, !p.unreachable_null); }},
     {"face rows", PPC_UNTIL_FACES, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_prepare_faces(c); }},
     {"edge rows", PPC_UNTIL_MAP, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_prepare_edges(c); }},
     {"M4 merge", PPC_UNTIL_MAP, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_merge(c); }},

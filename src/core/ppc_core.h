@@ -57,6 +57,17 @@ int ppc_add_edge(ppc_ctx *ctx, const uint8_t *wkb, size_t len, const char *rowre
 int ppc_add_parcel(ppc_ctx *ctx, const char *parcel_id, const uint8_t *wkb, size_t len, const char *culture,
                    int infrastructure, const char *const *postcodes, int n_postcodes, const char *rowref);
 
+/* The territory the map must tile (issue 16; before ppc_run_load): an
+ * (E)WKB POLYGON or MULTIPOLYGON, valid, in the SRID of the edges. Faces
+ * outside it are removed; land inside it without parcel becomes faces. */
+int ppc_add_extent(ppc_ctx *ctx, const uint8_t *wkb, size_t len, const char *rowref);
+/* gap_area: faces without parcel of at least this many m² are split like
+ * infrastructure (0: none; default 1000). keep_stray_points: a
+ * non-infrastructure parcel's location point in a face with an
+ * infrastructure parcel's point counts for it (default 0: ignored,
+ * reported as point_in_infrastructure). */
+int ppc_set_territory_options(ppc_ctx *ctx, double gap_area, int keep_stray_points);
+
 /* M1: build the arrangement and attach parcels to faces. */
 int ppc_run_load(ppc_ctx *ctx);
 
@@ -102,7 +113,9 @@ void ppc_skeleton_get(const ppc_ctx *ctx, size_t i, ppc_skeleton_row *out);
 /* M3 and M4. ppc_run_assign, then ppc_prepare_faces + ppc_prepare_edges
  * (the face map), then ppc_run_merge (which consumes the face map and frees
  * the arrangement: only the rows remain). */
-int ppc_run_assign(ppc_ctx *ctx);
+/* nearest: groups of faces region growing cannot reach take the postcode
+ * of the nearest face with one (0: they keep none). */
+int ppc_run_assign(ppc_ctx *ctx, int nearest);
 /* Phase 1 of the two-phase merge: assign among non-infrastructure faces only. */
 int ppc_run_assign_phase1(ppc_ctx *ctx);
 int ppc_prepare_edges(ppc_ctx *ctx);
@@ -183,6 +196,7 @@ typedef struct ppc_pipeline {
   int skeletonize; /* M2 (from PPC_UNTIL_SKELETON) */
   int two_phase;   /* recommendation 1 (from PPC_UNTIL_ASSIGN) */
   int split_multi; /* recommendation 3 (from PPC_UNTIL_ASSIGN) */
+  int unreachable_null; /* 1: faces region growing cannot reach keep no postcode (default 0: the nearest face's) */
   ppc_skeleton_options skeleton;
   int next; /* the next step: set by ppc_pipeline_init, advanced by ppc_pipeline_step */
 } ppc_pipeline;

@@ -531,7 +531,7 @@ class FaceSkeleton {
     auto c = av->incident_halfedges(), e = c;
     do {
       for (auto f : {c->face(), c->twin()->face()}) {
-        if (f == f_ || f->is_unbounded()) continue;
+        if (f == f_ || f->data().info < 0) continue;
         codes.insert(m_.faces[f->data().info].code);
       }
     } while (++c != e);

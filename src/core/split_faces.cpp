@@ -126,6 +126,7 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
       continue;
     }
     int32_t src = -1;
+    bool outside = false;
     auto look = [&](Arrangement::Ccb_halfedge_circulator first) {
       auto c = first;
       do {
@@ -135,6 +136,8 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
             src = o->face;
             return;
           }
+          outside = true;  // a bounded face outside the map (a hole of the extent)
+          return;
         } else {
           if (const auto* nf = new_of(h)) {
             src = nf->first;
@@ -144,7 +147,11 @@ Model::SplitOutcome Model::split_faces(const std::vector<NewSegment>& segs) {
       } while (++c != first);
     };
     if (f->has_outer_ccb()) look(f->outer_ccb());
-    for (auto h = f->inner_ccbs_begin(); src < 0 && h != f->inner_ccbs_end(); ++h) look(*h);
+    for (auto h = f->inner_ccbs_begin(); src < 0 && !outside && h != f->inner_ccbs_end(); ++h) look(*h);
+    if (outside) {
+      f->data().info = -1;
+      continue;
+    }
     if (src < 0) {
       ++out.lost;
       f->data().info = static_cast<int32_t>(faces.size());

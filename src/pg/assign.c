@@ -28,6 +28,23 @@ void ppc_read_build_options(FunctionCallInfo fcinfo, int first, ppc_pipeline *p)
   p->split_multi = PG_GETARG_BOOL(first + 7);
 }
 
+void ppc_read_unreachable(FunctionCallInfo fcinfo, int arg, ppc_pipeline *p) {
+  const char *v;
+  if (PG_ARGISNULL(arg))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: unreachable must not be NULL"),
+                    errhint("Leave it out for its default, 'nearest'.")));
+  v = text_to_cstring(PG_GETARG_TEXT_PP(arg));
+  if (strcmp(v, "nearest") == 0)
+    p->unreachable_null = 0;
+  else if (strcmp(v, "null") == 0)
+    p->unreachable_null = 1;
+  else
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: unreachable must be 'nearest' or 'null', got \"%s\"", v),
+                    errhint("'nearest' (the default): faces region growing cannot reach take the postcode of the "
+                            "nearest face with one; 'null': they keep none.")));
+}
+
 Datum ppc_assign(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcInputArgs a;
@@ -40,6 +57,8 @@ Datum ppc_assign(PG_FUNCTION_ARGS) {
   ppc_pipeline_init(&p, PPC_UNTIL_ASSIGN);
   ppc_read_input_args(fcinfo, &a, 2);
   ppc_read_build_options(fcinfo, 10, &p);
+  ppc_read_territory_args(fcinfo, &a, 18);
+  ppc_read_unreachable(fcinfo, 21, &p);
   ppc_geom_out_init(&g);
   h = ppc_run_build(&a, &p);
 

@@ -255,13 +255,15 @@ static void json_float(StringInfo b, double v) {
     appendStringInfoString(b, float8out_internal(v));
 }
 
-/* The map row's parameters as JSON text: arguments 3 .. 18 of the call. */
-static char *parameters_json(FunctionCallInfo fcinfo) {
+/* The map row's parameters as JSON text: arguments 3 .. 22 of the call;
+ * the extent as the summary read with it (srid, type, points, area, md5 of
+ * its EWKB). */
+static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary) {
   static const char *const names[] = {"edge_geom_column", "parcel_id_column", "location_column", "culture_column",
                                       "postcode_column", "snap", "arc_tolerance", "infrastructure_codes",
                                       "steiner_spacing", "false2_max_area", "junctions", "branches",
                                       "branches_at_postcode_boundaries_only", "skeletonize", "two_phase",
-                                      "split_multi"};
+                                      "split_multi", "extent", "gap_area", "stray_points", "unreachable"};
   StringInfoData b;
   int k;
   initStringInfo(&b);
@@ -274,6 +276,8 @@ static char *parameters_json(FunctionCallInfo fcinfo) {
     appendStringInfoString(&b, ": ");
     if (PG_ARGISNULL(arg))
       appendStringInfoString(&b, "null");
+    else if (strcmp(names[k], "extent") == 0)
+      appendStringInfoString(&b, extent_summary ? extent_summary : "null");
     else if (t == NAMEOID)
       escape_json(&b, NameStr(*PG_GETARG_NAME(arg)));
     else if (t == FLOAT8OID)
@@ -327,12 +331,12 @@ static char *stats_json(const ppc_ctx *ctx, double seconds_build) {
 /* Stores the pending build as map_name, owned by `owner`. Runs in SPI, as
  * the extension's owner. Returns the rows stored per kind. */
 static void store_pending(FunctionCallInfo fcinfo, const char *map_name, Oid owner, double seconds_build,
-                          uint64 counts[4]) {
+                          const PpcInputArgs *a, uint64 counts[4]) {
   const char *pgis = ppc_postgis_schema();
   const char *ext = quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid)));
-  Oid types[8] = {TEXTOID, OIDOID, INT4OID, TEXTOID, TEXTOID, JSONBOID, JSONBOID, FLOAT8OID};
-  Datum values[8];
-  char nulls[8] = "        ";
+  Oid types[9] = {TEXTOID, OIDOID, INT4OID, TEXTOID, TEXTOID, JSONBOID, JSONBOID, FLOAT8OID, a->extent_type};
+  Datum values[9];
+  char nulls[9] = "         ";
   Oid t1[1] = {TEXTOID};
   Datum name_value = CStringGetTextDatum(map_name);
 
@@ -344,12 +348,14 @@ static void store_pending(FunctionCallInfo fcinfo, const char *map_name, Oid own
   values[2] = Int32GetDatum(ppc_ctx_srid(pending));
   values[3] = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(0))));
   values[4] = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(1))));
-  values[5] = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo)));
+  values[5] = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo, a->extent_summary)));
   values[6] = DirectFunctionCall1(jsonb_in, CStringGetDatum(stats_json(pending, seconds_build)));
   values[7] = Float8GetDatum(ppc_map_q(pending));
-  exec_own("INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q) "
-           "VALUES ($1, $2, $3, $4, $5, $6, $7, $8)",
-           8, types, values, nulls, SPI_OK_INSERT);
+  values[8] = a->extent;
+  if (!a->has_extent) nulls[8] = 'n';
+  exec_own("INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q, extent) "
+           "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9)",
+           9, types, values, nulls, SPI_OK_INSERT);
   counts[0] = exec_own(psprintf("INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, "
                                 "iteration, q, area, region_id, geom) "
                                 "SELECT $1, (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, "
@@ -421,6 +427,8 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   ppc_pipeline_init(&p, PPC_UNTIL_MAP);
   ppc_read_input_args(fcinfo, &a, 3);
   ppc_read_build_options(fcinfo, 11, &p);
+  ppc_read_territory_args(fcinfo, &a, 19);
+  ppc_read_unreachable(fcinfo, 22, &p);
 
   /* The name first: a second build of it waits here, not after its own
    * build; another role's name is refused before any work. */
@@ -460,7 +468,7 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   {
     ppc_as_owner_begin(&as_owner);
     ppc_storing = true;
-    store_pending(fcinfo, map_name, caller, seconds_build, counts);
+    store_pending(fcinfo, map_name, caller, seconds_build, &a, counts);
     ppc_storing = false;
     ppc_as_owner_end(&as_owner);
   }

@@ -20,6 +20,7 @@ static PpcHandle *run_load(FunctionCallInfo fcinfo) {
   PpcInputArgs a;
   ppc_pipeline p;
   ppc_read_input_args(fcinfo, &a, 2);
+  ppc_read_territory_args(fcinfo, &a, 10);
   ppc_pipeline_init(&p, PPC_UNTIL_FACES);
   return ppc_run_build(&a, &p);
 }

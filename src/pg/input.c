@@ -139,6 +139,78 @@ void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest) {
                     errhint("arc_tolerance is the largest distance between an arc and its linearization; default 0.01.")));
   a->has_infra_codes = !PG_ARGISNULL(9 + d);
   a->infra_codes = a->has_infra_codes ? PG_GETARG_DATUM(9 + d) : (Datum)0;
+  a->extent = (Datum)0;
+  a->extent_type = InvalidOid;
+  a->has_extent = false;
+  a->gap_area = 1000;
+  a->keep_stray_points = false;
+  a->extent_summary = NULL;
+}
+
+void ppc_read_territory_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int first) {
+  const char *stray;
+  a->has_extent = !PG_ARGISNULL(first);
+  a->extent = a->has_extent ? PG_GETARG_DATUM(first) : (Datum)0;
+  a->extent_type = get_fn_expr_argtype(fcinfo->flinfo, first);
+  if (PG_ARGISNULL(first + 1) || PG_ARGISNULL(first + 2))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: gap_area and stray_points must not be NULL"),
+                    errhint("Leave them out for their defaults (1000 square metres and 'ignore').")));
+  a->gap_area = PG_GETARG_FLOAT8(first + 1);
+  if (!(a->gap_area >= 0) || isinf(a->gap_area))
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: gap_area must be a finite number of square metres, 0 or more, got %g", a->gap_area),
+                    errhint("Faces without parcel of at least gap_area are split like roads; 0 leaves them all to "
+                            "region growing. The default is 1000.")));
+  stray = text_to_cstring(PG_GETARG_TEXT_PP(first + 2));
+  if (strcmp(stray, "ignore") == 0)
+    a->keep_stray_points = false;
+  else if (strcmp(stray, "keep") == 0)
+    a->keep_stray_points = true;
+  else
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: stray_points must be 'ignore' or 'keep', got \"%s\"", stray),
+                    errhint("'ignore' (the default): a parcel's location point inside an infrastructure face of "
+                            "another parcel does not give that face its postcode.")));
+}
+
+/* The extent argument, checked by PostGIS and read into the core. */
+static void read_extent(PpcHandle *h, PpcInputArgs *a) {
+  Oid types[2];
+  Datum values[2];
+  bool isnull;
+  char *reason;
+  Datum d;
+  types[0] = a->extent_type;
+  types[1] = FLOAT8OID;
+  values[0] = a->extent;
+  values[1] = Float8GetDatum(a->arc_tolerance);
+  if (SPI_execute_with_args(
+          "SELECT ST_AsEWKB(CASE WHEN ST_HasArc(g) THEN ST_CurveToLine(g, $2, 1, 1) ELSE g END), ST_IsValidReason(g), "
+          "pg_catalog.json_build_object('srid', ST_SRID(g), 'type', ST_GeometryType(g), 'points', ST_NPoints(g), "
+          "'area', pg_catalog.round(ST_Area(g)::numeric, 3), 'md5', pg_catalog.md5(ST_AsEWKB(g)))::text "
+          "FROM (SELECT $1 AS g) s",
+          2, types, values, NULL, true, 1) != SPI_OK_SELECT ||
+      SPI_processed != 1)
+    elog(ERROR, "ppc: could not read the extent");
+  d = SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 2, &isnull);
+  reason = isnull ? pstrdup("NULL") : TextDatumGetCString(d);
+  if (strcmp(reason, "Valid Geometry") != 0) {
+    ppc_handle_free(h);
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: the extent is not valid: %s", reason),
+                    errhint("Repair it with ST_MakeValid(extent), or merge the territory's polygons with ST_Union().")));
+  }
+  {
+    char *summary = SPI_getvalue(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 3);
+    a->extent_summary = summary ? SPI_palloc(strlen(summary) + 1) : NULL; /* outlives SPI_finish */
+    if (summary) strcpy(a->extent_summary, summary);
+  }
+  d = SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 1, &isnull);
+  if (isnull) elog(ERROR, "ppc: the extent has no WKB");
+  {
+    bytea *b = DatumGetByteaPP(d);
+    PPC_CALL(h, ppc_add_extent(h->ctx, (const uint8_t *)VARDATA_ANY(b), VARSIZE_ANY_EXHDR(b), "the extent"),
+             "argument extent");
+  }
 }
 
 static void check_srid_projected(PpcHandle *h) {
@@ -368,7 +440,7 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
   }
 }
 
-void ppc_read_input(PpcHandle *h, const PpcInputArgs *a) {
+void ppc_read_input(PpcHandle *h, PpcInputArgs *a) {
   PpcRel edges = open_rel(a->edges, "edges");
   PpcRel parcels = open_rel(a->parcels, "parcels");
   Oid pctype = InvalidOid;
@@ -382,8 +454,10 @@ void ppc_read_input(PpcHandle *h, const PpcInputArgs *a) {
 
   if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
   batch = AllocSetContextCreate(CurrentMemoryContext, "ppc input batch", ALLOCSET_DEFAULT_SIZES);
+  PPC_CALL(h, ppc_set_territory_options(h->ctx, a->gap_area, a->keep_stray_points), NULL);
   read_edges(h, a, &edges, batch);
   read_parcels(h, a, &parcels, pctype, batch);
+  if (a->has_extent) read_extent(h, a);
   check_srid_projected(h);
   MemoryContextDelete(batch);
   SPI_finish();

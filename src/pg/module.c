@@ -175,7 +175,7 @@ void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p) {
   ppc_debug_stats(h);
 }
 
-PpcHandle *ppc_run_build(const PpcInputArgs *a, ppc_pipeline *p) {
+PpcHandle *ppc_run_build(PpcInputArgs *a, ppc_pipeline *p) {
   PpcHandle *h = ppc_handle_new(a->snap);
   ppc_read_input(h, a);
   ppc_run_pipeline(h, p);

@@ -54,6 +54,13 @@ typedef struct PpcInputArgs {
   double arc_tolerance;
   Datum infra_codes; /* text[] or 0 */
   bool has_infra_codes;
+  /* the territory (issue 16), read by ppc_read_territory_args */
+  Datum extent; /* geometry or 0 */
+  Oid extent_type;
+  bool has_extent;
+  double gap_area;
+  bool keep_stray_points;
+  char *extent_summary; /* JSON of the extent read (srid, points, area, md5), or NULL; set by ppc_read_input */
 } PpcInputArgs;
 
 /* Reads the input arguments in the order of the SQL functions (edges,
@@ -63,9 +70,14 @@ typedef struct PpcInputArgs {
  * start at argument `rest` (2, or 3 behind ppc_build_map's map_name). */
 void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest);
 
+/* Reads extent (geometry, may be NULL), gap_area and stray_points
+ * ('ignore' or 'keep') from arguments first .. first + 2. Without this
+ * call: no extent, gap_area 1000, stray points ignored. */
+void ppc_read_territory_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int first);
+
 /* Reads the edges and parcels tables through SPI into the core.
  * Connects and finishes SPI itself. */
-void ppc_read_input(PpcHandle *h, const PpcInputArgs *a);
+void ppc_read_input(PpcHandle *h, PpcInputArgs *a);
 
 /* Reads the M2 options starting at argument `first` (steiner_spacing,
  * false2_max_area, junctions, branches, branches_at_postcode_boundaries_only
@@ -76,6 +88,8 @@ void ppc_read_skeleton_options(FunctionCallInfo fcinfo, int first, bool with_tri
  * skeleton options from argument `first`, then skeletonize, two_phase and
  * split_multi (assign.c). */
 void ppc_read_build_options(FunctionCallInfo fcinfo, int first, ppc_pipeline *p);
+/* unreachable ('nearest' or 'null') from argument `arg` into p (assign.c). */
+void ppc_read_unreachable(FunctionCallInfo fcinfo, int arg, ppc_pipeline *p);
 
 /* A bytea copy of n bytes; a text[] of n C strings. */
 bytea *ppc_bytea(const uint8_t *p, size_t n);
@@ -89,7 +103,7 @@ void ppc_debug_stats(PpcHandle *h);
 void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p);
 /* A new handle, the input read into it, the steps of p run: the body of
  * ppc_faces, ppc_skeletonize and ppc_assign. */
-PpcHandle *ppc_run_build(const PpcInputArgs *a, ppc_pipeline *p);
+PpcHandle *ppc_run_build(PpcInputArgs *a, ppc_pipeline *p);
 
 /* PostGIS geometries from (E)WKB, through PostGIS's own ST_GeomFromEWKB
  * (PostGIS has no C API): look it up once per call, then convert rows. */

@@ -69,6 +69,7 @@ Datum ppc_skeletonize(PG_FUNCTION_ARGS) {
   ppc_pipeline_init(&p, PPC_UNTIL_SKELETON);
   ppc_read_input_args(fcinfo, &a, 2);
   ppc_read_skeleton_options(fcinfo, 10, true, &p.skeleton);
+  ppc_read_territory_args(fcinfo, &a, 16);
   ppc_geom_out_init(&g);
   h = ppc_run_build(&a, &p);
 

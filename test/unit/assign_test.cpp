@@ -88,9 +88,51 @@ TEST(Assign, IslandsStayWithoutPostcode) {
   add_parcel(l, "A", 5, 5, {"1000AA"});
   add_parcel(l, "island", 25, 5);
   l.build();
-  AssignStats st = assign(m);
+  AssignStats st = assign(m, false, /*nearest=*/false);
   EXPECT_EQ(st.unassigned, 1u);
   MergeResult mr = merge(m);
   ASSERT_EQ(mr.regions.size(), 2u);
   EXPECT_EQ(mr.regions[1].code, -1);  // the unassigned region comes last
+}
+
+// Issue 16, item 3: by default an island region growing cannot reach takes
+// the postcode of the nearest face with one, at its face nearest to it, in
+// a round after all others; the rest of the island grows from there.
+TEST(Assign, UnreachableIslandsTakeTheNearestPostcode) {
+  Model m;
+  Loader l(m);
+  add_rect(l, 0, 0, 10, 10);      // A
+  add_rect(l, 10, 0, 20, 10);     // B, next to it
+  add_rect(l, 100, 0, 110, 10);   // far away
+  add_rect(l, 23, 0, 33, 10);     // the island, 3 m from B
+  add_rect(l, 33, 0, 43, 10);     // and its second parcel
+  add_parcel(l, "A", 5, 5, {"1000AA"});
+  add_parcel(l, "B", 15, 5, {"1000AB"});
+  add_parcel(l, "F", 105, 5, {"1000FF"});
+  add_parcel(l, "i1", 28, 5);
+  add_parcel(l, "i2", 38, 5);
+  l.build();
+  assign_face_ids(m);
+  AssignStats st = assign(m);
+  EXPECT_EQ(st.unassigned, 0u);
+  EXPECT_EQ(st.nearest, 1u);
+  int seeded = 0;
+  for (const FaceInfo& f : m.faces) {
+    ASSERT_GE(f.code, 0);
+    if (f.parcel >= 0 && m.parcels[f.parcel].id[0] == 'i') {
+      EXPECT_EQ(m.codes[f.code], std::vector<std::string>{"1000AB"});
+      if (m.parcels[f.parcel].id == "i1") {
+        EXPECT_TRUE(f.nearest);
+        EXPECT_EQ(f.iteration, 1);
+        ++seeded;
+      } else {
+        EXPECT_FALSE(f.nearest);
+        EXPECT_EQ(f.iteration, 2);  // grown from i1
+      }
+    }
+  }
+  EXPECT_EQ(seeded, 1);
+  size_t reported = 0;
+  for (const Anomaly& a : m.anomalies) reported += a.kind == "face_unreachable";
+  EXPECT_EQ(reported, 1u);
 }
