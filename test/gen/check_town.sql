@@ -117,10 +117,13 @@ CREATE INDEX ON pf USING gist (face);
 ANALYZE pf;
 DO $$
 DECLARE nf bigint; np bigint; n bigint; tg geometry; a1 float8; a2 float8; per float8; len float8;
+  -- --messy towns: faces without a parcel (river stretches between bridges,
+  -- gaps, slivers; check_messy.sql checks what they are)
+  nu bigint := coalesce((SELECT value::bigint FROM m WHERE key = 'unparcelled_faces'), 0);
 BEGIN
   SELECT count(*) INTO nf FROM faces;
   SELECT count(*) INTO np FROM p;
-  IF nf <> np THEN RAISE EXCEPTION 'FAIL: polygonizing the edges gives % faces for % parcels', nf, np; END IF;
+  IF nf <> np + nu THEN RAISE EXCEPTION 'FAIL: polygonizing the edges gives % faces for % parcels and % unparcelled faces', nf, np, nu; END IF;
   SELECT count(*) INTO n FROM p WHERE NOT EXISTS (SELECT 1 FROM pf WHERE pf.parcel_id = p.parcel_id);
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % parcel points lie in no face (or on a boundary)', n; END IF;
   SELECT count(*) INTO n FROM (SELECT parcel_id FROM pf GROUP BY 1 HAVING count(*) > 1) x;
@@ -141,8 +144,10 @@ BEGIN
   IF abs(per - (2 * len - ST_Perimeter(tg))) > 1e-6 * per THEN
     RAISE EXCEPTION 'FAIL: face perimeters % <> 2 x edge length - outline % (dangling or cut edges)', per, 2 * len - ST_Perimeter(tg);
   END IF;
-  RAISE NOTICE 'ok: % faces = % parcels, one point per face, points >= 0.5 m inside, union is one polygon without holes (% ha)',
-    nf, np, round((a2 / 10000)::numeric, 1);
+  SELECT count(*) INTO n FROM faces f WHERE NOT EXISTS (SELECT 1 FROM pf WHERE pf.fid = f.fid);
+  IF n <> nu THEN RAISE EXCEPTION 'FAIL: % faces without a parcel point, meta says %', n, nu; END IF;
+  RAISE NOTICE 'ok: % faces = % parcels + % unparcelled, one point per face, points >= 0.5 m inside, union is one polygon without holes (% ha)',
+    nf, np, nu, round((a2 / 10000)::numeric, 1);
 END $$;
 
 -- LKI node property: every edge end point is a node of degree >= 3, or lies on the outline

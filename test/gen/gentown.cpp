@@ -28,6 +28,7 @@
 #include <cstring>
 #include <map>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -268,7 +269,7 @@ struct NameGen {
     names.push_back(s);
     return static_cast<int>(names.size()) - 1;
   }
-  // kind 0: residential street, 1: main road, 2: quay, 3: canal
+  // kind 0: residential street, 1: main road, 2: quay, 3: canal, 4: river (--messy)
   int make(int kind) {
     const int ns = static_cast<int>(sizeof(kStems) / sizeof(kStems[0]));
     for (int attempt = 0; attempt < 400; ++attempt) {
@@ -279,9 +280,11 @@ struct NameGen {
         case 1: s += "weg"; break;
         case 2: s += "kade"; break;
         case 3: s += (r.chance(0.7) ? "gracht" : "vaart"); break;
+        case 4: s += (r.chance(0.5) ? "vliet" : "stroom"); break;
         default: s += kStreetSuffix[r.range(0, 9)]; break;
       }
       if (kind == 3) s += " (canal)";
+      if (kind == 4) s += " (river)";
       if (!used.count(s)) return add(s);
     }
     for (int k = 2;; ++k) {
@@ -314,6 +317,8 @@ struct GapL {
   std::vector<double> bL, bR;                               // canal: bridge sides per through street
   std::vector<Entry> canalS, canalN;                        // canal: town water edges
   std::vector<int> brS, brN;                                // canal: bridge segments (road graph)
+  std::vector<int> brLl, brLr;                              // canal: west / east side line of each bridge
+  std::vector<int> brNode;                                  // canal: bridge node of each through street
 };
 struct ThroughL {
   std::vector<double> x;  // centreline x at each gap
@@ -414,6 +419,33 @@ struct Town {
   int anomalies = 0;
   int failedBldg = 0;
   int nRoadParcels = 0;
+  // ---- --messy / --extent (unparcelled land; see README.md).  Both off by
+  // default, and then nothing below changes the town or the output.
+  bool messy = false, wantExtent = false;
+  int riverGap = -1;     // the canal gap that is a river without parcels
+  int riverStreets = 0;  // its centrelines
+  int cor[4] = {-1, -1, -1, -1};  // outer corners: (0,0) (W,0) (W,H) (0,H)
+  struct GapCand {  // room for a gap/sliver: bulge from a division line towards -x
+    int line;
+    double ya, yb, dmax;
+  };
+  std::vector<GapCand> gapCands;
+  struct RItem {  // one item of a feature ring: a piece of a Line (line >= 0, `to` included) or a point
+    int line, from, to;
+    P2 p;
+  };
+  using Ring = std::vector<RItem>;
+  enum : int { F_RIVER = 0, F_GAP = 1, F_SLIVER = 2, F_MARGIN = 3, F_ISLAND = 4 };
+  struct Feat {
+    int kind;
+    std::vector<std::vector<Ring>> polys;  // polygons, each an outer ring and holes
+  };
+  std::vector<Feat> feats;
+  std::vector<P2> ext;                            // the extent (counter-clockwise), local frame
+  int iL1 = -1, iL2 = -1, iR1 = -1, iR2 = -1;     // its vertices at the river banks (west q1/q2, east q1/q2)
+  std::vector<std::pair<int, int>> skipSeg;       // graph segments left out of the edges (river mouths)
+  int nGaps = 0, nSlivers = 0, islandParcels = 0, unparcelledFaces = 0;
+  double riverW = 0, islandArea = 0;
 
   // ================================================== model primitives
   int newV(double x, double y) {
@@ -594,6 +626,7 @@ struct Town {
       c0 = nb <= 5 ? nb / 2 : R.range(nb / 3, (2 * nb) / 3);
       for (int c = c0; c >= 1; c -= R.range(9, 13)) gaps[static_cast<size_t>(c)].canal = true;
       for (int c = c0 + R.range(9, 13); c <= nb - 1; c += R.range(9, 13)) gaps[static_cast<size_t>(c)].canal = true;
+      if (messy) riverGap = c0;
     }
     bool anyMain = false;
     if (nb >= 5) {
@@ -625,6 +658,10 @@ struct Town {
         G.wq1 = Rg.uni(8, 12);
         G.wc = Rg.uni(15, 30);
         G.wq2 = Rg.uni(8, 12);
+        if (g == riverGap) {
+          Rng Rr(mix(seed, 0x52495652ULL));
+          G.wc = Rr.uni(38, 60);
+        }
         G.w = G.wq1 + G.wc + G.wq2;
       } else if (G.main) {
         G.w = Rg.uni(20, 30);
@@ -710,7 +747,7 @@ struct Town {
       if (G.canal) {
         G.name = names.make(2);
         G.name2 = names.make(2);
-        G.canalName = names.make(3);
+        G.canalName = names.make(g == riverGap ? 4 : 3);
       } else {
         G.name = names.make(G.main ? 1 : 0);
       }
@@ -909,6 +946,10 @@ struct Town {
   void makeFrame() {
     const int c00 = newV(0, 0), cW0 = newV(W, 0), cWH = newV(W, H), c0H = newV(0, H);
     for (int v : {c00, cW0, cWH, c0H}) forced[static_cast<size_t>(v)] = 1;
+    cor[0] = c00;
+    cor[1] = cW0;
+    cor[2] = cWH;
+    cor[3] = c0H;
     evMap[{0.0, 0.0}] = c00;
     evMap[{W, 0.0}] = cW0;
     evMap[{W, H}] = cWH;
@@ -943,8 +984,8 @@ struct Town {
           const double x = T.x[static_cast<size_t>(g)];
           G.bL[static_cast<size_t>(i)] = i == 0 ? X0 : x - T.w / 2;
           G.bR[static_cast<size_t>(i)] = i == nInt ? X1 : x + T.w / 2;
-          newLine(ev(G.bL[static_cast<size_t>(i)], G.q1), ev(G.bL[static_cast<size_t>(i)], G.q2));
-          newLine(ev(G.bR[static_cast<size_t>(i)], G.q1), ev(G.bR[static_cast<size_t>(i)], G.q2));
+          G.brLl.push_back(newLine(ev(G.bL[static_cast<size_t>(i)], G.q1), ev(G.bL[static_cast<size_t>(i)], G.q2)));
+          G.brLr.push_back(newLine(ev(G.bR[static_cast<size_t>(i)], G.q1), ev(G.bR[static_cast<size_t>(i)], G.q2)));
         }
         for (int i = 0; i < nInt; ++i) {
           const double a = G.bR[static_cast<size_t>(i)], b = G.bL[static_cast<size_t>(i) + 1];
@@ -1257,6 +1298,7 @@ struct Town {
         const double x = T.x[static_cast<size_t>(g)];
         cx.push_back(x);
         const int bn = addNode(x, ym, RN_BRIDGE);
+        G.brNode.push_back(bn);
         const int st = addStreet(x, ycS, x, ycN, T.w, T.name);
         RSeg a;
         a.n0 = vs->nodeTop;
@@ -1280,7 +1322,7 @@ struct Town {
       cx.push_back(W);
       for (size_t i = 0; i + 1 < cx.size(); ++i) {
         addStreet(cx[i], ym, cx[i + 1], ym, G.wc, G.canalName);
-        ++canalStreets;
+        ++(g == riverGap ? riverStreets : canalStreets);
       }
     }
     // main north-south roads through the belts
@@ -2005,6 +2047,27 @@ struct Town {
         const double yl = (ys + yF + sg * dmin) / 2;
         addParcel(C_GARDEN, (L.xAt(yl) + Rr.xAt(yl)) / 2, yl, C.bi, &rr);
       }
+      // --messy: room for a gap or sliver carved out of this parcel along its
+      // right division line, behind the house (either side of a garden split)
+      if (messy && okB && j >= 1 && j + 1 < n && Rr.kind == 0 && Rr.ln.size() == 1) {
+        double a0 = sg * ((sg > 0 ? b.y1 : b.y0) - yF) + 1.3, a1 = dmin - 3.5;
+        if (garden) {
+          const double sy = sg * (ys - yF);
+          if (sy - 1.0 - a0 < a1 - sy - 1.0)
+            a0 = sy + 1.0;
+          else
+            a1 = sy - 1.0;
+        }
+        if (a1 - a0 >= 5) {
+          double ya = yF + sg * a0, yb = yF + sg * a1;
+          if (ya > yb) std::swap(ya, yb);
+          double lmn, lmx, rmn, rmx;
+          L.xRange(ya, yb, lmn, lmx);
+          Rr.xRange(ya, yb, rmn, rmx);
+          const double dmax = std::min(2.5, (rmn - lmx - 1.6) / 2);
+          if (dmax >= 0.6) gapCands.push_back(GapCand{Rr.ln[0], ya, yb, dmax});
+        }
+      }
       const double xm = (vx[static_cast<size_t>(Fl)].x + vx[static_cast<size_t>(Fr)].x) / 2;
       const size_t ji = static_cast<size_t>(std::upper_bound(S.jx.begin(), S.jx.end(), xm) - S.jx.begin()) - 1;
       addFront(p, S.segAfter[ji], sideCh, side, Fl, Fr, S.clLine, true, xm, B.district);
@@ -2063,6 +2126,9 @@ struct Town {
     for (int i = 0; i < nn; ++i) members[static_cast<size_t>(find(i))].push_back(i);
     std::vector<int> cl(static_cast<size_t>(nn), -1);  // per root
     int nc = 0;
+    if (riverGap >= 0)  // the river's bridges are road parcels of their own: every river stretch gets nodes
+      for (int bn : gaps[static_cast<size_t>(riverGap)].brNode)
+        if (cl[static_cast<size_t>(find(bn))] < 0) cl[static_cast<size_t>(find(bn))] = nc++;
     auto grow = [&](int root, int target) {
       const int c = nc++;
       std::vector<int> q = {root};
@@ -2211,8 +2277,9 @@ struct Town {
       });
     }
     // canals: water parcels between the bridges, some cut once more
-    for (auto& G : gaps) {
-      if (!G.canal) continue;
+    for (size_t gi = 0; gi < gaps.size(); ++gi) {
+      const GapL& G = gaps[gi];
+      if (!G.canal || static_cast<int>(gi) == riverGap) continue;  // the river: no parcels
       const double ym = (G.q1 + G.q2) / 2;
       addParcel(C_WATER, X0 / 2, ym, -1, nullptr);
       addParcel(C_WATER, (X1 + W) / 2, ym, -1, nullptr);
@@ -2240,6 +2307,236 @@ struct Town {
         for (size_t k = 0; k + 1 < e.size(); ++k) addParcel(C_WATER, (e[k] + e[k + 1]) / 2, ym, -1, nullptr);
       }
     }
+  }
+
+  // ================================================== --messy, --extent
+  static RItem piece(int line, int from, int to) { return RItem{line, from, to, P2{0, 0}}; }
+  static RItem point(P2 p) { return RItem{-1, -1, -1, p}; }
+  int evAt(double x, double y) const {
+    auto it = evMap.find(std::make_pair(x, y));
+    if (it == evMap.end()) die("messy: vertex not found");
+    return it->second;
+  }
+  // Gaps and slivers: a path P1-M1-M2-P2 beside a division line, inside the
+  // parcel to its west, cuts a face without a parcel out of that parcel.  The
+  // parcel's ring (truth, self check) keeps the division line, so a gap counts
+  // to the truth polygon of the parcel it was carved from.
+  void makeGaps() {
+    const int C = static_cast<int>(gapCands.size());
+    const int nG = std::max(2, static_cast<int>(std::lround(targetN / 2500.0)));
+    const int nS = std::max(3, static_cast<int>(std::lround(targetN / 1500.0)));
+    const int K = std::min(C, nG + nS);
+    if (K <= 0) return;
+    Rng R(mix(seed, 0x47415053ULL));
+    std::vector<char> isGap(static_cast<size_t>(nG + nS), 0);
+    for (int k = 0; k < nG; ++k) isGap[static_cast<size_t>(k)] = 1;
+    for (int k = nG + nS - 1; k > 0; --k) std::swap(isGap[static_cast<size_t>(k)], isGap[static_cast<size_t>(R.range(0, k))]);
+    for (int k = 0; k < K; ++k) {  // one candidate from each of K equal slices of the town
+      int idx = static_cast<int>((k + R.u01()) * C / K);
+      idx = std::max(0, std::min(C - 1, idx));
+      const GapCand& c = gapCands[static_cast<size_t>(idx)];
+      const bool gap = isGap[static_cast<size_t>(k)] && c.dmax >= 1.3;
+      const double room = c.yb - c.ya;
+      const double len = gap ? R.uni(3, std::min(7.0, room)) : R.uni(4, std::min(12.0, room));
+      const double y1 = c.ya + R.uni(0, room - len), y2 = y1 + len;
+      const double f1 = gap ? 0.25 : 0.12, f2 = gap ? 0.75 : 0.88;
+      const double d1 = gap ? R.uni(1.2, c.dmax) : R.uni(0.3, std::min(0.8, c.dmax));
+      const double d2 = gap ? R.uni(1.2, c.dmax) : R.uni(0.3, std::min(0.8, c.dmax));
+      const P2 A = vx[static_cast<size_t>(lines[static_cast<size_t>(c.line)].a)];
+      const P2 B = vx[static_cast<size_t>(lines[static_cast<size_t>(c.line)].b)];
+      auto xOn = [&](double y) { return A.x + (B.x - A.x) * (y - A.y) / (B.y - A.y); };
+      const int P1 = onLineY(c.line, y1), P2v = onLineY(c.line, y2);
+      const double ym1 = y1 + f1 * len, ym2 = y1 + f2 * len;
+      const int M1 = newV(xOn(ym1) - d1, ym1), M2 = newV(xOn(ym2) - d2, ym2);
+      const int l1 = newLine(P1, M1), l2 = newLine(M1, M2), l3 = newLine(M2, P2v);
+      Feat f;
+      f.kind = gap ? F_GAP : F_SLIVER;
+      f.polys.push_back({Ring{piece(l1, P1, M1), piece(l2, M1, M2), piece(l3, M2, P2v), piece(c.line, P2v, P1)}});
+      feats.push_back(f);
+      ++(gap ? nGaps : nSlivers);
+    }
+  }
+  // The island: 2-5 parcels (garden / field, no postcode) in the south half of
+  // the river's longest stretch between two bridges, a component of its own.
+  Ring island;
+  int islandStretch = -1;
+  void makeIsland() {
+    const GapL& G = gaps[static_cast<size_t>(riverGap)];
+    int best = -1;
+    for (size_t i = 0; i < G.canalS.size(); ++i)
+      if (best < 0 || G.canalS[i].hi - G.canalS[i].lo > G.canalS[static_cast<size_t>(best)].hi - G.canalS[static_cast<size_t>(best)].lo)
+        best = static_cast<int>(i);
+    if (best < 0) return;
+    Rng R(mix(seed, 0x49534C44ULL));
+    const double a = G.canalS[static_cast<size_t>(best)].lo, b = G.canalS[static_cast<size_t>(best)].hi, Ls = b - a;
+    double Li = std::min(160.0, std::max(35.0, Ls * R.uni(0.35, 0.6)));
+    Li = std::min(Li, Ls - 16);
+    if (Li < 24) return;
+    const double xa = a + 8 + R.uni(0, Ls - 16 - Li), xb = xa + Li;
+    const double ym = (G.q1 + G.q2) / 2, yl = G.q1 + R.uni(4, 6), yh = ym - R.uni(2, 3), h = yh - yl, yc = (yl + yh) / 2;
+    const int k = std::max(2, std::min(5, static_cast<int>(Li / 18)));
+    std::vector<double> c(static_cast<size_t>(k) + 1);
+    c[0] = xa;
+    c[static_cast<size_t>(k)] = xb;
+    for (int i = 1; i < k; ++i) c[static_cast<size_t>(i)] = xa + Li * (i + R.uni(-0.15, 0.15)) / k;
+    // two x-monotone chains between the tips: bottom below yc - h/5, top above yc + h/5
+    const int tl = newV(xa, yc + R.uni(-0.1, 0.1) * h), tr = newV(xb, yc + R.uni(-0.1, 0.1) * h);
+    std::vector<int> bot = {tl}, top = {tl}, cb, ct;
+    std::vector<double> mx;
+    for (int i = 0; i < k; ++i) {
+      const double x0 = c[static_cast<size_t>(i)], x1 = c[static_cast<size_t>(i) + 1];
+      const double xm0 = x0 + (x1 - x0) * R.uni(0.35, 0.65), xm1 = x0 + (x1 - x0) * R.uni(0.35, 0.65);
+      mx.push_back((xm0 + xm1) / 2);
+      bot.push_back(newV(xm0, yl + R.uni(0, 0.3) * h));
+      top.push_back(newV(xm1, yh - R.uni(0, 0.3) * h));
+      if (i + 1 < k) {
+        bot.push_back(newV(x1, yl + R.uni(0, 0.3) * h));
+        top.push_back(newV(x1, yh - R.uni(0, 0.3) * h));
+        cb.push_back(bot.back());
+        ct.push_back(top.back());
+      }
+    }
+    bot.push_back(tr);
+    top.push_back(tr);
+    island.clear();
+    for (size_t i = 0; i + 1 < bot.size(); ++i) island.push_back(piece(newLine(bot[i], bot[i + 1]), bot[i], bot[i + 1]));
+    std::vector<RItem> tp;
+    for (size_t i = 0; i + 1 < top.size(); ++i) tp.push_back(piece(newLine(top[i], top[i + 1]), top[i + 1], top[i]));
+    island.insert(island.end(), tp.rbegin(), tp.rend());
+    for (size_t i = 0; i < cb.size(); ++i) newLine(cb[i], ct[i]);
+    for (int i = 0; i < k; ++i) {
+      double x = (c[static_cast<size_t>(i)] + c[static_cast<size_t>(i) + 1]) / 2;
+      if (i == 0) x = (std::min(mx[0], c[1]) + c[1]) / 2;
+      if (i == k - 1) x = (c[static_cast<size_t>(k) - 1] + std::max(mx[static_cast<size_t>(k) - 1], c[static_cast<size_t>(k) - 1])) / 2;
+      addParcel(R.chance(0.5) ? C_GARDEN : C_FIELD, x, yc, -1, nullptr);
+      ++islandParcels;
+    }
+    islandStretch = best;
+    Feat f;
+    f.kind = F_ISLAND;
+    f.polys.push_back({island});
+    feats.push_back(f);
+  }
+  // The extent: an irregular polygon 12-70 m around the outline [0,W]x[0,H],
+  // four x- or y-monotone chains (one per side, each in its own half-plane),
+  // so it is simple.  With a river it has vertices on both banks' lines.
+  void makeExtent() {
+    Rng R(mix(seed, 0x4558544EULL));
+    double m = R.uni(20, 50);
+    auto step = [&]() {
+      m = std::max(12.0, std::min(70.0, m + R.uni(-14, 14)));
+      return m;
+    };
+    const double q1 = riverGap >= 0 ? gaps[static_cast<size_t>(riverGap)].q1 : -1;
+    const double q2 = riverGap >= 0 ? gaps[static_cast<size_t>(riverGap)].q2 : -1;
+    auto samples = [&](double len, bool banks) {
+      std::vector<double> v;
+      for (double t = R.uni(10, 40); t < len - 10; t += R.uni(25, 80))
+        if (!banks || t < q1 - 8 || t > q2 + 8) v.push_back(t);
+      if (banks) {
+        v.push_back(q1);
+        v.push_back(q2);
+        std::sort(v.begin(), v.end());
+      }
+      return v;
+    };
+    const bool banks = riverGap >= 0;
+    ext.clear();
+    ext.push_back(P2{-step(), -step()});
+    for (double x : samples(W, false)) ext.push_back(P2{x, -step()});
+    ext.push_back(P2{W + step(), -step()});
+    for (double y : samples(H, banks)) {
+      if (banks && y == q1) iR1 = static_cast<int>(ext.size());
+      if (banks && y == q2) iR2 = static_cast<int>(ext.size());
+      ext.push_back(P2{W + step(), y});
+    }
+    ext.push_back(P2{W + step(), H + step()});
+    {
+      std::vector<double> v = samples(W, false);
+      for (auto it = v.rbegin(); it != v.rend(); ++it) ext.push_back(P2{*it, H + step()});
+    }
+    ext.push_back(P2{-step(), H + step()});
+    {
+      std::vector<double> v = samples(H, banks);
+      for (auto it = v.rbegin(); it != v.rend(); ++it) {
+        if (banks && *it == q2) iL2 = static_cast<int>(ext.size());
+        if (banks && *it == q1) iL1 = static_cast<int>(ext.size());
+        ext.push_back(P2{-step(), *it});
+      }
+    }
+    Ring extR;
+    auto extRun = [&](Ring& r, int i0, int i1) {  // ext[i0..i1], counter-clockwise, wrapping
+      const int n = static_cast<int>(ext.size());
+      for (int i = i0;; i = (i + 1) % n) {
+        r.push_back(point(ext[static_cast<size_t>(i)]));
+        if (i == i1) break;
+      }
+    };
+    Feat mg;
+    mg.kind = F_MARGIN;
+    if (!banks) {
+      extRun(extR, 0, static_cast<int>(ext.size()) - 1);
+      mg.polys.push_back({extR, Ring{piece(Lob, cor[0], cor[1]), piece(Lor, cor[1], cor[2]), piece(Lot, cor[2], cor[3]),
+                                     piece(Lol, cor[3], cor[0])}});
+      feats.push_back(mg);
+      return;
+    }
+    const int w1 = evAt(0, q1), w2 = evAt(0, q2), e1 = evAt(W, q1), e2 = evAt(W, q2);
+    Ring south, north;
+    extRun(south, iL1, iR1);
+    south.push_back(piece(Lor, e1, cor[1]));
+    south.push_back(piece(Lob, cor[1], cor[0]));
+    south.push_back(piece(Lol, cor[0], w1));
+    extRun(north, iR2, iL2);
+    north.push_back(piece(Lol, w2, cor[3]));
+    north.push_back(piece(Lot, cor[3], cor[2]));
+    north.push_back(piece(Lor, cor[2], e2));
+    mg.polys.push_back({south});
+    mg.polys.push_back({north});
+    feats.push_back(mg);
+  }
+  // The river: the canal gap without water parcels, its mouths open to the
+  // margin (the outline is not an edge there), split by the bridges.
+  void makeRiver() {
+    const GapL& G = gaps[static_cast<size_t>(riverGap)];
+    riverW = G.wc;
+    const int w1 = evAt(0, G.q1), w2 = evAt(0, G.q2), e1 = evAt(W, G.q1), e2 = evAt(W, G.q2);
+    for (auto [L, u, v] : {std::make_tuple(Lol, w1, w2), std::make_tuple(Lor, e1, e2)}) {
+      if (std::abs(idxOn(L, u) - idxOn(L, v)) != 1) die("messy: river mouth not one segment");
+      skipSeg.push_back(std::make_pair(std::min(u, v), std::max(u, v)));
+    }
+    std::sort(skipSeg.begin(), skipSeg.end());
+    makeIsland();
+    makeExtent();
+    const size_t nbr = G.brLl.size();
+    Feat f;
+    f.kind = F_RIVER;
+    const int xw1 = evAt(X0, G.q1), xw2 = evAt(X0, G.q2), xe1 = evAt(X1, G.q1), xe2 = evAt(X1, G.q2);
+    f.polys.push_back({Ring{point(ext[static_cast<size_t>(iL2)]), point(ext[static_cast<size_t>(iL1)]), piece(G.beltSL, w1, xw1),
+                            piece(G.brLl[0], xw1, xw2), piece(G.beltNL, xw2, w2)}});
+    for (size_t i = 0; i + 1 < nbr; ++i) {
+      const int s0 = evAt(G.bR[i], G.q1), s1 = evAt(G.bL[i + 1], G.q1), n1 = evAt(G.bL[i + 1], G.q2), n0 = evAt(G.bR[i], G.q2);
+      std::vector<Ring> poly = {Ring{piece(G.canalS[i].line, s0, s1), piece(G.brLl[i + 1], s1, n1), piece(G.canalN[i].line, n1, n0),
+                                     piece(G.brLr[i], n0, s0)}};
+      if (static_cast<int>(i) == islandStretch) poly.push_back(island);
+      f.polys.push_back(poly);
+      ++unparcelledFaces;
+    }
+    f.polys.push_back({Ring{piece(G.beltSR, xe1, e1), point(ext[static_cast<size_t>(iR1)]), point(ext[static_cast<size_t>(iR2)]),
+                            piece(G.beltNR, e2, xe2), piece(G.brLr[nbr - 1], xe2, xe1)}});
+    feats.insert(feats.begin(), f);
+  }
+  void makeMessy() {
+    if (messy) {
+      makeGaps();
+      unparcelledFaces += nGaps + nSlivers;
+      makeRiver();
+    } else if (wantExtent) {
+      makeExtent();
+    }
+  }
+  bool skipped(int u, int v) const {
+    return std::binary_search(skipSeg.begin(), skipSeg.end(), std::make_pair(std::min(u, v), std::max(u, v)));
   }
 
   // ================================================== postcodes and truth
@@ -2352,6 +2649,7 @@ struct Town {
     subdivide();
     roadParcels();
     fieldsAndWater();
+    makeMessy();
     postcodes();
     designations();
   }
@@ -2370,6 +2668,7 @@ struct Params {
   double ox = 155000, oy = 463000;
   std::string prefix = "town", schema = "public";
   bool selfcheck = false;
+  bool messy = false, extent = false;
 };
 
 struct Writer {
@@ -2509,6 +2808,7 @@ struct Writer {
     }
     o.str("\\.\n\n");
     const int nTruth = truth();
+    if (!T.feats.empty()) features();
     // ---- meta
     std::map<int, int> distinct;
     for (int c : T.pcPool) distinct[c] = 1;
@@ -2550,6 +2850,21 @@ struct Writer {
       put("size_m", b);
     }
     put("planar_faces_expected", std::to_string(eulerFaces));
+    if (!T.feats.empty()) {
+      if (T.messy) {
+        put("messy", "on");
+        put("river_centrelines", std::to_string(T.riverStreets));
+        put("river_name", T.names.names[static_cast<size_t>(T.gaps[static_cast<size_t>(T.riverGap)].canalName)]);
+        char b[64];
+        std::snprintf(b, sizeof b, "%.3f", T.riverW);
+        put("river_width_m", b);
+        put("island_parcels", std::to_string(T.islandParcels));
+        put("unparcelled_faces", std::to_string(T.unparcelledFaces));
+      }
+      put("extent", "on");
+      static const char* const kinds[] = {"river", "gap", "sliver", "margin", "island"};
+      for (int k = 0; k < 5; ++k) put(std::string("features_") + kinds[k], std::to_string(featCount[k]));
+    }
     put("anomalies", std::to_string(T.anomalies + truthAnomalies));
     o.str("COPY " + tbl("meta") + " (key, value) FROM stdin;\n");
     for (auto& kv : meta) {
@@ -2570,8 +2885,10 @@ struct Writer {
     o.str("\\set ON_ERROR_STOP on\nSET client_min_messages = warning;\nBEGIN;\n");
     o.str("CREATE EXTENSION IF NOT EXISTS postgis;\n");
     o.str("CREATE SCHEMA IF NOT EXISTS " + P.schema + ";\n");
+    const bool feat = !T.feats.empty();
     o.str("DROP TABLE IF EXISTS " + tbl("edges") + ", " + tbl("parcels") + ", " + tbl("buildings") + ", " +
-          tbl("centrelines") + ", " + tbl("truth") + ", " + tbl("meta") + ";\n");
+          tbl("centrelines") + ", " + tbl("truth") + ", " + tbl("meta") +
+          (feat ? ", " + tbl("extent") + ", " + tbl("features") : std::string()) + ";\n");
     o.str("CREATE TABLE " + tbl("edges") + " (edge_id bigint NOT NULL, geom geometry(Geometry, " + g + ") NOT NULL);\n");
     o.str("CREATE TABLE " + tbl("parcels") + " (parcel_id text NOT NULL, geom geometry(Point, " + g +
           ") NOT NULL, culture_code text NOT NULL, postcode text[]);\n");
@@ -2581,6 +2898,11 @@ struct Writer {
           g + ") NOT NULL);\n");
     o.str("CREATE TABLE " + tbl("truth") + " (postcode text NOT NULL, street_id int NOT NULL, side char(1) NOT NULL, geom geometry(Polygon, " +
           g + ") NOT NULL);\n");
+    if (feat) {
+      o.str("CREATE TABLE " + tbl("extent") + " (geom geometry(Polygon, " + g + ") NOT NULL);\n");
+      o.str("CREATE TABLE " + tbl("features") + " (feature_id int NOT NULL, kind text NOT NULL, geom geometry(Geometry, " + g +
+            ") NOT NULL);\n");
+    }
     o.str("CREATE TABLE " + tbl("meta") + " (key text NOT NULL, value text);\n\n");
   }
   void footer() {
@@ -2592,9 +2914,94 @@ struct Writer {
     for (const char* t : {"edges", "parcels", "buildings", "centrelines", "truth"})
       o.str("CREATE INDEX ON " + tbl(t) + " USING gist (geom);\n");
     o.str("CREATE INDEX ON " + tbl("buildings") + " (parcel_id);\n");
+    if (!T.feats.empty()) {
+      o.str("ALTER TABLE " + tbl("features") + " ADD PRIMARY KEY (feature_id);\n");
+      o.str("CREATE INDEX ON " + tbl("features") + " USING gist (geom);\n");
+    }
     o.str("COMMIT;\n");
     for (const char* t : {"edges", "parcels", "buildings", "centrelines", "truth", "meta"}) o.str("ANALYZE " + tbl(t) + ";\n");
+    if (!T.feats.empty())
+      for (const char* t : {"extent", "features"}) o.str("ANALYZE " + tbl(t) + ";\n");
   }
+
+  // ---- --messy / --extent: the extent and the features
+  void ringOut(const Town::Ring& r) {
+    std::vector<P2> pts;
+    std::vector<int> vs, ao;
+    for (const Town::RItem& it : r) {
+      if (it.line < 0) {
+        pts.push_back(it.p);
+        continue;
+      }
+      const Piece pc{it.line, it.from, it.to};
+      T.expand(&pc, 1, vs, ao);
+      for (int v : vs) pts.push_back(T.vx[static_cast<size_t>(v)]);
+      pts.push_back(T.vx[static_cast<size_t>(it.to)]);
+    }
+    o.put('(');
+    int64_t fx = 0, fy = 0, lx = 0, ly = 0;
+    size_t k = 0;
+    for (const P2& q : pts) {
+      const int64_t x = GX(q.x, q.y), y = GY(q.x, q.y);
+      if (k && x == lx && y == ly) continue;
+      if (k) o.put(',');
+      if (!k) {
+        fx = x;
+        fy = y;
+      }
+      o.xy(x, y);
+      lx = x;
+      ly = y;
+      ++k;
+    }
+    if (lx != fx || ly != fy) {
+      o.put(',');
+      o.xy(fx, fy);
+    }
+    o.put(')');
+  }
+  void polyOut(const std::vector<Town::Ring>& rings) {
+    o.put('(');
+    for (size_t i = 0; i < rings.size(); ++i) {
+      if (i) o.put(',');
+      ringOut(rings[i]);
+    }
+    o.put(')');
+  }
+  void features() {
+    Town::Ring er;
+    for (const P2& q : T.ext) er.push_back(Town::point(q));
+    o.str("COPY " + tbl("extent") + " (geom) FROM stdin;\n");
+    o.str(srid);
+    o.str("POLYGON");
+    polyOut({er});
+    o.str("\n\\.\n\n");
+    o.str("COPY " + tbl("features") + " (feature_id, kind, geom) FROM stdin;\n");
+    static const char* const kinds[] = {"river", "gap", "sliver", "margin", "island"};
+    int id = 0;
+    for (const Town::Feat& f : T.feats) {
+      o.i64(++id);
+      o.put('\t');
+      o.str(kinds[f.kind]);
+      o.put('\t');
+      o.str(srid);
+      if (f.polys.size() == 1) {
+        o.str("POLYGON");
+        polyOut(f.polys[0]);
+      } else {
+        o.str("MULTIPOLYGON(");
+        for (size_t i = 0; i < f.polys.size(); ++i) {
+          if (i) o.put(',');
+          polyOut(f.polys[i]);
+        }
+        o.put(')');
+      }
+      o.put('\n');
+      ++featCount[f.kind];
+    }
+    o.str("\\.\n\n");
+  }
+  int featCount[5] = {0, 0, 0, 0, 0};
 
   // ---- edges: chain the boundary graph's segments between topological nodes
   int arcEdges = 0, nNodes = 0;
@@ -2609,6 +3016,7 @@ struct Writer {
       for (auto& m : ln.mid) seq.push_back(m.second);
       seq.push_back(ln.b);
       for (size_t k = 0; k + 1 < seq.size(); ++k) {
+        if (!T.skipSeg.empty() && T.skipped(seq[k], seq[k + 1])) continue;
         su.push_back(seq[k]);
         sv.push_back(seq[k + 1]);
         sa.push_back(ln.arc);
@@ -2653,8 +3061,9 @@ struct Writer {
       eulerFaces = static_cast<long long>(E) - usedV + comps;
     }
     if (dangles) std::fprintf(stderr, "ppc_gentown: warning: %d dangling vertices\n", dangles);
-    if (eulerFaces != static_cast<long long>(T.parcels.size()))
-      std::fprintf(stderr, "ppc_gentown: warning: planar faces %lld != parcels %zu\n", eulerFaces, T.parcels.size());
+    if (eulerFaces != static_cast<long long>(T.parcels.size()) + T.unparcelledFaces)
+      std::fprintf(stderr, "ppc_gentown: warning: planar faces %lld != parcels %zu + unparcelled faces %d\n", eulerFaces,
+                   T.parcels.size(), T.unparcelledFaces);
     o.str("COPY " + tbl("edges") + " (edge_id, geom) FROM stdin;\n");
     std::vector<char> used(E, 0);
     std::vector<int> cv, ca;
@@ -2921,9 +3330,13 @@ int usage(const std::string& msg) {
   if (!msg.empty()) std::fprintf(stderr, "ppc_gentown: %s\n", msg.c_str());
   std::fprintf(stderr,
                "usage: ppc_gentown --parcels N [--seed S=1] [--srid 28992] [--origin-x 155000] [--origin-y 463000]\n"
-               "                   [--prefix town] [--schema public]\n"
+               "                   [--prefix town] [--schema public] [--messy] [--extent] [--selfcheck]\n"
                "  N: 100 .. 1000000 parcels (result within 10%%); writes a psql script to stdout\n"
-               "  --selfcheck: also verify the parcel rings internally (report on stderr)\n");
+               "  --selfcheck: also verify the parcel rings internally (report on stderr)\n"
+               "  --messy: unparcelled land like a real cadastre: a river without parcels (bridges are road\n"
+               "           parcels) with an island of unaddressed parcels, gaps and slivers between parcels, and\n"
+               "           an irregular margin; adds <prefix>_extent and <prefix>_features\n"
+               "  --extent: only the extent (and its margin feature), no other change to the town\n");
   return 2;
 }
 bool parseU64(const std::string& s, uint64_t& v) {
@@ -2980,6 +3393,14 @@ int main(int argc, char** argv) {
       P.selfcheck = true;
       continue;
     }
+    if (a == "--messy") {
+      P.messy = true;
+      continue;
+    }
+    if (a == "--extent") {
+      P.extent = true;
+      continue;
+    }
     const size_t eq = a.find('=');
     if (a.rfind("--", 0) == 0 && eq != std::string::npos) {
       v = a.substr(eq + 1);
@@ -3028,6 +3449,8 @@ int main(int argc, char** argv) {
     T->targetN = P.N;
     T->small = P.N < 4000;
     T->f = ff;
+    T->messy = P.messy;
+    T->wantExtent = P.extent || P.messy;
     dims(*T, P.N * sc, aspect);
     T->build();
     ++builds;
@@ -3064,6 +3487,8 @@ int main(int argc, char** argv) {
     T->targetN = P.N;
     T->small = P.N < 4000;
     T->f = bestF;
+    T->messy = P.messy;
+    T->wantExtent = P.extent || P.messy;
     dims(*T, P.N * bestScale, bestAspect);
     T->build();
   }
