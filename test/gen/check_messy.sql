@@ -81,18 +81,27 @@ END $$;
 CREATE TEMP TABLE el AS SELECT edge_id, ST_CurveToLine(geom) AS g FROM e;
 CREATE INDEX ON el USING gist (g);
 ANALYZE el;
+-- the margin and the river span the town: joins use small pieces of them
+CREATE TEMP TABLE fs AS SELECT feature_id, kind, ST_Subdivide(geom, 64) AS g FROM f;
+CREATE INDEX ON fs USING gist (g);
+ANALYZE fs;
+CREATE TEMP TABLE xr AS SELECT ST_Subdivide(ST_ExteriorRing(geom), 64) AS g FROM x;
+CREATE INDEX ON xr USING gist (g);
+ANALYZE xr;
 DO $$
-DECLARE n bigint; d float8;
+DECLARE n bigint; d float8; xg geometry; xb geometry;
 BEGIN
-  SELECT count(*) INTO n FROM el, x WHERE NOT ST_CoveredBy(el.g, x.geom);
+  SELECT geom, ST_Buffer(geom, 0.001) INTO xg, xb FROM x;
+  -- no edge within 10 m of the extent's boundary, and every edge starts
+  -- inside: so every edge is inside
+  SELECT min(ST_Distance(el.g, xr.g)) INTO d FROM el JOIN xr ON ST_DWithin(el.g, xr.g, 100);
+  IF d < 10 THEN RAISE EXCEPTION 'FAIL: an edge is % m from the extent boundary (margin < 10 m)', d; END IF;
+  SELECT count(*) INTO n FROM el WHERE NOT ST_Covers(xg, ST_StartPoint(el.g));
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % edges not inside the extent', n; END IF;
-  SELECT min(ST_Distance(el.g, ST_ExteriorRing(x.geom))) INTO d FROM el, x
-   WHERE ST_DWithin(el.g, ST_ExteriorRing(x.geom), 100);
-  IF d IS NULL OR d < 10 THEN RAISE EXCEPTION 'FAIL: an edge is % m from the extent boundary (margin < 10 m)', d; END IF;
-  SELECT count(*) INTO n FROM f, x WHERE NOT ST_CoveredBy(f.geom, ST_Buffer(x.geom, 0.001));
+  SELECT count(*) INTO n FROM f WHERE NOT ST_Covers(xb, f.geom);
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % features not inside the extent', n; END IF;
   RAISE NOTICE 'ok: every edge and feature inside the extent; margin at least % m (extent % ha)',
-    round(d::numeric, 1), (SELECT round((ST_Area(geom) / 10000)::numeric, 1) FROM x);
+    coalesce(round(d::numeric, 1), 100), round((ST_Area(xg) / 10000)::numeric, 1);
 END $$;
 INSERT INTO clock VALUES ('extent', clock_timestamp());
 
@@ -100,12 +109,13 @@ INSERT INTO clock VALUES ('extent', clock_timestamp());
 DO $$
 DECLARE n bigint;
 BEGIN
-  SELECT count(*) INTO n FROM f JOIN p ON ST_Intersects(f.geom, p.geom) WHERE f.kind <> 'island';
+  SELECT count(*) INTO n FROM fs JOIN p ON ST_Intersects(fs.g, p.geom) WHERE fs.kind <> 'island';
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % parcel points in a river, gap, sliver or the margin', n; END IF;
-  SELECT count(*) INTO n FROM f JOIN p ON ST_DWithin(f.geom, p.geom, 0.5) WHERE f.kind <> 'island';
+  SELECT count(DISTINCT p.parcel_id) INTO n FROM fs JOIN p ON ST_DWithin(fs.g, p.geom, 0.5) WHERE fs.kind <> 'island';
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % parcel points closer than 0.5 m to a river, gap, sliver or the margin', n; END IF;
   RAISE NOTICE 'ok: no parcel point in (or within 0.5 m of) the river, gaps, slivers, margin';
 END $$;
+INSERT INTO clock VALUES ('points', clock_timestamp());
 
 -- ------------------------------------------------------------ faces
 CREATE TEMP TABLE faces AS
@@ -115,7 +125,8 @@ ANALYZE faces;
 CREATE TEMP TABLE pf AS SELECT p.parcel_id, p.culture_code, p.postcode, f.fid, f.geom AS face
   FROM p JOIN faces f ON ST_Contains(f.geom, p.geom);
 CREATE INDEX ON pf USING gist (face);
-CREATE TEMP TABLE uf AS SELECT * FROM faces WHERE fid NOT IN (SELECT fid FROM pf);
+CREATE INDEX ON pf (fid);
+CREATE TEMP TABLE uf AS SELECT * FROM faces WHERE NOT EXISTS (SELECT 1 FROM pf WHERE pf.fid = faces.fid);
 INSERT INTO clock VALUES ('polygonize', clock_timestamp());
 DO $$
 DECLARE n bigint; ax float8; apf float8; af float8; bad text;
@@ -123,19 +134,21 @@ BEGIN
   -- every face without a parcel is a gap or sliver, or a stretch of the river
   SELECT count(*) INTO n FROM uf WHERE NOT EXISTS (SELECT 1 FROM f WHERE f.kind IN ('gap', 'sliver')
       AND f.geom && uf.geom AND abs(ST_Area(f.geom) - ST_Area(uf.geom)) < 1e-3 AND ST_Area(ST_SymDifference(f.geom, uf.geom)) < 1e-3)
-    AND NOT EXISTS (SELECT 1 FROM f WHERE f.kind = 'river' AND ST_CoveredBy(uf.geom, ST_Buffer(f.geom, 0.001)));
+    AND abs(ST_Area(uf.geom) - (SELECT coalesce(sum(ST_Area(ST_Intersection(uf.geom, fs.g))), 0) FROM fs
+                                 WHERE fs.kind = 'river' AND fs.g && uf.geom)) > 1e-3;
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % faces without a parcel that are no gap, sliver or river stretch', n; END IF;
   SELECT count(*) INTO n FROM f WHERE kind IN ('gap', 'sliver') AND NOT EXISTS (SELECT 1 FROM uf
       WHERE uf.geom && f.geom AND ST_Area(ST_SymDifference(f.geom, uf.geom)) < 1e-3);
   IF n > 0 THEN RAISE EXCEPTION 'FAIL: % gaps/slivers are not a face of the edges', n; END IF;
   -- river, gaps, slivers, margin and the parcel faces tile the extent:
-  -- pairwise disjoint interiors, and their areas add up to the extent's
-  SELECT a.kind || ' ' || a.feature_id || ' / ' || b.kind || ' ' || b.feature_id INTO bad FROM f a JOIN f b
-      ON a.feature_id < b.feature_id AND a.geom && b.geom
-   WHERE a.kind <> 'island' AND b.kind <> 'island' AND ST_Relate(a.geom, b.geom, '2********') LIMIT 1;
+  -- pairwise disjoint interiors (overlaps of 1 cm2 and more: the subdivided
+  -- pieces are clipped, off by rounding), and their areas add up to the extent's
+  SELECT a.kind || ' ' || a.feature_id || ' / ' || b.kind || ' ' || b.feature_id INTO bad FROM fs a JOIN fs b
+      ON a.feature_id < b.feature_id AND a.g && b.g
+   WHERE a.kind <> 'island' AND b.kind <> 'island' AND ST_Intersects(a.g, b.g) AND ST_Area(ST_Intersection(a.g, b.g)) > 1e-4 LIMIT 1;
   IF bad IS NOT NULL THEN RAISE EXCEPTION 'FAIL: features overlap (%)', bad; END IF;
-  SELECT f.kind || ' ' || f.feature_id || ' / ' || pf.parcel_id INTO bad FROM f JOIN pf ON f.geom && pf.face
-   WHERE f.kind <> 'island' AND ST_Relate(f.geom, pf.face, '2********') LIMIT 1;
+  SELECT fs.kind || ' ' || fs.feature_id || ' / ' || pf.parcel_id INTO bad FROM fs JOIN pf ON fs.g && pf.face
+   WHERE fs.kind <> 'island' AND ST_Intersects(fs.g, pf.face) AND ST_Area(ST_Intersection(fs.g, pf.face)) > 1e-4 LIMIT 1;
   IF bad IS NOT NULL THEN RAISE EXCEPTION 'FAIL: a feature overlaps a parcel face (%)', bad; END IF;
   SELECT ST_Area(geom) INTO ax FROM x;
   SELECT sum(ST_Area(face)) INTO apf FROM pf;
@@ -146,6 +159,7 @@ BEGIN
   RAISE NOTICE 'ok: % unparcelled faces are gaps, slivers, river stretches; parcel faces + features tile the extent (% ha parcels, % ha features)',
     (SELECT count(*) FROM uf), round((apf / 10000)::numeric, 1), round((af / 10000)::numeric, 1);
 END $$;
+INSERT INTO clock VALUES ('tiling', clock_timestamp());
 
 -- ------------------------------------------------------------ gaps, slivers
 DO $$

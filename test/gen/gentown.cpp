@@ -2374,7 +2374,7 @@ struct Town {
     if (Li < 24) return;
     const double xa = a + 8 + R.uni(0, Ls - 16 - Li), xb = xa + Li;
     const double ym = (G.q1 + G.q2) / 2, yl = G.q1 + R.uni(4, 6), yh = ym - R.uni(2, 3), h = yh - yl, yc = (yl + yh) / 2;
-    const int k = std::max(2, std::min(5, static_cast<int>(Li / 18)));
+    const int k = std::max(2, std::min(5, static_cast<int>(Li / R.uni(18, 40))));
     std::vector<double> c(static_cast<size_t>(k) + 1);
     c[0] = xa;
     c[static_cast<size_t>(k)] = xb;
@@ -2417,14 +2417,14 @@ struct Town {
     f.polys.push_back({island});
     feats.push_back(f);
   }
-  // The extent: an irregular polygon 12-70 m around the outline [0,W]x[0,H],
+  // The extent: an irregular polygon 15-75 m around the outline [0,W]x[0,H],
   // four x- or y-monotone chains (one per side, each in its own half-plane),
   // so it is simple.  With a river it has vertices on both banks' lines.
   void makeExtent() {
     Rng R(mix(seed, 0x4558544EULL));
     double m = R.uni(20, 50);
-    auto step = [&]() {
-      m = std::max(12.0, std::min(70.0, m + R.uni(-14, 14)));
+    auto step = [&]() {  // a random walk pulled towards 40 m
+      m = std::max(15.0, std::min(75.0, m + 0.25 * (40 - m) + R.uni(-15, 15)));
       return m;
     };
     const double q1 = riverGap >= 0 ? gaps[static_cast<size_t>(riverGap)].q1 : -1;
@@ -3510,6 +3510,9 @@ int main(int argc, char** argv) {
                T->parcels.size(), T->countCulture(C_BUILT), T->countCulture(C_ROAD), T->countCulture(C_PARK),
                T->countCulture(C_GARDEN), T->countCulture(C_FIELD), T->countCulture(C_WATER), nEdges, T->bldgs.size(),
                std::chrono::duration<double>(t1 - t0).count(), builds, std::chrono::duration<double>(t2 - t1).count());
+  if (P.messy)
+    std::fprintf(stderr, "ppc_gentown: messy: river %.1f m wide, island of %d parcels, %d gaps, %d slivers, %d unparcelled faces\n",
+                 T->riverW, T->islandParcels, T->nGaps, T->nSlivers, T->unparcelledFaces);
   delete T;
   return 0;
 }
