@@ -3,10 +3,13 @@
 //
 //   ppc_gentown --parcels N [--seed S=1] [--srid 28992] [--origin-x 155000]
 //               [--origin-y 463000] [--prefix town] [--schema public]
+//               [--messy] [--extent] [--selfcheck]
 //
 // Writes a psql script to stdout that (re)creates <prefix>_edges,
 // <prefix>_parcels, <prefix>_buildings, <prefix>_centrelines, <prefix>_truth
-// and <prefix>_meta.  Same arguments give byte-identical output (own PRNG,
+// and <prefix>_meta (--messy / --extent: also <prefix>_extent and
+// <prefix>_features, and --messy leaves land without parcels: a river with an
+// island, gaps, slivers, a margin up to the extent).  Same arguments give byte-identical output (own PRNG,
 // no <random> distributions).  C++17, standard library only.
 //
 // How it works: the town is laid out in a local frame (metres, axis-aligned
@@ -2349,10 +2352,10 @@ struct Town {
       const double ym1 = y1 + f1 * len, ym2 = y1 + f2 * len;
       const int M1 = newV(xOn(ym1) - d1, ym1), M2 = newV(xOn(ym2) - d2, ym2);
       const int l1 = newLine(P1, M1), l2 = newLine(M1, M2), l3 = newLine(M2, P2v);
-      Feat f;
-      f.kind = gap ? F_GAP : F_SLIVER;
-      f.polys.push_back({Ring{piece(l1, P1, M1), piece(l2, M1, M2), piece(l3, M2, P2v), piece(c.line, P2v, P1)}});
-      feats.push_back(f);
+      Feat ft;
+      ft.kind = gap ? F_GAP : F_SLIVER;
+      ft.polys.push_back({Ring{piece(l1, P1, M1), piece(l2, M1, M2), piece(l3, M2, P2v), piece(c.line, P2v, P1)}});
+      feats.push_back(ft);
       ++(gap ? nGaps : nSlivers);
     }
   }
@@ -2412,10 +2415,10 @@ struct Town {
       ++islandParcels;
     }
     islandStretch = best;
-    Feat f;
-    f.kind = F_ISLAND;
-    f.polys.push_back({island});
-    feats.push_back(f);
+    Feat ft;
+    ft.kind = F_ISLAND;
+    ft.polys.push_back({island});
+    feats.push_back(ft);
   }
   // The extent: an irregular polygon 15-75 m around the outline [0,W]x[0,H],
   // four x- or y-monotone chains (one per side, each in its own half-plane),
@@ -2509,22 +2512,22 @@ struct Town {
     makeIsland();
     makeExtent();
     const size_t nbr = G.brLl.size();
-    Feat f;
-    f.kind = F_RIVER;
+    Feat ft;
+    ft.kind = F_RIVER;
     const int xw1 = evAt(X0, G.q1), xw2 = evAt(X0, G.q2), xe1 = evAt(X1, G.q1), xe2 = evAt(X1, G.q2);
-    f.polys.push_back({Ring{point(ext[static_cast<size_t>(iL2)]), point(ext[static_cast<size_t>(iL1)]), piece(G.beltSL, w1, xw1),
+    ft.polys.push_back({Ring{point(ext[static_cast<size_t>(iL2)]), point(ext[static_cast<size_t>(iL1)]), piece(G.beltSL, w1, xw1),
                             piece(G.brLl[0], xw1, xw2), piece(G.beltNL, xw2, w2)}});
     for (size_t i = 0; i + 1 < nbr; ++i) {
       const int s0 = evAt(G.bR[i], G.q1), s1 = evAt(G.bL[i + 1], G.q1), n1 = evAt(G.bL[i + 1], G.q2), n0 = evAt(G.bR[i], G.q2);
       std::vector<Ring> poly = {Ring{piece(G.canalS[i].line, s0, s1), piece(G.brLl[i + 1], s1, n1), piece(G.canalN[i].line, n1, n0),
                                      piece(G.brLr[i], n0, s0)}};
       if (static_cast<int>(i) == islandStretch) poly.push_back(island);
-      f.polys.push_back(poly);
+      ft.polys.push_back(poly);
       ++unparcelledFaces;
     }
-    f.polys.push_back({Ring{piece(G.beltSR, xe1, e1), point(ext[static_cast<size_t>(iR1)]), point(ext[static_cast<size_t>(iR2)]),
+    ft.polys.push_back({Ring{piece(G.beltSR, xe1, e1), point(ext[static_cast<size_t>(iR1)]), point(ext[static_cast<size_t>(iR2)]),
                             piece(G.beltNR, e2, xe2), piece(G.brLr[nbr - 1], xe2, xe1)}});
-    feats.insert(feats.begin(), f);
+    feats.insert(feats.begin(), ft);
   }
   void makeMessy() {
     if (messy) {
