@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `make installcheck`: the SQL test suites against the installed extension
 # in a running cluster, as PGXS extensions do:
-#   1. the generator's own check of the fixture town (test/gen/check_town.sql)
+#   1. the generator's own checks of the fixture towns (test/gen/check_town.sql,
+#      and test/gen/check_messy.sql of the messy one)
 #   2. the README's getting-started, verbatim, on an empty database
 #      (test/readme_example.sh)
 #   3. pg_regress (test/sql/*.sql against expected/*.out)
@@ -43,6 +44,11 @@ if psql -qX -v ON_ERROR_STOP=1 -v prefix=town -v schema=public -d "$db" -f test/
   add 1 0 "check_town"
 else
   cat build/check_town.log; add 0 1 "check_town"
+fi
+if psql -qX -v ON_ERROR_STOP=1 -v prefix=messy -v schema=public -d "$db" -f test/gen/check_messy.sql >build/check_messy.log 2>&1; then
+  add 1 0 "check_messy"
+else
+  cat build/check_messy.log; add 0 1 "check_messy"
 fi
 
 echo "== README getting-started"
