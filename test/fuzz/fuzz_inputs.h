@@ -255,7 +255,10 @@ inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolyg
 // ---------------------------------------------------------------------------
 // fuzz_pipeline: fuzz bytes -> a small cadastral input.
 //
-// Header (4 bytes; missing bytes read as 0):
+// Header (4 bytes; missing bytes read as 0; b3 bit 2 (without cancel): run
+// again with a straight line from the first parcel's point to far below and
+// left of everything added, which only dangles, and demand the same faces,
+// edges and regions, byte for byte: issue 16, dangling edges leave no trace):
 //   b0  bits 0-1 mode: 0 ppc_build_map, 1 ppc_build_map two_phase,
 //                      2 ppc_skeletonize (M1, M2, faces),
 //                      3 bit 6 clear: ppc_build_map skeletonize => false,
@@ -322,6 +325,7 @@ struct Case {
   double snap = 0.001;
   bool cancel = false;
   int cancel_at = 0;
+  bool probe_dangling = false;  // b3 bit 2: run again with a dangling line added, demand the same map
   std::vector<EdgeIn> edges;
   std::vector<ParcelIn> parcels;
 };
@@ -361,6 +365,7 @@ inline Case decode(const uint8_t* data, size_t size) {
   c.cancel_at = b3;
   const bool fine = !c.cancel && (b3 & 1);
   c.split_multi = !c.cancel && (b3 & 2) && c.mode != 2 && !c.faces_only;
+  c.probe_dangling = !c.cancel && (b3 & 4);
 
   auto coord = [&]() {
     if (fine) {
@@ -487,6 +492,8 @@ struct Run {
   std::string violation;  // "" when all properties held
   bool complete = false;  // every step returned PPC_OK
   std::string dump;       // every output row, for the order check
+  size_t rows_end = 0;    // dump.substr(0, rows_end): the faces, edges and regions (no anomalies, statistics)
+  double dangling = 0;    // the statistic dangling_edges_removed
 };
 
 // PPC_FUZZ_VERBOSE=1 in the environment: print each step's result and the
@@ -835,6 +842,7 @@ inline Run run_case(const Case& c, bool reversed) {
   }
 
   // ---- anomalies and statistics ----
+  run.rows_end = d.size();
   for (size_t i = 0; i < ppc_anomaly_count(ctx); ++i) {
     ppc_anomaly_row r;
     ppc_anomaly_get(ctx, i, &r);
@@ -854,6 +862,7 @@ inline Run run_case(const Case& c, bool reversed) {
     const bool timing = std::strncmp(name, "seconds", 7) == 0 || std::strncmp(name, "max_poll_gap", 12) == 0 ||
                         std::strcmp(name, "split_in_place") == 0 || std::strncmp(name, "S25_", 4) == 0;
     if (!timing) put(d, name), put(d, val);
+    if (std::strcmp(name, "dangling_edges_removed") == 0) run.dangling = val;
     if (verbose() && val != 0 && !timing) std::fprintf(stderr, "  %s = %g\n", name, val);
   }
   if (verbose())
@@ -900,6 +909,22 @@ inline std::string check_pipeline(const uint8_t* data, size_t size) {
     if (a.dump != b.dump) {
       show_difference(a.dump, b.dump);
       return "reversed rows give a different output";
+    }
+  }
+  if (c.probe_dangling && a.complete && a.dangling == 0 && !c.parcels.empty() && !c.edges.empty()) {
+    Case p = c;
+    double minx = c.parcels[0].at.x, miny = c.parcels[0].at.y;
+    for (const EdgeIn& e : c.edges)
+      for (const auto& part : e.parts)
+        for (const ppc::XY& q : part) minx = std::min(minx, q.x), miny = std::min(miny, q.y);
+    EdgeIn probe;
+    probe.parts.push_back({c.parcels[0].at, {minx - 1000.37, miny - 713.71}});
+    p.edges.push_back(probe);
+    Run b = run_case(p, false);
+    if (!b.violation.empty()) return "with a dangling line: " + b.violation;
+    if (b.complete && a.dump.compare(0, a.rows_end, b.dump, 0, b.rows_end) != 0) {
+      show_difference(a.dump.substr(0, a.rows_end), b.dump.substr(0, b.rows_end));
+      return "a dangling line changed the map";
     }
   }
   if (c.skeletonize && !c.cancel && a.complete) {
