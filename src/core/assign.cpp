@@ -322,9 +322,11 @@ AssignStats assign(Model& m, bool skip_infrastructure, bool nearest) {
   m.stat("assign_ties", double(st.ties));
   m.stat("seconds_M3", t);
   m.note("M3 assign: " + count_of(st.assigned, "face", "faces") + " got a postcode in " +
-         count_of(st.rounds, "round", "rounds") + " (" + count_of(st.ties, "tie", "ties") + "; " +
-         count_of(st.nearest, "unreachable group", "unreachable groups") + " seeded from the nearest postcode), " +
-         count_of(st.unassigned, "face", "faces") + " unassignable" + m.secs(t));
+         count_of(st.rounds, "round", "rounds") + " (" + count_of(st.ties, "tie", "ties") +
+         (st.nearest ? "; " + count_of(st.nearest, "unreachable group", "unreachable groups") +
+                           " seeded from the nearest postcode"
+                     : std::string()) +
+         "), " + count_of(st.unassigned, "face", "faces") + " unassignable" + m.secs(t));
   return st;
 }
 

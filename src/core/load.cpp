@@ -523,8 +523,10 @@ void Loader::report(const LoadCounts& c, double t_l1, double t_all) {
          count_of(m.faces.size(), "face", "faces") + m.secs(t_l1) + "; " + fmt_count(c.located) + " of " +
          count_of(m.parcels.size(), "parcel", "parcels") + " located (" + fmt_count(c.outside) + " outside, " +
          fmt_count(c.on_boundary) + " on a boundary, " + fmt_count(c.shared) + " sharing a face; " +
-         count_of(c.no_parcel, "face", "faces") + " without parcel, " + fmt_count(c.gaps) + " of them split like " +
-         "infrastructure; " + count_of(c.stray, "point", "points") + " in infrastructure ignored)" + m.secs(t_all - t_l1));
+         count_of(c.no_parcel, "face", "faces") + " without parcel" +
+         (c.gaps ? ", " + fmt_count(c.gaps) + " of them split like infrastructure" : std::string()) +
+         (c.stray ? "; " + count_of(c.stray, "point", "points") + " in infrastructure ignored" : std::string()) + ")" +
+         m.secs(t_all - t_l1));
   if (!in_.extent.empty())
     m.note("M1 extent: " + count_of(in_.extent_rings, "ring", "rings") + "; " +
            count_of(c.outside_edges, "edge", "edges") + " outside it removed, " +

@@ -11,7 +11,7 @@ SELECT plan(65);
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'ev town')$$, 'the ppc map of town is built');
 CREATE TEMP TABLE v_good AS SELECT * FROM ppc_validate('ev town');
 SELECT is((SELECT string_agg(kind, ' ' ORDER BY ord) FROM (SELECT kind, row_number() OVER () AS ord FROM ppc_validate('ev town')) x),
-          'gap overlap invalid_region addressed_cut several_parts several_postcodes no_postcode q_min q_p10 q_median q_mean q_max q_map',
+          'gap overlap invalid_region addressed_cut several_parts several_postcodes no_postcode outside_extent q_min q_p10 q_median q_mean q_max q_map',
           'ppc_validate reports every check, in a fixed order');
 SELECT is((SELECT n FROM v_good WHERE kind = 'gap'), 0::bigint, 'ppc map of town: no gaps');
 SELECT is((SELECT n FROM v_good WHERE kind = 'overlap'), 0::bigint, 'ppc map of town: no overlaps');

@@ -42,8 +42,10 @@ SELECT is((SELECT postcodes FROM ppc_faces('e', 'p_arr') WHERE parcel_id = 'A'),
           'blank array elements are dropped');
 SELECT is((SELECT postcodes FROM ppc_faces('e', 'p') WHERE parcel_id = 'B'), ARRAY['1234AC'], 'blanks are trimmed');
 
--- the lone road square: no postcode can reach it
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'more')$$, 'a map with an isolated road face');
+-- the lone road square: no postcode can reach it (unreachable => 'null';
+-- by default it would take the nearest postcode, test/pgtap/13_territory.sql)
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'more', unreachable => 'null')$$,
+                'a map with an isolated road face');
 SELECT is((SELECT count(*) FILTER (WHERE postcodes IS NOT NULL) || ' of ' || sign(count(*))
            FROM ppc.map_face WHERE map = 'more' AND parcel_id = 'R'), '0 of 1',
           'no part of the isolated road face gets a postcode');
