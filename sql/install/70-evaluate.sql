@@ -132,6 +132,10 @@ BEGIN
         USING HINT = pg_catalog.format('Give it the map''s SRID: ST_SetSRID(extent, %s).', v_srid),
               ERRCODE = 'invalid_parameter_value';
     END IF;
+    IF NOT EXISTS (SELECT 1 FROM spatial_ref_sys s WHERE s.srid = ST_SRID(v_extent)) THEN
+      RAISE EXCEPTION 'ppc: the extent''s SRID % is not in spatial_ref_sys', ST_SRID(v_extent)
+        USING HINT = pg_catalog.format('Give the extent in the map''s SRID %s.', v_srid), ERRCODE = 'invalid_parameter_value';
+    END IF;
     v_extent := ST_Transform(v_extent, v_srid);
   END IF;
   IF v_extent IS NOT NULL THEN

@@ -209,7 +209,7 @@ static void read_extent(PpcHandle *h, PpcInputArgs *a) {
   {
     bytea *b = DatumGetByteaPP(d);
     PPC_CALL(h, ppc_add_extent(h->ctx, (const uint8_t *)VARDATA_ANY(b), VARSIZE_ANY_EXHDR(b), "the extent"),
-             "argument extent");
+             NULL);
   }
 }
 

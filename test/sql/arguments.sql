@@ -76,6 +76,15 @@ INSERT INTO fn VALUES
   ('ppc_voronoi_map', 5, 'location_column', 'column', '''geom'''),
   ('ppc_voronoi_map', 6, 'postcode_column', 'column', '''postcode'''), ('ppc_voronoi_map', 7, 'snap', 'metres', '0.001');
 INSERT INTO fn SELECT 'ppc_buildings_cut_list', pos, arg, kind, good FROM fn WHERE f = 'ppc_buildings_cut';
+-- the territory options (issue 16), behind the others
+INSERT INTO fn SELECT t.f, t.p0 + a.o, a.arg, a.kind, a.good
+FROM (VALUES ('ppc_faces', 10), ('ppc_load_anomalies', 10), ('ppc_skeletonize', 16), ('ppc_assign', 18),
+             ('ppc_build_map', 19)) t(f, p0)
+CROSS JOIN (VALUES (1, 'extent', 'extent', 'NULL::geometry'), (2, 'gap_area', 'metres', '1000'),
+                   (3, 'stray_points', 'word', '''ignore''')) a(o, arg, kind, good);
+INSERT INTO fn VALUES
+  ('ppc_assign', 22, 'unreachable', 'word', '''nearest'''), ('ppc_build_map', 23, 'unreachable', 'word', '''nearest'''),
+  ('ppc_validate', 3, 'extent', 'extent', 'NULL::geometry'), ('ppc_validate_findings', 3, 'extent', 'extent', 'NULL::geometry');
 
 -- The extreme values of each kind of argument.
 CREATE TABLE extreme(kind text, v text);
@@ -100,7 +109,12 @@ INSERT INTO extreme VALUES
   ('postcode', ''''''), ('postcode', 'repeat(''9'', 10000)'),
   ('clip', '''SRID=28992;POINT(1 1)''::geometry'), ('clip', '''SRID=28992;POLYGON EMPTY''::geometry'),
   ('clip', '''SRID=990001;POLYGON((0 0,1 0,1 1,0 0))''::geometry'),
-  ('clip', '''SRID=28992;POLYGON((0 0,1e300 0,1e300 1e300,0 0))''::geometry');
+  ('clip', '''SRID=28992;POLYGON((0 0,1e300 0,1e300 1e300,0 0))''::geometry'),
+  ('extent', '''SRID=28992;POINT(1 1)''::geometry'), ('extent', '''SRID=28992;POLYGON EMPTY''::geometry'),
+  ('extent', '''SRID=990001;POLYGON((0 0,1 0,1 1,0 0))''::geometry'),
+  ('extent', '''SRID=28992;POLYGON((0 0,60 50,60 0,0 50,0 0))''::geometry'),
+  ('extent', '''SRID=28992;POLYGON((0 0,1e300 0,1e300 1e300,0 0))''::geometry'),
+  ('extent', '''SRID=28992;POLYGON((10 10,20 10,20 20,10 10))''::geometry');
 
 -- One call: 'ok (n rows)', or the SQLSTATE and the message.
 CREATE FUNCTION try(q text) RETURNS text LANGUAGE plpgsql AS $$
