@@ -61,6 +61,12 @@ constexpr double kMaxSteinerPoints = 10e6;
 struct P2 {
   double x = 0, y = 0;
 };
+
+// Jones junctions: an arm's direction is read up to this many 1-triangles
+// away from the 0-triangle; the third arm meets the other two's line no
+// closer than this fraction of it to either end.
+constexpr int kArmSteps = 8;
+constexpr double kJunctionMin = 0.05;
 inline P2 mid(P2 a, P2 b) { return {(a.x + b.x) / 2, (a.y + b.y) / 2}; }
 // The centroid, summed in sorted order: the same doubles whichever vertex
 // CGAL stores first in the triangle (which depends on the insertion order).
@@ -77,6 +83,7 @@ inline P2 of(const K::Point_2& p) { return {p.x(), p.y()}; }
 struct End {
   P2 p;
   int32_t vertex = -1;
+  int32_t cut = -1;  // the point of opened cut `cut` (CutTable), an arrangement vertex from S2.5 on
 };
 struct Seg {
   End a, b;
@@ -90,11 +97,247 @@ double tri_area(TFace t) {
   return std::fabs((b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y())) / 2;
 }
 
+// ---- cuts: edges between infrastructure faces of the same kind ----
+struct Cut {
+  Arrangement::Halfedge_handle he;  // the opened edge
+  P2 p;                             // its midpoint: exact doubles, exactly on the edge
+  Arrangement::Vertex_handle v;     // the vertex made at p before S2.5
+  bool used = false;                // a skeleton segment ends at p
+  bool end_only = false;            // between kinds: open only where the face ends (FaceSkeleton::open_ends)
+};
+struct CutTable {
+  std::vector<Cut> cuts;
+  std::unordered_map<const void*, int32_t> of_halfedge;  // both halfedges of each opened edge
+};
+
+// The doubles of an exact point, when it is exactly that double pair.
+bool exact_doubles(const Point& p, P2& out) {
+  const auto& a = p.approx();
+  if (!a.x().is_point() || !a.y().is_point()) return false;
+  out = {a.x().inf(), a.y().inf()};
+  return true;
+}
+
+// Infrastructure on both sides of h: 0 no, 1 of the same kind (the same
+// culture code: a cut), 2 of different kinds (a bridge side, a quay).
+int infra_pair(const Model& m, Arrangement::Halfedge_const_handle h) {
+  auto f = h->face(), g = h->twin()->face();
+  if (f == g || f->is_unbounded() || g->is_unbounded()) return 0;
+  const int32_t a = f->data().info, b = g->data().info;
+  if (a < 0 || b < 0 || !m.faces[a].infrastructure || !m.faces[b].infrastructure) return 0;
+  const int32_t pa = m.faces[a].parcel, pb = m.faces[b].parcel;
+  if (pa < 0 || pb < 0) return 0;
+  const std::string &ca = m.parcels[pa].culture, &cb = m.parcels[pb].culture;
+  return !ca.empty() && ca == cb ? 1 : 2;
+}
+
+// The edges to open (SkeletonOptions::join_cuts), per chain of edges
+// between the same two infrastructure faces (joined at vertices of degree
+// 2 where the chain turns by at most 45 degrees): the edge holding the chain's middle, when its midpoint P is exact and
+// lies exactly on it, and no other boundary edge of the infrastructure
+// faces involved (cuts left out) comes closer to P than ratio * |AB| / 2
+// (A, B: the chain's ends). A cut (same kind) opens for both faces with
+// kCutOpenRatio. An edge between different kinds (a bridge side) opens
+// only for the face it ends (the water under a bridge), with
+// kEndOpenRatio: that face's boundary turns away from the edge at both
+// ends (45 to 135 degrees) while the other face's goes straight on (the
+// road over the bridge; within 30 degrees); a quay stays closed.
+CutTable find_cuts(Model& m, const std::vector<Arrangement::Face_handle>& infra) {
+  CutTable table;
+  std::unordered_map<const void*, bool> seen;  // edge (its first halfedge) -> visited
+  auto key = [](Arrangement::Halfedge_const_handle h) -> const void* {
+    return std::min<const void*>(&*h, &*h->twin());
+  };
+  auto xy = [](Arrangement::Vertex_const_handle v) {
+    const XY a = approx_xy(v->point());
+    return P2{a.x, a.y};
+  };
+  // the turn (radians, left positive) at the target of h to the next edge
+  auto turn = [&](Arrangement::Halfedge_const_handle h, Arrangement::Halfedge_const_handle next) {
+    const P2 a = xy(h->source()), b = xy(h->target()), c = xy(next->target());
+    const double ux = b.x - a.x, uy = b.y - a.y, vx = c.x - b.x, vy = c.y - b.y;
+    return std::atan2(ux * vy - uy * vx, ux * vx + uy * vy);
+  };
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  struct Candidate {
+    Arrangement::Halfedge_handle he;
+    P2 p;
+    double r;
+    bool open_f, open_g;  // open for he->face(), for he->twin()->face()
+    int kind;
+    std::vector<const void*> chain;
+  };
+  std::vector<Candidate> cand;
+  std::vector<Arrangement::Face_handle> involved;
+  size_t ticks = 0;
+  for (Arrangement::Face_handle f : infra) {
+    bool has = false;
+    auto scan = [&](Arrangement::Ccb_halfedge_circulator first) {
+      auto c = first;
+      do {
+        if ((++ticks & 4095) == 0) m.poll();
+        Arrangement::Halfedge_handle h = c;
+        const int kind = infra_pair(m, h);
+        if (kind == 0) continue;
+        has = true;
+        if (!seen.emplace(key(h), true).second) continue;
+        // the chain through h: back, then forward, along vertices of degree 2
+        std::vector<Arrangement::Halfedge_handle> chain{h};
+        bool ring = false;
+        // (a turn of more than 45 degrees ends a chain too: the side of a
+        // bridge, then the quay of the same road along the canal)
+        for (auto b = h; b->source()->degree() == 2 && std::fabs(turn(b->prev(), b)) <= 45 * kDeg;) {
+          b = b->prev();
+          if (b == h) {
+            ring = true;
+            break;
+          }
+          if (infra_pair(m, b) == 0) break;
+          seen.emplace(key(b), true);
+          chain.insert(chain.begin(), b);
+        }
+        for (auto e = h; !ring && e->target()->degree() == 2 && std::fabs(turn(e, e->next())) <= 45 * kDeg;) {
+          e = e->next();
+          if (e == chain.front()) {
+            ring = true;
+            break;
+          }
+          if (infra_pair(m, e) == 0) break;
+          seen.emplace(key(e), true);
+          chain.push_back(e);
+        }
+        if (ring) continue;  // a face bounded by one chain all round: nothing to join
+        bool open_f = true, open_g = true;
+        if (kind == 2) {
+          // a face's boundary must turn away from the chain at both ends
+          const double fa = turn(chain.front()->prev(), chain.front()), fb = turn(chain.back(), chain.back()->next());
+          const auto gfirst = chain.back()->twin(), glast = chain.front()->twin();
+          const double ga = turn(gfirst->prev(), gfirst), gb = turn(glast, glast->next());
+          auto ends = [&](double a, double b) {
+            return a >= 45 * kDeg && a <= 135 * kDeg && b >= 45 * kDeg && b <= 135 * kDeg;
+          };
+          open_f = ends(fa, fb);
+          open_g = ends(ga, gb);
+          if (!open_f && !open_g) continue;
+        }
+        std::vector<double> len(chain.size());
+        double total = 0;
+        for (size_t i = 0; i < chain.size(); ++i) {
+          const P2 a = xy(chain[i]->source()), b = xy(chain[i]->target());
+          total += len[i] = std::hypot(b.x - a.x, b.y - a.y);
+        }
+        size_t pick = 0;
+        for (double run = 0; pick + 1 < chain.size() && run + len[pick] < total / 2; ++pick) run += len[pick];
+        Arrangement::Halfedge_handle e = chain[pick];
+        P2 a, b;
+        if (!exact_doubles(e->source()->point(), a) || !exact_doubles(e->target()->point(), b)) continue;
+        const P2 p = mid(a, b);
+        const Point pe(p.x, p.y);
+        if (!CGAL::collinear(e->source()->point(), pe, e->target()->point()) ||
+            !CGAL::collinear_are_strictly_ordered_along_line(e->source()->point(), pe, e->target()->point()))
+          continue;
+        const P2 s = xy(chain.front()->source()), t = xy(chain.back()->target());
+        const double d = std::hypot(t.x - s.x, t.y - s.y);
+        if (!(d > 0)) continue;
+        Candidate cd{e, p, (kind == 1 ? kCutOpenRatio : kEndOpenRatio) * d / 2, open_f, open_g, kind, {}};
+        for (auto x : chain) cd.chain.push_back(key(x));
+        std::sort(cd.chain.begin(), cd.chain.end());
+        cand.push_back(std::move(cd));
+      } while (++c != first);
+    };
+    if (f->has_outer_ccb()) scan(f->outer_ccb());
+    for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) scan(*h);
+    if (has) involved.push_back(f);
+  }
+  if (cand.empty()) return table;
+
+  // The other boundary edges of the faces involved (cuts left out), in a
+  // uniform grid of cells about one candidate diameter wide (pieces of at
+  // most one cell length each go into the cells of their box).
+  struct S {
+    P2 a, b;
+    const void* edge;
+    const void* face;
+  };
+  std::vector<S> segs;
+  double minx = std::numeric_limits<double>::max(), miny = minx;
+  for (Arrangement::Face_handle f : involved) {
+    auto walk = [&](Arrangement::Ccb_halfedge_circulator first) {
+      auto c = first;
+      do {
+        if ((++ticks & 4095) == 0) m.poll();
+        Arrangement::Halfedge_handle h = c;
+        if (infra_pair(m, h) == 1) continue;
+        const P2 a = xy(c->source()), b = xy(c->target());
+        segs.push_back({a, b, key(h), &*f});
+        minx = std::min({minx, a.x, b.x}), miny = std::min({miny, a.y, b.y});
+      } while (++c != first);
+    };
+    if (f->has_outer_ccb()) walk(f->outer_ccb());
+    for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) walk(*h);
+  }
+  std::vector<double> rs;
+  for (const Candidate& c : cand) rs.push_back(c.r);
+  std::nth_element(rs.begin(), rs.begin() + rs.size() / 2, rs.end());
+  const double cell = std::max(2 * rs[rs.size() / 2], 1.0);
+  auto cx = [&](double x) { return static_cast<int64_t>(std::floor((x - minx) / cell)); };
+  auto cy = [&](double y) { return static_cast<int64_t>(std::floor((y - miny) / cell)); };
+  auto ck = [](int64_t x, int64_t y) { return (static_cast<uint64_t>(x) << 32) ^ static_cast<uint64_t>(y & 0xffffffff); };
+  std::vector<std::pair<uint64_t, uint32_t>> items;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if ((++ticks & 4095) == 0) m.poll();
+    const S& s = segs[i];
+    const double l = std::hypot(s.b.x - s.a.x, s.b.y - s.a.y);
+    const double n = std::min(std::ceil(l / cell), 1e7);
+    for (double k = 0; k < std::max(n, 1.0); ++k) {
+      const double t0 = n > 0 ? k / n : 0, t1 = n > 0 ? (k + 1) / n : 1;
+      const double x0 = s.a.x + t0 * (s.b.x - s.a.x), x1 = s.a.x + t1 * (s.b.x - s.a.x);
+      const double y0 = s.a.y + t0 * (s.b.y - s.a.y), y1 = s.a.y + t1 * (s.b.y - s.a.y);
+      for (int64_t x = cx(std::min(x0, x1)); x <= cx(std::max(x0, x1)); ++x)
+        for (int64_t y = cy(std::min(y0, y1)); y <= cy(std::max(y0, y1)); ++y)
+          items.emplace_back(ck(x, y), static_cast<uint32_t>(i));
+    }
+  }
+  std::sort(items.begin(), items.end());
+  items.erase(std::unique(items.begin(), items.end()), items.end());
+  auto dist2 = [](P2 p, const S& s) {
+    const double dx = s.b.x - s.a.x, dy = s.b.y - s.a.y, l2 = dx * dx + dy * dy;
+    double t = l2 > 0 ? ((p.x - s.a.x) * dx + (p.y - s.a.y) * dy) / l2 : 0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double ex = s.a.x + t * dx - p.x, ey = s.a.y + t * dy - p.y;
+    return ex * ex + ey * ey;
+  };
+  for (const Candidate& c : cand) {
+    m.poll();
+    // a cut: no obstacle of any face; an edge between kinds: none of the face it opens for
+    const void* faces[2] = {&*c.he->face(), &*c.he->twin()->face()};
+    bool clear[2] = {c.open_f, c.open_g};
+    for (int64_t x = cx(c.p.x - c.r); (clear[0] || clear[1]) && x <= cx(c.p.x + c.r); ++x)
+      for (int64_t y = cy(c.p.y - c.r); (clear[0] || clear[1]) && y <= cy(c.p.y + c.r); ++y) {
+        auto it = std::lower_bound(items.begin(), items.end(), std::make_pair(ck(x, y), uint32_t(0)));
+        for (; it != items.end() && it->first == ck(x, y); ++it) {
+          const S& s = segs[it->second];
+          if (std::binary_search(c.chain.begin(), c.chain.end(), s.edge)) continue;
+          if (dist2(c.p, s) >= c.r * c.r) continue;
+          for (int k = 0; k < 2; ++k)
+            if (c.kind == 1 || s.face == faces[k]) clear[k] = false;
+        }
+      }
+    if (!clear[0] && !clear[1]) continue;
+    const int32_t id = static_cast<int32_t>(table.cuts.size());
+    table.cuts.push_back(Cut{c.he, c.p, {}, false, c.kind == 2});
+    if (clear[0]) table.of_halfedge.emplace(&*c.he, id);
+    if (clear[1]) table.of_halfedge.emplace(&*c.he->twin(), id);
+  }
+  return table;
+}
+
 // Skeletonizes one face; appends its segments (local coordinates) to out.
 class FaceSkeleton {
  public:
-  FaceSkeleton(Model& m, const SkeletonOptions& opt, Arrangement::Face_handle f, SkeletonResult& res)
-      : m_(m), opt_(opt), f_(f), res_(res), fi_(f->data().info) {}
+  FaceSkeleton(Model& m, const SkeletonOptions& opt, Arrangement::Face_handle f, SkeletonResult& res,
+               const CutTable& cuts)
+      : m_(m), opt_(opt), f_(f), res_(res), fi_(f->data().info), cuts_(cuts) {}
 
   // Returns false (with an anomaly) when the face cannot be triangulated.
   bool run(std::vector<Seg>& out, std::vector<Arrangement::Vertex_handle>& verts_out) {
@@ -115,7 +358,7 @@ class FaceSkeleton {
   }
 
   size_t triangles() const { return tris_.size(); }
-  size_t branches = 0, false2 = 0;
+  size_t branches = 0, false2 = 0, sliver_pairs = 0;
   int counts[4] = {0, 0, 0, 0};
 
  private:
@@ -136,6 +379,12 @@ class FaceSkeleton {
       do {
         tick();
         edges_.emplace_back(vid(c->source()), vid(c->target()));
+        int32_t cut = -1;
+        if (!cuts_.of_halfedge.empty()) {
+          auto it = cuts_.of_halfedge.find(&*c);
+          if (it != cuts_.of_halfedge.end()) cut = it->second;
+        }
+        edge_cut_.push_back(cut);
       } while (++c != first);
     };
     if (f_->has_outer_ccb()) walk(f_->outer_ccb());
@@ -281,8 +530,10 @@ class FaceSkeleton {
     std::vector<size_t> first(edges_.size() + 1, 0);  // edge k's Steiner points: [first[k], first[k + 1])
     if (spacing > 0) {
       check_steiner_budget(spacing);  // the counts below fit in size_t from here on
+      // (none on an opened cut: it stays one triangle edge, so that both
+      // faces end their skeletons at its midpoint)
       for (size_t k = 0; k < edges_.size(); ++k)
-        first[k + 1] = first[k] + static_cast<size_t>(steiner_count(edges_[k], spacing));
+        first[k + 1] = first[k] + (edge_cut_[k] >= 0 ? 0 : static_cast<size_t>(steiner_count(edges_[k], spacing)));
       points.clear();
       points.reserve(first.back());
       for (size_t k = 0; k < edges_.size(); ++k) {
@@ -314,8 +565,66 @@ class FaceSkeleton {
       tick();
       if (prev != handles_[b]) cdt_.insert_constraint(prev, handles_[b]);
     }
+    for (size_t k = 0; k < edges_.size(); ++k)
+      if (edge_cut_[k] >= 0) open_.emplace(pair_key(edges_[k].first, edges_[k].second), edge_cut_[k]);
     mark_domains();
+    if (!open_.empty()) open_ends();
+    cut_end_.assign(pts_.size(), false);
+    for (size_t k = 0; k < edges_.size(); ++k) {
+      if (edge_cut_[k] < 0) continue;
+      if (!open_.count(pair_key(edges_[k].first, edges_[k].second))) {
+        edge_cut_[k] = -1;
+        continue;
+      }
+      cut_end_[edges_[k].first] = cut_end_[edges_[k].second] = true;
+    }
     return true;
+  }
+
+  // An edge between kinds stays open only where this face ends at it: its
+  // triangle has one more constrained edge (not an opened cut), a side of
+  // the face at one of its ends (the water under a bridge); else (a 1-
+  // triangle: the face runs along it, the road over the bridge) it is
+  // closed again.
+  void open_ends() {
+    std::vector<uint64_t> close;
+    for (size_t k = 0; k < edges_.size(); ++k) {
+      const int32_t c = edge_cut_[k];
+      if (c < 0 || !cuts_.cuts[c].end_only) continue;
+      TFace fh;
+      int i;
+      if (!cdt_.is_edge(handles_[edges_[k].first], handles_[edges_[k].second], fh, i)) {
+        close.push_back(pair_key(edges_[k].first, edges_[k].second));
+        continue;
+      }
+      if (!fh->info().inside()) {
+        TFace n = fh->neighbor(i);
+        i = n->index(fh);
+        fh = n;
+      }
+      int others = 0;
+      for (int j = 1; j < 3; ++j) {
+        const int e = (i + j) % 3;
+        if (fh->is_constrained(e) && cut_of(fh, e) < 0) ++others;
+      }
+      if (!fh->info().inside() || others != 1) close.push_back(pair_key(edges_[k].first, edges_[k].second));
+    }
+    for (uint64_t key : close) open_.erase(key);
+  }
+
+  static uint64_t pair_key(int32_t a, int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) | static_cast<uint32_t>(b);
+  }
+
+  // The opened cut that edge i of t lies on (the whole cut edge is that
+  // triangle edge), or -1.
+  int32_t cut_of(TFace t, int i) const {
+    if (open_.empty() || !t->is_constrained(i)) return -1;
+    const int32_t a = t->vertex((i + 1) % 3)->info().v, b = t->vertex((i + 2) % 3)->info().v;
+    if (a < 0 || b < 0) return -1;
+    auto it = open_.find(pair_key(a, b));
+    return it == open_.end() ? -1 : it->second;
   }
 
   void mark_region(TFace start, int index, std::list<CDT::Edge>& border) {
@@ -355,7 +664,7 @@ class FaceSkeleton {
   }
 
   bool blocked(TFace t, int i) const {
-    if (t->is_constrained(i)) return true;
+    if (t->is_constrained(i)) return cut_of(t, i) < 0;  // an opened cut is open
     TFace n = t->neighbor(i);
     return !n->info().inside() || n->info().type == 4;
   }
@@ -367,7 +676,7 @@ class FaceSkeleton {
       t->info().tri = static_cast<int32_t>(tris_.size());
       tris_.push_back(t);
       int c = 0;
-      for (int i = 0; i < 3; ++i) c += t->is_constrained(i) ? 1 : 0;
+      for (int i = 0; i < 3; ++i) c += t->is_constrained(i) && cut_of(t, i) < 0 ? 1 : 0;
       t->info().type = static_cast<int8_t>(c);
     }
     // (ii) false 2-triangles: small bulges are not road ends.
@@ -407,6 +716,12 @@ class FaceSkeleton {
   P2 pt(TFace t, int i) const { return of(t->vertex(i)->point()); }
   P2 m(TFace t, int i) const { return mid(pt(t, (i + 1) % 3), pt(t, (i + 2) % 3)); }
   End vend(TFace t, int i) const { return End{pt(t, i), t->vertex(i)->info().v}; }
+  // The midpoint of edge i as a segment end: on an opened cut, the cut's point.
+  End mend(TFace t, int i) const {
+    const int32_t c = cut_of(t, i);
+    if (c >= 0) return End{cuts_.cuts[c].p, -1, c};
+    return End{m(t, i)};
+  }
 
   void add(TFace t, End a, End b, int8_t kind = 1) {
     if (a.p.x == b.p.x && a.p.y == b.p.y) return;
@@ -417,19 +732,40 @@ class FaceSkeleton {
   // The far end of the neighbour's skeleton segment that arrives at the
   // midpoint of edge i of t: gives the direction the skeleton comes from.
   P2 far_end(TFace t, int i) const {
+    if (cut_of(t, i) >= 0) {
+      // across a cut the skeleton goes on in the next face: take it as
+      // crossing the cut at right angles
+      const P2 a = pt(t, (i + 1) % 3), b = pt(t, (i + 2) % 3), c = pt(t, i), mm = mid(a, b);
+      P2 n{-(b.y - a.y), b.x - a.x};
+      if (n.x * (c.x - mm.x) + n.y * (c.y - mm.y) > 0) n = {-n.x, -n.y};
+      return {mm.x + n.x / 2, mm.y + n.y / 2};
+    }
     TFace n = t->neighbor(i);
     int j = n->index(t);
-    switch (n->info().type) {
-      case 1:
-        for (int k = 0; k < 3; ++k)
-          if (k != j && !blocked(n, k)) return m(n, k);
-        break;
-      case 2:
-        return pt(n, j);
-      default:
-        break;
+    if (n->info().type == 2) return pt(n, j);
+    if (n->info().type != 1) return centroid(pt(n, 0), pt(n, 1), pt(n, 2));
+    // Along the arm's chain of 1-triangles until the skeleton is about one
+    // edge length (the road's width) away: a rounded corner's fan or a
+    // sliver next to the junction does not decide the arm's direction then.
+    const P2 start = m(t, i), a = pt(t, (i + 1) % 3), b = pt(t, (i + 2) % 3);
+    const double reach2 = (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y);
+    P2 far = start;
+    for (int step = 0; step < kArmSteps; ++step) {
+      int k = -1;
+      for (int kk = 0; kk < 3; ++kk)
+        if (kk != j && !blocked(n, kk)) k = kk;
+      if (k < 0) break;
+      far = m(n, k);
+      if ((far.x - start.x) * (far.x - start.x) + (far.y - start.y) * (far.y - start.y) >= reach2) break;
+      if (cut_of(n, k) >= 0) break;
+      TFace nx = n->neighbor(k);
+      if (!nx->info().inside()) break;
+      j = nx->index(n);
+      n = nx;
+      if (n->info().type == 2) return pt(n, j);
+      if (n->info().type != 1) break;
     }
-    return centroid(pt(n, 0), pt(n, 1), pt(n, 2));
+    return far;
   }
 
   void junction_jones(TFace t) {
@@ -449,10 +785,82 @@ class FaceSkeleton {
         if (s > best) best = s, best_a = a, best_b = b;
       }
     int c = 3 - best_a - best_b;
-    P2 q = mid(mm[best_a], mm[best_b]);
-    add(t, End{mm[best_a]}, End{q});
-    add(t, End{q}, End{mm[best_b]});
-    add(t, End{mm[c]}, End{q});
+    // The third arm meets the line of the other two where its direction
+    // hits it (Jones: at the middle), kept inside the segment between them.
+    double u = 0.5;
+    {
+      const P2 e{mm[best_b].x - mm[best_a].x, mm[best_b].y - mm[best_a].y}, dc = d[c];
+      const double den = e.x * dc.y - e.y * dc.x;
+      if (std::hypot(dc.x, dc.y) > 0 && std::fabs(den) > 1e-12 * std::hypot(e.x, e.y) * std::hypot(dc.x, dc.y)) {
+        const P2 w{mm[c].x - mm[best_a].x, mm[c].y - mm[best_a].y};
+        const double s = (w.x * dc.y - w.y * dc.x) / den;  // along e
+        const double r = (w.x * e.y - w.y * e.x) / den;    // along dc, from mm[c]: must be ahead
+        if (std::isfinite(s) && r > 0) u = std::clamp(s, kJunctionMin, 1 - kJunctionMin);
+      }
+    }
+    P2 q{mm[best_a].x + u * (mm[best_b].x - mm[best_a].x), mm[best_a].y + u * (mm[best_b].y - mm[best_a].y)};
+    if (!(u > 0 && u < 1) || (q.x == mm[best_a].x && q.y == mm[best_a].y) || (q.x == mm[best_b].x && q.y == mm[best_b].y))
+      q = mid(mm[best_a], mm[best_b]);
+    add(t, mend(t, best_a), End{q});
+    add(t, End{q}, mend(t, best_b));
+    add(t, mend(t, c), End{q});
+  }
+
+  // Rounded crossings: an unpaired 0-triangle t whose edge i leads through
+  // at most kSliverChainMax 1-triangles to another unpaired 0-triangle n,
+  // along a skeleton path of at most kSliverChainRatio times the shorter
+  // of the chain's two end edges: t and n are joined as if adjacent, each
+  // joining its two other edges at the midpoint of its edge to the chain
+  // (the chain keeps its 1-triangle segments). Every segment stays in its
+  // triangle. The shortest chain wins; t in triangle order.
+  void pair_across_slivers(const std::vector<TFace>& zeros, std::set<TFace>& paired) {
+    for (TFace t : zeros) {
+      tick();
+      if (paired.count(t)) continue;
+      TFace best_n;
+      int best_i = -1, best_j = -1;
+      double best_len = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (blocked(t, i) || cut_of(t, i) >= 0) continue;
+        TFace cur = t->neighbor(i);
+        int in = cur->index(t);
+        P2 last = m(t, i);
+        double len = 0;
+        const double e0 = std::hypot(pt(t, (i + 1) % 3).x - pt(t, (i + 2) % 3).x,
+                                     pt(t, (i + 1) % 3).y - pt(t, (i + 2) % 3).y);
+        for (int step = 0; step < kSliverChainMax; ++step) {
+          if (!cur->info().inside() || cur->info().type != 1) break;
+          int k = -1;
+          for (int kk = 0; kk < 3; ++kk)
+            if (kk != in && !blocked(cur, kk)) k = kk;
+          if (k < 0 || cut_of(cur, k) >= 0) break;
+          const P2 e = m(cur, k);
+          len += std::hypot(e.x - last.x, e.y - last.y);
+          last = e;
+          TFace nx = cur->neighbor(k);
+          const int j = nx->index(cur);
+          if (nx->info().inside() && nx->info().type == 0) {
+            const double e1 = std::hypot(pt(nx, (j + 1) % 3).x - pt(nx, (j + 2) % 3).x,
+                                         pt(nx, (j + 1) % 3).y - pt(nx, (j + 2) % 3).y);
+            if (nx != t && !paired.count(nx) && len <= kSliverChainRatio * std::min(e0, e1) &&
+                (best_i < 0 || len < best_len))
+              best_n = nx, best_i = i, best_j = j, best_len = len;
+            break;
+          }
+          in = j;
+          cur = nx;
+        }
+      }
+      if (best_i < 0) continue;
+      ++sliver_pairs;
+      paired.insert(t);
+      paired.insert(best_n);
+      const End st{m(t, best_i)}, sn{m(best_n, best_j)};
+      for (int k = 0; k < 3; ++k) {
+        if (k != best_i) add(t, mend(t, k), st);
+        if (k != best_j) add(best_n, mend(best_n, k), sn);
+      }
+    }
   }
 
   void make_segments() {
@@ -466,14 +874,14 @@ class FaceSkeleton {
               End apex = vend(t, k);
               // An apex that is no arrangement vertex (a Steiner point of a
               // sliver) would leave a stub: skip it.
-              if (apex.vertex >= 0) add(t, apex, End{m(t, k)});
+              if (apex.vertex >= 0) add(t, apex, mend(t, k));
             }
           break;
         }
         case 1: {
           int c = 0;
           while (c < 3 && !blocked(t, c)) ++c;
-          add(t, End{m(t, (c + 1) % 3)}, End{m(t, (c + 2) % 3)});
+          add(t, mend(t, (c + 1) % 3), mend(t, (c + 2) % 3));
           break;
         }
         case 0:
@@ -506,10 +914,11 @@ class FaceSkeleton {
         P2 s = m(t, best);
         int j = n->index(t);
         for (int k = 0; k < 3; ++k) {
-          if (k != best) add(t, End{m(t, k)}, End{s});
-          if (k != j) add(n, End{m(n, k)}, End{s});
+          if (k != best) add(t, mend(t, k), End{s});
+          if (k != j) add(n, mend(n, k), End{s});
         }
       }
+      if (opt_.pair_across_slivers) pair_across_slivers(zeros, paired);
     }
     for (TFace t : zeros) {
       tick();
@@ -518,7 +927,7 @@ class FaceSkeleton {
         junction_jones(t);
       } else {
         const P2 g = centroid(pt(t, 0), pt(t, 1), pt(t, 2));
-        for (int i = 0; i < 3; ++i) add(t, End{m(t, i)}, End{g});
+        for (int i = 0; i < 3; ++i) add(t, mend(t, i), End{g});
       }
     }
   }
@@ -547,7 +956,8 @@ class FaceSkeleton {
     }
     for (int32_t v = 0; v < static_cast<int32_t>(verts_.size()); ++v) {
       tick();
-      if (reached[v] || !needs_branch(v)) continue;
+      // (an end of an opened cut: the cut itself bounds the part there)
+      if (reached[v] || cut_end_[v] || !needs_branch(v)) continue;
       TVertex vh = handles_[v];
       P2 p = pts_[v];
       bool done = false;
@@ -653,6 +1063,10 @@ class FaceSkeleton {
   std::vector<TFace> tris_;
   std::vector<std::vector<int32_t>> seg_of_tri_;
   std::vector<Seg> segs_;
+  const CutTable& cuts_;
+  std::vector<int32_t> edge_cut_;                // per edges_ entry: the opened cut it is, or -1
+  std::unordered_map<uint64_t, int32_t> open_;   // opened cut edges by pair_key of their vertices
+  std::vector<bool> cut_end_;                    // per vertex: an end of an opened cut
 };
 
 }  // namespace
@@ -671,16 +1085,19 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   std::sort(infra.begin(), infra.end(),
             [&](auto a, auto b) { return m.faces[a->data().info].id < m.faces[b->data().info].id; });
 
+  CutTable cuts;
+  if (opt.join_cuts) cuts = find_cuts(m, infra);
+
   std::vector<Seg> segs;
   std::vector<Arrangement::Face_handle> segs_fh;
   std::vector<Arrangement::Vertex_handle> verts;
-  size_t triangles = 0, branches = 0, false2 = 0, skipped = 0;
+  size_t triangles = 0, branches = 0, false2 = 0, skipped = 0, sliver_pairs = 0;
   size_t counts[4] = {0, 0, 0, 0};
   for (size_t k = 0; k < infra.size(); ++k) {
     m.poll();
     int32_t fi = infra[k]->data().info;
     size_t first = segs.size();
-    FaceSkeleton fs(m, opt, infra[k], res);
+    FaceSkeleton fs(m, opt, infra[k], res, cuts);
     if (!fs.run(segs, verts)) {
       ++skipped;
       continue;
@@ -688,6 +1105,7 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
     triangles += fs.triangles();
     branches += fs.branches;
     false2 += fs.false2;
+    sliver_pairs += fs.sliver_pairs;
     for (int i = 0; i < 4; ++i) counts[i] += fs.counts[i];
     segs_fh.resize(segs.size(), infra[k]);
     for (size_t i = first; i < segs.size(); ++i) {
@@ -696,6 +1114,32 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
       res.segments.push_back(SkeletonSegment{fi, s.kind, s.type, s.a.p.x, s.a.p.y, s.b.p.x, s.b.p.y});
     }
   }
+  // The opened cuts that skeletons end on become arrangement vertices (the
+  // cut edge split at its midpoint, an exact point of the edge), so that
+  // S2.5 finds the segments ending at vertices. split_edge leaves the new
+  // halfedges' data at its default: copied from the old edge.
+  size_t joined = 0;
+  for (const Seg& g : segs)
+    for (const End* e : {&g.a, &g.b})
+      if (e->cut >= 0) cuts.cuts[e->cut].used = true;
+  for (Cut& c : cuts.cuts) {
+    if (!c.used) continue;
+    m.poll();
+    Arrangement::Halfedge_handle he = c.he;
+    const HalfedgeData d = he->data(), dt = he->twin()->data();
+    const Point a = he->source()->point(), b = he->target()->point(), p(c.p.x, c.p.y);
+    Arrangement::Halfedge_handle h1 = m.arr.split_edge(he, Kernel::Segment_2(a, p), Kernel::Segment_2(p, b));
+    Arrangement::Halfedge_handle h2 = h1->next();
+    h1->set_data(d), h2->set_data(d), h1->twin()->set_data(dt), h2->twin()->set_data(dt);
+    c.v = h1->target();
+    ++joined;
+  }
+  for (Seg& g : segs)
+    for (End* e : {&g.a, &g.b})
+      if (e->cut >= 0) {
+        e->vertex = static_cast<int32_t>(verts.size());
+        verts.push_back(cuts.cuts[e->cut].v);
+      }
   double t_skel = sw.seconds();
 
   // S2.5: split the infrastructure faces by their skeletons.
@@ -746,6 +1190,8 @@ SkeletonResult skeletonize(Model& m, const SkeletonOptions& opt) {
   m.stat("false_2_triangles_ignored", double(false2));
   m.stat("skeleton_segments", double(n_segments));
   m.stat("branches", double(branches));
+  m.stat("cuts_joined", double(joined));
+  m.stat("zero_pairs_across_slivers", double(sliver_pairs));
   m.stat("faces_skipped", double(skipped));
   m.stat("infrastructure_parts", double(parts));
   m.stat("new_faces", double(m.faces.size() - faces_before));

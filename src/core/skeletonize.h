@@ -13,6 +13,26 @@
 namespace ppc {
 
 enum class Junctions { DeLuciaBlack, Jones };
+
+// Defaults of SkeletonOptions::join_cuts / pair_across_slivers (kept here
+// until ppc_skeleton_options has the fields).
+constexpr bool kSkeletonJoinCutsDefault = true;
+constexpr bool kSkeletonPairAcrossSliversDefault = true;
+// A cut chain with ends A and B is opened only when its point P lies at
+// least kCutOpenRatio * |AB| / 2 from every other (non-cut) boundary edge of
+// the infrastructure faces: true for a cut across a road up to about 53
+// degrees off the perpendicular, false for a cut along a road (two strips
+// side by side), where the sides are much closer to P than |AB| / 2.
+constexpr double kCutOpenRatio = 0.6;
+// The same for an edge between infrastructure of different kinds that one
+// face ends at and the other runs along (the water under a bridge):
+// stricter, so that a quay along a short road parcel stays closed.
+constexpr double kEndOpenRatio = 0.9;
+// Rounded crossings: at most this many 1-triangles between the two
+// 0-triangles, and their skeleton path at most kSliverChainRatio times the
+// shorter of the two edges where the chain meets the 0-triangles.
+constexpr int kSliverChainMax = 4;
+constexpr double kSliverChainRatio = 0.5;
 enum class Branches { None, ShortestEdge, ClosestPoint };
 
 struct SkeletonOptions {
@@ -31,6 +51,24 @@ struct SkeletonOptions {
   // S2.5 in place (Model::split_faces_in_place) when the segments allow it;
   // false: always the sweep (the tests compare the two).
   bool split_in_place = true;
+  // Skeleton continuity across parcel cuts (issue 16 item 6). A cut is a
+  // boundary edge with infrastructure faces of the same culture code on
+  // both sides (one road parcel ends, the next begins). When the cut runs
+  // across the road (see kCutOpenRatio), both faces treat it as an open
+  // triangle edge: their skeletons end at the same point, the cut's
+  // midpoint, which becomes an arrangement vertex on the cut (the edge is
+  // split there before S2.5). Of a chain of cut edges (through vertices of
+  // degree 2) only the edge holding the chain's middle is opened. A bridge
+  // side (infrastructure of another kind, see kEndOpenRatio) is opened for
+  // the face it ends (the canal's skeleton runs to the middle of the
+  // bridge side, not into its corners). The default will move to
+  // ppc_skeleton_options (ppc_core.h) as `join_cuts`.
+  bool join_cuts = kSkeletonJoinCutsDefault;
+  // Jones junctions only: two 0-triangles separated by a short chain of
+  // sliver 1-triangles (a rounded crossing corner) are joined like two
+  // adjacent ones (each joins its two other edges at the midpoint of the
+  // edge it shares with the chain) instead of getting a Jones junction each.
+  bool pair_across_slivers = kSkeletonPairAcrossSliversDefault;
 };
 
 // A computed piece of skeleton, in local grid units.
