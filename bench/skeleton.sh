@@ -131,7 +131,7 @@ if [ "$cambridge" = 1 ]; then
   t_m1=$(timed "SELECT count(*) FROM ppc_faces('cambridge.edges', 'cambridge.parcels');")
   t_def=$(timed "SELECT count(*) FROM ppc_skeletonize('cambridge.edges', 'cambridge.parcels');")
   t_s15=$(timed "SELECT count(*) FROM ppc_skeletonize('cambridge.edges', 'cambridge.parcels', steiner_spacing => 15);")
-  defaults=$("${P[@]}" -c "SELECT string_agg(a, ', ') FROM regexp_split_to_table(pg_get_function_arguments('ppc_skeletonize(regclass, regclass, name, name, name, name, name, float8, float8, text[], float8, float8, text, text, boolean, boolean)'::regprocedure), ', ') a WHERE a ~ '^(steiner_spacing|false2_max_area|junctions|branches) '" | sed -E 's/ (double precision|text) DEFAULT / = /g; s/::text//g')
+  defaults=$("${P[@]}" -c "SELECT string_agg(a, ', ') FROM regexp_split_to_table(pg_get_function_arguments('ppc_skeletonize(regclass, regclass, name, name, name, name, name, float8, float8, text[], float8, float8, text, text, boolean, boolean, geometry, float8, text)'::regprocedure), ', ') a WHERE a ~ '^(steiner_spacing|false2_max_area|junctions|branches) '" | sed -E 's/ (double precision|text) DEFAULT / = /g; s/::text//g')
   t_road=$(timed "SELECT count(*) FROM ppc_skeletonize('cambridge.edges', 'cambridge.parcels', infrastructure_codes => ARRAY['41']);")
   read -r n_seg n_br n_parts len < <("${P[@]}" -F' ' -c "SELECT count(*) FILTER (WHERE kind = 'skeleton'), count(*) FILTER (WHERE kind = 'branch'), count(*) FILTER (WHERE kind = 'part'), round(sum(ST_Length(geom)) FILTER (WHERE kind = 'skeleton')) FROM ppc_skeletonize('cambridge.edges', 'cambridge.parcels')")
   read -r n_road pts_road < <("${P[@]}" -F' ' -c "SELECT count(*), sum(ST_NPoints(geom)) FROM cambridge.parcel_polygons WHERE ml = 'ROAD'")
