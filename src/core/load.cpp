@@ -320,7 +320,9 @@ void Loader::merge_traces(const std::vector<std::pair<Point, Point>>& removed, c
   for (auto& [k, v] : traces) {
     auto h1 = v->incident_halfedges(), h2 = std::next(h1);
     const Point &p = h1->source()->point(), &q = h2->source()->point();
-    if (!CGAL::collinear_are_strictly_ordered_along_line(p, v->point(), q)) continue;
+    // (collinear_are_strictly_ordered_along_line presumes collinear points)
+    if (!CGAL::collinear(p, v->point(), q) || !CGAL::collinear_are_strictly_ordered_along_line(p, v->point(), q))
+      continue;
     // h1 runs p -> v: merge it with the edge v -> q
     const uint8_t extent = h1->data().extent && h2->data().extent;
     auto e = m.arr.merge_edge(h1, h2->twin(), Segment(p, q));

@@ -76,6 +76,7 @@ class Loader {
   // with no inside face on either side are removed (territory.cpp).
   void classify_extent(LoadCounts& c);
   std::vector<Arrangement::Halfedge_handle> follow_extent();
+  std::vector<Arrangement::Halfedge_handle> flood_extent();
   void report_clipped(LoadCounts& c);
   void number_faces();
   void locate_parcels(LoadCounts& c, const WkbWriter& w);

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 #include <unordered_map>
 
 namespace ppc {
@@ -136,10 +137,12 @@ std::vector<Arrangement::Halfedge_handle> Loader::follow_extent() {
   return out;
 }
 
-void Loader::classify_extent(LoadCounts& c) {
+// Walks the extent's rings (setting the edges' extent flags) and floods
+// from their inner side: faces inside get info 1, the others 0. Returns the
+// halfedges along the rings, the territory on their left.
+std::vector<Arrangement::Halfedge_handle> Loader::flood_extent() {
   Model& m = m_;
-  if (in_.extent.empty()) return;
-  const std::vector<Arrangement::Halfedge_handle> along = follow_extent();
+  std::vector<Arrangement::Halfedge_handle> along = follow_extent();
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) f->data().info = 0;
   const std::string hint =
       "The extent must be one valid (multi)polygon: repair it with ST_MakeValid(), merge the territory's "
@@ -170,8 +173,16 @@ void Loader::classify_extent(LoadCounts& c) {
     if (f->has_outer_ccb()) visit(f->outer_ccb());
     for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) visit(*h);
   }
+  return along;
+}
+
+void Loader::classify_extent(LoadCounts& c) {
+  Model& m = m_;
+  if (in_.extent.empty()) return;
+  std::vector<Arrangement::Halfedge_handle> along = flood_extent();
   // Inside faces the extent cut off cadastral land from: across an extent
-  // edge lies an outside face with edges that are not the extent's.
+  // edge lies an outside face with edges that are not the extent's (found
+  // before those edges go; the ring's halfedges stay).
   std::map<const void*, bool> cadastral;  // outside face -> has a non-extent edge
   auto has_cadastre = [&](Arrangement::Face_handle g) {
     auto [it, fresh] = cadastral.emplace(&*g, false);
@@ -187,9 +198,15 @@ void Loader::classify_extent(LoadCounts& c) {
     for (auto h = g->inner_ccbs_begin(); !any && h != g->inner_ccbs_end(); ++h) any = look(*h);
     return it->second = any;
   };
+  using Piece = std::pair<std::pair<double, double>, std::pair<double, double>>;
+  auto piece = [](Arrangement::Halfedge_handle h) {
+    const XY a = key_xy(h->source()->point()), b = key_xy(h->target()->point());
+    return Piece{{a.x, a.y}, {b.x, b.y}};
+  };
+  std::set<Piece> clipped;
   for (auto h : along) {
     auto g = h->twin()->face();
-    if (g->data().info == 0 && !g->is_unbounded() && has_cadastre(g)) clipped_.push_back(h->face());
+    if (g->data().info == 0 && !g->is_unbounded() && has_cadastre(g)) clipped.insert(piece(h));
   }
   // everything with no inside face on either side goes
   std::vector<Arrangement::Halfedge_handle> outside;
@@ -205,6 +222,8 @@ void Loader::classify_extent(LoadCounts& c) {
   }
   c.outside_edges = outside.size();
   c.outside_faces = faces_before - m.arr.number_of_faces();
+  for (auto h : along)
+    if (clipped.count(piece(h))) clipped_.push_back(h->face());
   merge_traces(removed, gone_segments(removed));
 }
 
