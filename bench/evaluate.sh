@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
-# The evaluation table (`bench/evaluate.sh`): ppc with its defaults, with
-# each of its improvements switched off in turn, two-phase, without
-# skeleton, and the Voronoi baseline (ppc_voronoi_map), measured with
-# ppc_validate, ppc_buildings_cut and the ground truth where one is known,
-# on a throwaway cluster (scripts/pgtmp.sh, port $PGTMP_PORT, default 5481):
+# The evaluation table (`bench/evaluate.sh`): ppc with the territory's
+# extent (recommended), with its defaults but no extent, as before issue 16
+# (no extent, gap_area 0, stray_points 'keep', unreachable 'null'), with
+# each of its improvements switched off in turn (with the extent), two-phase,
+# without skeleton, and the Voronoi baseline (ppc_voronoi_map, clipped to
+# the extent), measured with ppc_validate against the extent,
+# ppc_buildings_cut, the share of the extent the regions cover, lookups of
+# random points of the extent (ppc_postcode) and the ground truth where one
+# is known, on a throwaway cluster (scripts/pgtmp.sh, port $PGTMP_PORT,
+# default 5481):
 #
-#   town       a generated town (build/ppc_gentown, PPC_EVAL_PARCELS parcels,
-#              default 5000, seed PPC_EVAL_SEED, default 3): buildings and
-#              ground-truth postcode polygons (<prefix>_truth) known
+#   town       a generated messy town (build/ppc_gentown --messy,
+#              PPC_EVAL_PARCELS parcels, default 5000, seed PPC_EVAL_SEED,
+#              default 3): buildings and ground-truth postcode polygons
+#              (<prefix>_truth) known; extent <prefix>_extent
 #   cambridge  City of Cambridge MA (loaders/load.sh cambridge): no building
 #              footprints; truth for the road surfaces only (the ZIP of the
-#              street-centreline side, see bench/evaluation.md)
+#              street-centreline side, see bench/evaluation.md); extent the
+#              city boundary (BOUNDARY_CityBoundary.geojson, EPSG:26986)
 #   bgt        BGT Otterlo (loaders/load.sh bgt): buildings = the BGT panden;
 #              the BGT has no postcodes, so addresses get pseudo-postcodes
 #              from the BGT's own house-number and street-name labels
-#              (documented in bench/evaluation.md); no truth
+#              (documented in bench/evaluation.md); no truth; extent the
+#              outline of the BGT partition (the union of its surfaces)
+#
+# PPC_EVAL_POINTS (default 2000): random points of the extent looked up per
+# map (ST_GeneratePoints(extent, n, 16)).
 #
 # The real datasets are read from $PPC_SHARED_DATA (default <repo>/../shared/data)
 # and skipped when it is missing. Writes bench/evaluation.md (or $PPC_EVAL_OUT)
@@ -26,6 +37,7 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
 n_parcels=${PPC_EVAL_PARCELS:-5000}
 seed=${PPC_EVAL_SEED:-3}
+n_points=${PPC_EVAL_POINTS:-2000}
 data=${PPC_SHARED_DATA:-$top/../shared/data}
 out=${PPC_EVAL_OUT:-bench/evaluation.md}
 export PGTMP_PORT=${PGTMP_PORT:-5481}
@@ -36,7 +48,7 @@ work=$(mktemp -d /tmp/ppc-evaluate-work.XXXXXX)
 trap 'scripts/pgtmp.sh stop "$dir"; rm -rf "$work"' EXIT
 # shellcheck disable=SC1090
 . "$(scripts/pgtmp.sh start "$dir")"
-export PGOPTIONS="-c client_min_messages=warning -c ppc.report_timings=off"
+export PGOPTIONS="-c client_min_messages=warning -c ppc.report_timings=off -c eval.points=$n_points"
 PSQL=(psql -X -q -v ON_ERROR_STOP=1)
 q() { "${PSQL[@]}" -At -c "$1"; }
 secs() { awk -v a="$(date +%s.%N)" -v b="$1" 'BEGIN{printf "%.1f", a-b}'; }
@@ -57,25 +69,36 @@ fi
 CREATE SCHEMA eval;
 -- one row per dataset: the input tables, buildings, truth (NULL: none)
 CREATE TABLE eval.dataset(ord integer, ds text PRIMARY KEY, label text, edges text, parcels text, buildings text,
-                          truth text, note text, clip geometry, n_parcels bigint, n_addressed bigint, n_buildings bigint,
-                          truth_area float8, n_postcodes bigint);
+                          truth text, note text, extent geometry, extent_note text, n_parcels bigint, n_addressed bigint,
+                          n_buildings bigint, truth_area float8, n_postcodes bigint, extent_area float8);
+-- the random points of each dataset's extent that every map is asked for
+CREATE TABLE eval.point(ds text, i integer, geom geometry, PRIMARY KEY (ds, i));
 CREATE TABLE eval.result(
   ds text, mord integer, method text, map text, seconds float8, regions bigint,
   n_buildings bigint, buildings_cut bigint, n_addressed bigint, addressed_cut bigint, agreement float8,
   invalid bigint, n_gaps bigint, gap_area float8, n_overlaps bigint, overlap_area float8, several_parts bigint,
-  no_postcode_area float8, q float8, PRIMARY KEY (ds, mord));
+  n_no_postcode bigint, no_postcode_area float8, outside_area float8, covered float8, n_points bigint, null_points bigint,
+  q float8, validate_seconds float8, PRIMARY KEY (ds, mord));
 -- where a map disagrees with the truth: area per (truth postcode, map postcode)
 CREATE TABLE eval.confusion(ds text, mord integer, truth text, mapped text, area float8);
 
 -- The addressed parcels of a dataset: its M1 faces with a postcode (the
--- parcels as ppc sees them, the same for every method), shrunk by 5 cm.
+-- parcels as ppc sees them, the same for every method), clipped to the
+-- extent (a parcel the territory's boundary crosses is not cut by the map)
+-- and shrunk by 5 cm. The truth is clipped to the extent too.
 CREATE FUNCTION eval.prepare(p_ds text) RETURNS void LANGUAGE plpgsql AS $$
 DECLARE d eval.dataset;
 BEGIN
   SELECT * INTO d FROM eval.dataset WHERE ds = p_ds;
   EXECUTE format('CREATE TABLE eval.%I AS SELECT f.parcel_id, array_to_string(f.postcodes, '','') AS postcode, f.geom, '
-                 'ST_Buffer(f.geom, -0.05) AS s FROM ppc_faces(%L, %L) f WHERE f.postcodes IS NOT NULL',
-                 'addr_' || p_ds, d.edges, d.parcels);
+                 'ST_Buffer(CASE WHEN ST_Covers($1, f.geom) THEN f.geom ELSE ST_CollectionExtract(ST_Intersection(f.geom, $1), 3) END, -0.05) AS s '
+                 'FROM ppc_faces(%L, %L) f WHERE f.postcodes IS NOT NULL',
+                 'addr_' || p_ds, d.edges, d.parcels) USING d.extent;
+  IF d.truth IS NOT NULL THEN
+    EXECUTE format('UPDATE %s SET geom = ST_CollectionExtract(ST_Intersection(geom, $1), 3) WHERE NOT ST_Covers($1, geom)', d.truth)
+      USING d.extent;
+    EXECUTE format('DELETE FROM %s WHERE ST_IsEmpty(geom) OR NOT (ST_Area(geom) > 0)', d.truth);
+  END IF;
   EXECUTE format('CREATE INDEX ON eval.%I USING gist (s)', 'addr_' || p_ds);
   EXECUTE format('ANALYZE eval.%I', 'addr_' || p_ds);
   EXECUTE format('SELECT (SELECT count(*) FROM %s), (SELECT count(*) FROM eval.%2$I), '
@@ -84,7 +107,10 @@ BEGIN
   IF d.buildings IS NOT NULL THEN EXECUTE format('SELECT count(*) FROM %s', d.buildings) INTO d.n_buildings; END IF;
   IF d.truth IS NOT NULL THEN EXECUTE format('SELECT sum(ST_Area(geom)) FROM %s', d.truth) INTO d.truth_area; END IF;
   UPDATE eval.dataset x SET n_parcels = d.n_parcels, n_addressed = d.n_addressed, n_buildings = d.n_buildings,
-                            truth_area = d.truth_area, n_postcodes = d.n_postcodes WHERE x.ds = p_ds;
+                            truth_area = d.truth_area, n_postcodes = d.n_postcodes, extent_area = ST_Area(d.extent)
+  WHERE x.ds = p_ds;
+  INSERT INTO eval.point SELECT p_ds, row_number() OVER (), g.geom
+  FROM ST_Dump(ST_GeneratePoints(d.extent, current_setting('eval.points')::integer, 16)) g;
 END $$;
 
 -- Builds one map (call: the FROM item, $1 = the map name), times it and
@@ -94,6 +120,7 @@ LANGUAGE plpgsql AS $$
 DECLARE
   d eval.dataset;
   t0 timestamptz := clock_timestamp();
+  t1 timestamptz;
   dt float8;
   r eval.result;
 BEGIN
@@ -102,14 +129,32 @@ BEGIN
   dt := extract(epoch FROM clock_timestamp() - t0);
   r.ds := p_ds; r.mord := p_mord; r.method := p_method; r.map := p_map; r.seconds := dt;
   SELECT count(*) INTO r.regions FROM ppc.map_region g WHERE g.map = p_map;
-  CREATE TEMP TABLE v ON COMMIT DROP AS SELECT * FROM ppc_validate(p_map);
+  -- the measurements without JIT: ppc_validate's big statement is costed
+  -- high enough (PostGIS functions cost 10000) for LLVM to compile it,
+  -- which took 95 % of its time on small maps (9 s of 9.3 s on a
+  -- 500-parcel town)
+  PERFORM set_config('jit', 'off', true);
+  -- checked against the dataset's extent (for every method, whether it was
+  -- built with the extent or not)
+  t1 := clock_timestamp();
+  CREATE TEMP TABLE v ON COMMIT DROP AS SELECT * FROM ppc_validate(p_map, extent => d.extent);
+  r.validate_seconds := extract(epoch FROM clock_timestamp() - t1);
   SELECT n INTO r.invalid FROM v WHERE kind = 'invalid_region';
   SELECT n, area INTO r.n_gaps, r.gap_area FROM v WHERE kind = 'gap';
   SELECT n, area INTO r.n_overlaps, r.overlap_area FROM v WHERE kind = 'overlap';
   SELECT n INTO r.several_parts FROM v WHERE kind = 'several_parts';
-  SELECT area INTO r.no_postcode_area FROM v WHERE kind = 'no_postcode';
+  SELECT n, area INTO r.n_no_postcode, r.no_postcode_area FROM v WHERE kind = 'no_postcode';
+  SELECT area INTO r.outside_area FROM v WHERE kind = 'outside_extent';
   SELECT value INTO r.q FROM v WHERE kind = 'q_map';
   DROP TABLE v;
+  -- the share of the extent the regions cover (the region of the faces
+  -- without postcode too: that area is in no_postcode)
+  SELECT coalesce(ST_Area(ST_Intersection(ST_UnaryUnion(ST_Collect(g.geom)), d.extent)), 0) / d.extent_area
+  INTO r.covered FROM ppc.map_region g WHERE g.map = p_map;
+  -- random points of the extent without an answer (outside every region,
+  -- or in the region without postcode)
+  SELECT count(*), count(*) FILTER (WHERE ppc_postcode(p.geom, p_map) IS NULL) INTO r.n_points, r.null_points
+  FROM eval.point p WHERE p.ds = p_ds;
   IF d.buildings IS NOT NULL THEN
     SELECT b.n_buildings, b.n_cut INTO r.n_buildings, r.buildings_cut FROM ppc_buildings_cut(p_map, d.buildings::regclass) b;
   END IF;
@@ -144,33 +189,42 @@ run() {
   local t; t=$(date +%s.%N)
   echo "SELECT eval.run(:'ds', :'mord', :'method', :'map', :'call');" \
     | "${PSQL[@]}" -v ds="$1" -v mord="$2" -v method="$3" -v map="$1: $4" -v call="$5" >/dev/null
-  log "  $1: $3 ($(secs "$t") s with the measurements)"
+  log "  $1: $3 ($(secs "$t") s with the measurements; $(q "SELECT round(seconds::numeric, 1) || ' s build, ' || round(validate_seconds::numeric, 1) || ' s ppc_validate' FROM eval.result WHERE ds = '$1' AND mord = $2"))"
 }
 
-# the ppc variants and the baseline on one dataset
+# the ppc variants and the baseline on one dataset; the variants switch one
+# thing off in the recommended call (with the extent)
 run_all() {
-  local ds=$1 e=$2 p=$3
-  run "$ds" 1 "ppc, defaults" ppc "ppc_build_map('$e', '$p', \$1)"
-  q "UPDATE eval.dataset SET clip = (SELECT ST_UnaryUnion(ST_Collect(geom)) FROM ppc.map_region WHERE map = '$ds: ppc') WHERE ds = '$ds'"
-  run "$ds" 2 "ppc, Steiner points off (steiner_spacing 0)" steiner0 "ppc_build_map('$e', '$p', \$1, steiner_spacing => 0)"
-  run "$ds" 3 "ppc, junctions DeLucia–Black (not Jones)" delucia "ppc_build_map('$e', '$p', \$1, junctions => 'delucia-black')"
-  run "$ds" 4 "ppc, branches 'shortest-edge' (not 'closest')" shortest "ppc_build_map('$e', '$p', \$1, branches => 'shortest-edge')"
-  run "$ds" 5 "ppc, branches 'none'" nobranch "ppc_build_map('$e', '$p', \$1, branches => 'none')"
-  run "$ds" 6 "ppc, false-2 filter on (false2_max_area 1 m²)" false2 "ppc_build_map('$e', '$p', \$1, false2_max_area => 1)"
-  run "$ds" 7 "ppc, two-phase" twophase "ppc_build_map('$e', '$p', \$1, two_phase => true)"
-  run "$ds" 8 "ppc, no skeleton (roads assigned whole)" noskel "ppc_build_map('$e', '$p', \$1, skeletonize => false)"
-  run "$ds" 9 "Voronoi of the address points" voronoi "ppc_voronoi_map('$p', (SELECT clip FROM eval.dataset WHERE ds = '$ds'), \$1)"
+  local ds=$1 e=$2 p=$3 x="extent => (SELECT extent FROM eval.dataset WHERE ds = '$1')"
+  run "$ds" 1 "ppc, with extent (recommended)" ppc "ppc_build_map('$e', '$p', \$1, $x)"
+  run "$ds" 2 "ppc, defaults, no extent" noextent "ppc_build_map('$e', '$p', \$1)"
+  run "$ds" 3 "ppc, no extent, as before issue 16 (gap_area 0, stray_points 'keep', unreachable 'null')" before \
+    "ppc_build_map('$e', '$p', \$1, gap_area => 0, stray_points => 'keep', unreachable => 'null')"
+  run "$ds" 4 "ppc, Steiner points off (steiner_spacing 0)" steiner0 "ppc_build_map('$e', '$p', \$1, $x, steiner_spacing => 0)"
+  run "$ds" 5 "ppc, junctions DeLucia–Black (not Jones)" delucia "ppc_build_map('$e', '$p', \$1, $x, junctions => 'delucia-black')"
+  run "$ds" 6 "ppc, branches 'shortest-edge' (not 'closest')" shortest "ppc_build_map('$e', '$p', \$1, $x, branches => 'shortest-edge')"
+  run "$ds" 7 "ppc, branches 'none'" nobranch "ppc_build_map('$e', '$p', \$1, $x, branches => 'none')"
+  run "$ds" 8 "ppc, false-2 filter on (false2_max_area 1 m²)" false2 "ppc_build_map('$e', '$p', \$1, $x, false2_max_area => 1)"
+  run "$ds" 9 "ppc, two-phase" twophase "ppc_build_map('$e', '$p', \$1, $x, two_phase => true)"
+  run "$ds" 10 "ppc, no skeleton (roads assigned whole)" noskel "ppc_build_map('$e', '$p', \$1, $x, skeletonize => false)"
+  run "$ds" 11 "Voronoi of the address points (clipped to the extent)" voronoi \
+    "ppc_voronoi_map('$p', (SELECT extent FROM eval.dataset WHERE ds = '$ds'), \$1)"
 }
 
 # ---------------------------------------------------------------- town
 t=$(date +%s.%N)
 pre=evtown
-build/ppc_gentown --parcels "$n_parcels" --seed "$seed" --prefix $pre 2>"$work/gentown.log" \
+build/ppc_gentown --parcels "$n_parcels" --seed "$seed" --messy --prefix $pre 2>"$work/gentown.log" \
   | "${PSQL[@]}" >/dev/null
 "${PSQL[@]}" >/dev/null <<SQL
-INSERT INTO eval.dataset VALUES (1, 'town',
-  'generated town (ppc_gentown --parcels $n_parcels --seed $seed)', '${pre}_edges', '${pre}_parcels', '${pre}_buildings',
-  'eval.truth_town', 'Truth: the generator''s postcode polygons (${pre}_truth): each street-side run of parcels with one postcode plus the road in front of it up to the true centreline; none for gardens behind houses, parks, fields, apartment blocks and junction squares');
+INSERT INTO eval.dataset(ord, ds, label, edges, parcels, buildings, truth, note, extent, extent_note) VALUES (1, 'town',
+  'generated messy town (ppc_gentown --parcels $n_parcels --seed $seed --messy)', '${pre}_edges', '${pre}_parcels', '${pre}_buildings',
+  'eval.truth_town', 'Truth: the generator''s postcode polygons (${pre}_truth): each street-side run of parcels with one postcode plus the road in front of it up to the true centreline; none for gardens behind houses, parks, fields, apartment blocks, junction squares, the river and the margin',
+  (SELECT geom FROM ${pre}_extent),
+  'the generator''s territory (${pre}_extent): 15–75 m around the parcels; inside it a river without parcels (' ||
+  (SELECT value FROM ${pre}_meta WHERE key = 'river_width_m') || ' m wide), an island of unaddressed parcels, ' ||
+  (SELECT value FROM ${pre}_meta WHERE key = 'features_gap') || ' gaps and ' ||
+  (SELECT value FROM ${pre}_meta WHERE key = 'features_sliver') || ' slivers between parcels');
 CREATE TABLE eval.truth_town AS SELECT postcode, geom FROM ${pre}_truth;
 CREATE INDEX ON eval.truth_town USING gist (geom);
 SELECT eval.prepare('town');
@@ -186,11 +240,22 @@ if [ -d "$data" ]; then
     # Truth for the road surfaces: each street-centreline side's ZIP (the
     # ranges in TRANS_Centerlines) on a one-sided 10 m buffer, without the
     # places two ZIPs claim, within the road and rail parcels; only the ZIPs
-    # that parcels carry.
+    # that parcels carry. The extent: the city boundary (one polygon, WGS 84)
+    # in the loader's EPSG:26986.
+    python3 - "$data/cambridge/BOUNDARY_CityBoundary.geojson" >"$work/boundary.sql" <<'PY'
+import json, sys
+g = [f['geometry'] for f in json.load(open(sys.argv[1]))['features']]
+print("CREATE TABLE eval.cambridge_boundary AS SELECT ST_Transform(ST_SetSRID(ST_GeomFromGeoJSON(g), 4326), 26986) AS geom "
+      "FROM unnest(ARRAY[%s]) g;" % ", ".join("$j$%s$j$" % json.dumps(x) for x in g))
+PY
+    "${PSQL[@]}" >/dev/null -f "$work/boundary.sql"
     "${PSQL[@]}" >/dev/null <<'SQL'
-INSERT INTO eval.dataset VALUES (2, 'cambridge', 'City of Cambridge MA (loaders/load.sh cambridge)',
+INSERT INTO eval.dataset(ord, ds, label, edges, parcels, buildings, truth, note, extent, extent_note) VALUES (2, 'cambridge',
+  'City of Cambridge MA (loaders/load.sh cambridge)',
   'cambridge.edges', 'cambridge.parcels', NULL, 'eval.truth_cambridge',
-  'Truth for the road and rail surfaces only: the ZIP of each side of a street centreline (the ZIP ranges of TRANS_Centerlines) on that side within 10 m, without the places two ZIPs claim. The parcels'' own ZIPs come from the same ranges (loaders/README.md), so this truth is not independent of the input: it measures how the road surfaces are shared out');
+  'Truth for the road and rail surfaces only: the ZIP of each side of a street centreline (the ZIP ranges of TRANS_Centerlines) on that side within 10 m, without the places two ZIPs claim. The parcels'' own ZIPs come from the same ranges (loaders/README.md), so this truth is not independent of the input: it measures how the road surfaces are shared out',
+  (SELECT ST_Multi(ST_UnaryUnion(ST_Collect(geom))) FROM eval.cambridge_boundary),
+  'the city boundary (BOUNDARY_CityBoundary.geojson, transformed to EPSG:26986)');
 CREATE TEMP TABLE side AS
   SELECT zip_l AS postcode, ST_Buffer(geom, 10, 'side=left') AS g FROM cambridge.cl_line WHERE zip_l IS NOT NULL
   UNION ALL SELECT zip_r, ST_Buffer(geom, 10, 'side=right') FROM cambridge.cl_line WHERE zip_r IS NOT NULL;
@@ -276,8 +341,12 @@ CREATE TABLE eval.bgt_parcels AS
          (SELECT array_agg(DISTINCT a.postcode ORDER BY a.postcode) FROM eval.bgt_address a WHERE a.lokaalid = p.parcel_id) AS postcode
   FROM bgt.parcels p;
 ALTER TABLE eval.bgt_parcels ADD PRIMARY KEY (parcel_id);
-INSERT INTO eval.dataset VALUES (3, 'bgt', 'BGT Otterlo (loaders/load.sh bgt), pseudo-postcodes from the BGT house-number labels',
-  'bgt.edges', 'eval.bgt_parcels', 'bgt.buildings', NULL, 'The BGT has no postcodes. Pseudo-postcodes: an address is a current pand with a BGT house-number label; its postcode is \`R<section><E|O><run>\`: the nearest carriageway surface (wegdeel rijbaan), the parity of the number (odd and even sides), runs of 16 addresses in number order. Buildings: the BGT panden, which are surfaces of the partition themselves. No truth');
+INSERT INTO eval.dataset(ord, ds, label, edges, parcels, buildings, truth, note, extent, extent_note) VALUES (3, 'bgt',
+  'BGT Otterlo (loaders/load.sh bgt), pseudo-postcodes from the BGT house-number labels',
+  'bgt.edges', 'eval.bgt_parcels', 'bgt.buildings', NULL, 'The BGT has no postcodes. Pseudo-postcodes: an address is a current pand with a BGT house-number label; its postcode is \`R<section><E|O><run>\`: the nearest carriageway surface (wegdeel rijbaan), the parity of the number (odd and even sides), runs of 16 addresses in number order. Buildings: the BGT panden, which are surfaces of the partition themselves. No truth',
+  (SELECT ST_Multi(ST_UnaryUnion(ST_Collect(ST_MakePolygon(ST_ExteriorRing(d.geom)))))
+   FROM ST_Dump((SELECT ST_UnaryUnion(ST_Collect(geom)) FROM bgt.parcel_polygons)) d),
+  'the outline of the BGT partition (the union of its surfaces, holes filled): the BGT has no territory of its own, so this checks only that the map covers its own input');
 SELECT eval.prepare('bgt');
 SQL
     log "bgt: loaded, $(q "SELECT count(*) || ' addresses on ' || count(DISTINCT lokaalid) || ' panden, ' || count(DISTINCT postcode) || ' pseudo-postcodes' FROM eval.bgt_address") in $(secs "$t") s"
@@ -299,41 +368,47 @@ load1=$(cut -d' ' -f1-3 /proc/loadavg)
   echo "Generated by \`bench/evaluate.sh\` on $(date -u +%Y-%m-%d), $(nproc) cores, $(q "SELECT split_part(version(), ',', 1)"), $(q "SELECT 'PostGIS ' || postgis_lib_version() || ', GEOS ' || split_part(postgis_geos_version(), '-', 1)"); the whole run took $total s (load average $load0 at the start, $load1 at the end: the seconds are wall clock and include whatever else ran). Method and definitions: [docs/evaluation.md](../docs/evaluation.md)."
   echo
   echo "* **buildings cut**: footprints of which more than one region covers a part deeper than 5 cm (\`ppc_buildings_cut\`, tolerance 0.05 m)."
-  echo "* **addressed parcels cut**: parcels with a postcode (the M1 faces, the same for every method) that are not, up to 5 cm, inside a region of their own postcode(s)."
-  echo "* **agreement**: the share of the truth's area where the map's postcode equals the truth's."
-  echo "* **valid / gaps / overlaps / disjoint**: from \`ppc_validate\`: invalid region polygons; pieces of the outline no region covers; overlapping pairs of regions; regions of more than one polygon."
+  echo "* **addressed parcels cut**: parcels with a postcode (the M1 faces, the same for every method), clipped to the extent, that are not, up to 5 cm, inside a region of their own postcode(s)."
+  echo "* **agreement**: the share of the truth's area (clipped to the extent) where the map's postcode equals the truth's."
+  echo "* **invalid / gaps / overlaps / disjoint / no postcode / outside**: from \`ppc_validate(map, extent => <the dataset's extent>)\`, for every method whether it was built with the extent or not: invalid region polygons; pieces of the outline joined with the extent that no region covers; overlapping pairs of regions; regions of more than one polygon; faces without postcode (n, m²); m² of the regions outside the extent."
+  echo "* **extent covered**: area(union of the map's regions ∩ extent) / area(extent). The region of the faces without postcode counts as covering (its area is in *no postcode*)."
+  echo "* **NULL lookups**: of $n_points random points of the extent (\`ST_GeneratePoints(extent, $n_points, 16)\`), those for which \`ppc_postcode\` returns NULL (outside every region, or in the region without postcode)."
+  echo "* **rows**: *with extent* is the recommended call (\`extent =>\` the territory; the new defaults \`gap_area 1000\`, \`stray_points 'ignore'\`, \`unreachable 'nearest'\`); *defaults, no extent* leaves the extent out; *as before issue 16* leaves it out and switches the other three back to the old behaviour (\`gap_area 0\`, \`stray_points 'keep'\`, \`unreachable 'null'\`). The rows below them switch one thing off in the recommended call. The Voronoi map is clipped to the extent."
   echo "* **Q**: the map's Q (mean face q). A Voronoi cell always holds an address, so the Voronoi map's Q is 1 by definition and says nothing."
-  echo "* **build s**: wall-clock seconds of the \`ppc_build_map\` / \`ppc_voronoi_map\` call, storing included, one backend."
+  echo "* **build s**: wall-clock seconds of the \`ppc_build_map\` / \`ppc_voronoi_map\` call, storing included, one backend, one run (for timings that compare, see docs/evaluation.md)."
   q "SELECT string_agg(x, E'\n' ORDER BY o) FROM (
        SELECT d.ord * 1000 AS o, E'\n## ' || d.label || E'\n\n' ||
-              format('%s parcels, %s of them addressed (M1 faces with a postcode), %s postcodes, %s. %s.',
+              format('%s parcels, %s of them addressed (M1 faces with a postcode), %s postcodes, %s. %s. Extent: %s, %s m².',
                      d.n_parcels, d.n_addressed, d.n_postcodes,
                      CASE WHEN d.n_buildings IS NULL THEN 'no building footprints' ELSE d.n_buildings || ' building footprints' END,
-                     d.note || CASE WHEN d.truth_area IS NULL THEN '' ELSE format(' (%s m²)', round(d.truth_area)) END) ||
-              E'\n\n| method | regions | buildings cut | addressed parcels cut | agreement with truth | invalid regions | gaps (n, m²) | overlaps (n, m²) | disjoint regions | Q | build s |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|' AS x
+                     d.note || CASE WHEN d.truth_area IS NULL THEN '' ELSE format(' (%s m²)', round(d.truth_area)) END,
+                     d.extent_note, round(d.extent_area)) ||
+              E'\n\n| method | regions | buildings cut | addressed parcels cut | agreement with truth | invalid regions | gaps (n, m²) | overlaps (n, m²) | disjoint regions | no postcode (n, m²) | outside extent m² | extent covered | NULL lookups | Q | build s |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|' AS x
        FROM eval.dataset d
        UNION ALL
-       SELECT d.ord * 1000 + r.mord, format('| %s | %s | %s | %s | %s | %s | %s, %s | %s, %s | %s | %s | %s |',
+       SELECT d.ord * 1000 + r.mord, format('| %s | %s | %s | %s | %s | %s | %s, %s | %s, %s | %s | %s, %s | %s | %s | %s | %s | %s |',
               r.method, r.regions,
               CASE WHEN r.n_buildings IS NULL THEN 'n/a (no footprints)'
                    ELSE format('%s of %s (%s %%)', r.buildings_cut, r.n_buildings, to_char(100.0 * r.buildings_cut / nullif(r.n_buildings, 0), 'FM990.00')) END,
               format('%s of %s (%s %%)', r.addressed_cut, r.n_addressed, to_char(100.0 * r.addressed_cut / nullif(r.n_addressed, 0), 'FM990.00')),
               CASE WHEN r.agreement IS NULL THEN 'n/a' ELSE to_char(100 * r.agreement, 'FM990.00') || ' %' END,
               r.invalid, r.n_gaps, to_char(r.gap_area, 'FM999999990.0'), r.n_overlaps, to_char(r.overlap_area, 'FM999999990.0'),
-              r.several_parts, CASE WHEN r.method LIKE 'Voronoi%' THEN '1 (by definition)' ELSE to_char(r.q, 'FM0.0000') END,
+              r.several_parts, r.n_no_postcode, to_char(r.no_postcode_area, 'FM999999990.0'), to_char(r.outside_area, 'FM999999990.0'),
+              to_char(100 * r.covered, 'FM990.000') || ' %', format('%s of %s', r.null_points, r.n_points),
+              CASE WHEN r.method LIKE 'Voronoi%' THEN '1 (by definition)' ELSE to_char(r.q, 'FM0.0000') END,
               to_char(r.seconds, 'FM99990.0'))
        FROM eval.result r JOIN eval.dataset d USING (ds)) s"
   echo
   echo "## Where the maps disagree with the truth"
   echo
-  echo "The five largest areas, per dataset with a truth, where ppc (defaults) or the Voronoi map gives another postcode than the truth (\"(none)\": the region of faces without postcode)."
+  echo "The five largest areas, per dataset with a truth, where ppc (with extent) or the Voronoi map gives another postcode than the truth (\"(none)\": the region of faces without postcode)."
   q "SELECT string_agg(x, E'\n' ORDER BY o) FROM (
        SELECT d.ord * 1000 AS o, format(E'\n**%s**\n\n| method | truth | map | m² |\n|---|---|---|---:|', d.label) AS x
        FROM eval.dataset d WHERE d.truth IS NOT NULL
        UNION ALL
        SELECT d.ord * 1000 + c.mord * 10 + c.k, format('| %s | %s | %s | %s |', r.method, c.truth, c.mapped, round(c.area))
        FROM (SELECT *, row_number() OVER (PARTITION BY ds, mord ORDER BY area DESC, truth, mapped) AS k
-             FROM eval.confusion WHERE mord IN (1, 9)) c
+             FROM eval.confusion WHERE mord IN (1, 11)) c
        JOIN eval.dataset d USING (ds) JOIN eval.result r USING (ds, mord)
        WHERE c.k <= 5) s"
 } >"$out"
