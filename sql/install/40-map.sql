@@ -28,7 +28,7 @@ CREATE TABLE ppc.map (
   stats jsonb NOT NULL,
   q float8 NOT NULL,
   rows_changed bigint NOT NULL DEFAULT 0, -- ppc.map_region rows written by hand since the build
-  extent geometry          -- the territory the map tiles (the extent argument), NULL: none given
+  extent geometry          -- the territory the map tiles (the extent argument on the build's snap grid), NULL: none given
 );
 
 CREATE TABLE ppc.map_face (

@@ -34,3 +34,10 @@ ALTER FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, n
                              float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
                              text) SET jit = off;
 ALTER FUNCTION ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;
+
+-- ppc_validate's main statement is costed far above the JIT thresholds even
+-- on a small map: compiling it took 9 s where running it takes 0.3 s (a
+-- 500-parcel town).
+ALTER FUNCTION _ppc_validate_rows(text, float8, geometry) SET jit = off;
+ALTER FUNCTION ppc_validate(text, float8, geometry) SET jit = off;
+ALTER FUNCTION ppc_validate_findings(text, float8, geometry) SET jit = off;

@@ -334,9 +334,9 @@ static void store_pending(FunctionCallInfo fcinfo, const char *map_name, Oid own
                           const PpcInputArgs *a, uint64 counts[4]) {
   const char *pgis = ppc_postgis_schema();
   const char *ext = quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid)));
-  Oid types[9] = {TEXTOID, OIDOID, INT4OID, TEXTOID, TEXTOID, JSONBOID, JSONBOID, FLOAT8OID, a->extent_type};
-  Datum values[9];
-  char nulls[9] = "         ";
+  Oid types[10] = {TEXTOID, OIDOID, INT4OID, TEXTOID, TEXTOID, JSONBOID, JSONBOID, FLOAT8OID, a->extent_type, FLOAT8OID};
+  Datum values[10];
+  char nulls[10] = "          ";
   Oid t1[1] = {TEXTOID};
   Datum name_value = CStringGetTextDatum(map_name);
 
@@ -353,9 +353,12 @@ static void store_pending(FunctionCallInfo fcinfo, const char *map_name, Oid own
   values[7] = Float8GetDatum(ppc_map_q(pending));
   values[8] = a->extent;
   if (!a->has_extent) nulls[8] = 'n';
-  exec_own("INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q, extent) "
-           "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9)",
-           9, types, values, nulls, SPI_OK_INSERT);
+  values[9] = Float8GetDatum(a->snap);
+  /* the extent as the map tiles it: on the grid the build snapped it to */
+  exec_own(psprintf("INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q, extent) "
+                    "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, %s.st_snaptogrid($9, $10))",
+                    pgis),
+           10, types, values, nulls, SPI_OK_INSERT);
   counts[0] = exec_own(psprintf("INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, "
                                 "iteration, q, area, region_id, geom) "
                                 "SELECT $1, (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, "

@@ -33,6 +33,8 @@ rep() { echo "(SELECT value FROM ${P}$1.load_report WHERE key = '$2')"; }
 now() { date +%s.%N; }
 secs() { awk -v a="$(now)" -v b="$1" 'BEGIN{printf "%.2f", a-b}'; }
 T0=$(now)
+TMPDIR_RD=$(mktemp -d /tmp/ppc-realdata.XXXXXX)
+trap 'rm -rf "$TMPDIR_RD"' EXIT
 
 echo "== realdata: database ${PGDATABASE:-?} on ${PGHOST:-local}:${PGPORT:-5432}"
 if ! q "CREATE EXTENSION IF NOT EXISTS postgis" >/dev/null; then
@@ -184,6 +186,38 @@ pipeline() {
   echo "   $1 pipeline checks: $(secs "$t") s"
 }
 
+# The map with a territory (issue 16): the city boundary as extent must be
+# tiled without gap and without a face lacking a postcode.
+# territory <schema suffix> <boundary geojson>
+territory() {
+  local s=${P}$1 t; t=$(now)
+  if [ -z "$PPC_SCHEMA" ]; then return; fi
+  local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata $1 extent"
+  local srid; srid=$(q "SELECT ST_SRID(geom) FROM $s.edges LIMIT 1")
+  python3 - "$2" "$s" "$srid" >"$TMPDIR_RD/boundary.sql" <<'PY' || { bad "$1: reading the boundary $2"; return; }
+import json, sys
+g = [f['geometry'] for f in json.load(open(sys.argv[1]))['features']]
+print("DROP TABLE IF EXISTS %s.boundary; CREATE TABLE %s.boundary AS SELECT ST_Multi(ST_UnaryUnion(ST_Collect("
+      "ST_Transform(ST_SetSRID(ST_GeomFromGeoJSON(g), 4326), %s)))) AS geom FROM unnest(ARRAY[%s]) g;"
+      % (sys.argv[2], sys.argv[2], sys.argv[3], ", ".join("$j$%s$j$" % json.dumps(x) for x in g)))
+PY
+  "${PSQL[@]}" >/dev/null -f "$TMPDIR_RD/boundary.sql" || { bad "$1: loading the boundary"; return; }
+  local out
+  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$s.parcels', '$map', extent => (SELECT geom FROM $s.boundary))" 2>&1); then
+    bad "$1: ppc_build_map(extent => the city boundary) runs without error" "$out"; return
+  fi
+  ok "$1: ppc_build_map(extent => the city boundary) runs ($(secs "$t") s, $out regions)"
+  q "$X DROP TABLE IF EXISTS $s.validate_extent; CREATE TABLE $s.validate_extent AS SELECT * FROM ppc_validate('$map')" >/dev/null
+  check "$1, extent: no gap against the (snapped) extent the map keeps" "SELECT n = 0 FROM $s.validate_extent WHERE kind = 'gap'"
+  check "$1, extent: nothing outside it" "SELECT n = 0 FROM $s.validate_extent WHERE kind = 'outside_extent'"
+  check "$1, extent: no face without postcode" "SELECT n = 0 FROM $s.validate_extent WHERE kind = 'no_postcode'"
+  check "$1, extent: no overlap" "SELECT n = 0 FROM $s.validate_extent WHERE kind = 'overlap'"
+  check "$1, extent: 2000 random points of the boundary all get a postcode" \
+    "$X SELECT count(*) = 0 FROM ST_Dump(ST_GeneratePoints((SELECT geom FROM $s.boundary), 2000, 16)) d WHERE ppc_postcode(d.geom, '$map') IS NULL"
+  fact "$1, extent: against the unsnapped boundary (gap, outside_extent: n, m2)" \
+    "$X SELECT string_agg(kind || ' ' || n || ', ' || round(area::numeric, 3), '; ') FROM ppc_validate('$map', extent => (SELECT geom FROM $s.boundary)) WHERE kind IN ('gap', 'outside_extent')"
+}
+
 # ------------------------------------------------------------------ Cambridge
 if load cambridge cambridge; then
   C=${P}cambridge
@@ -207,6 +241,7 @@ if load cambridge cambridge; then
   fact "cambridge: ZIPs" "SELECT string_agg(z || ':' || n, ' ') FROM (SELECT pc z, count(*) n FROM $C.parcels, unnest(postcode) pc GROUP BY 1 ORDER BY 1) s"
   faces cambridge
   pipeline cambridge shuffle
+  territory cambridge "${PPC_SHARED_DATA:-$REPO/../shared/data}/cambridge/BOUNDARY_CityBoundary.geojson"
 fi
 
 # ------------------------------------------------------------------ LKI / AKR
