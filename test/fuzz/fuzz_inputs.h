@@ -697,7 +697,11 @@ inline Run run_case(const Case& c, bool reversed) {
     if (origin != "addressed" && origin != "unaddressed" && origin != "infrastructure" && origin != "no_parcel")
       return fail("face origin '" + origin + "'", i);
     if ((origin == "no_parcel") != (r.parcel_id == nullptr)) return fail("face origin and parcel disagree", i);
-    if ((origin == "infrastructure") != (r.is_infrastructure != 0)) return fail("face origin and infrastructure disagree", i);
+    // infrastructure faces are infrastructure parcels' faces, and faces
+    // without parcel of at least gap_area m² (split like them; their parts
+    // may be smaller)
+    if ((origin == "infrastructure") != (r.is_infrastructure != 0) && !(origin == "no_parcel" && r.is_infrastructure))
+      return fail("face origin and infrastructure disagree", i);
     if (r.n_postcodes < 0 || (r.n_postcodes > 0 && !sorted_set(r.postcodes, r.n_postcodes)))
       return fail("face postcodes are not a sorted set", i);
     if ((r.n_postcodes > 0) != (r.iteration >= 0)) return fail("face postcode and iteration disagree", i);
