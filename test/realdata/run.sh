@@ -143,14 +143,17 @@ pipeline() {
     "SELECT (stats->>'faces_skipped')::int = 0 AND (stats->>'boundary_edges_split')::int = 0
        AND NOT EXISTS (SELECT 1 FROM ppc.map_anomaly a WHERE a.map = '$map' AND a.kind IN ('face_without_source', 'skeleton_touches_boundary'))
        FROM ppc.map WHERE name = '$map'"
+  # (faces without parcel split like roads, gap_area, are not counted here)
   check "$1: every part of an infrastructure face has positive area and the parts tile their faces" \
-    "SELECT bool_and(area > 0) AND abs(sum(area) - (SELECT sum(f.area) FROM $PPC_SCHEMA.ppc_faces('$s.edges', '$s.parcels') f WHERE f.is_infrastructure))
+    "SELECT bool_and(area > 0) AND abs(sum(area) - (SELECT sum(f.area) FROM $PPC_SCHEMA.ppc_faces('$s.edges', '$s.parcels') f WHERE f.is_infrastructure AND f.parcel_id IS NOT NULL))
               < 1e-6 * sum(area) FROM ppc.map_face WHERE map = '$map' AND origin = 'infrastructure'"
   # one test per face on the collected skeleton: a face of Cambridge has thousands of holes
+  # (a skeleton ending at the middle of a cut lies on the edge in the local
+  # grid, and can be one ulp outside it in global coordinates: 1 um allowed)
   check "$1: the skeleton (and every branch) lies inside its face" \
     "$X SELECT count(*) = 0 FROM (SELECT source_face_id, ST_Collect(geom) AS g FROM ppc_skeletonize('$s.edges', '$s.parcels')
        WHERE kind IN ('skeleton', 'branch') GROUP BY 1) k JOIN ppc_faces('$s.edges', '$s.parcels') f
-       ON f.face_id = k.source_face_id WHERE NOT ST_CoveredBy(k.g, f.geom)"
+       ON f.face_id = k.source_face_id WHERE NOT ST_CoveredBy(k.g, f.geom) AND ST_Length(ST_Difference(k.g, f.geom)) > 1e-6"
   check "$1: regions are valid and form a planar partition of the faces" \
     "SELECT bool_and(ST_IsValid(geom)) AND abs(sum(area) - ST_Area(ST_Union(geom))) < 1e-6 * sum(area)
        AND abs(sum(area) - (SELECT sum(area) FROM ppc.map_face WHERE map = '$map')) < 1e-6 * sum(area)
