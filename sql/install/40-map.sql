@@ -1,156 +1,189 @@
 -- M3 + M4 (paper sections 2.3, 2.4) and the stored maps.
 --
--- A map is stored under a name: ppc.map (one row: parameters, statistics,
--- Q), ppc.map_face (the faces after the skeleton split, with postcode,
--- origin and iteration), ppc.map_edge (the edges between them) and
--- ppc.map_region (one row per postcode region). Building a map under an
--- existing name replaces it in the same transaction: if the build fails,
--- the old map is still there.
+-- A map lives in a schema, as a table does, and is named like one:
+-- map_name => 'town' (found through search_path; made in the first schema
+-- of search_path the caller may create in, as CREATE TABLE does) or
+-- 'postcodes.town_2026', '"Town 2026"'. Its rows are four ordinary tables
+-- of its own in that schema, owned by the role that built it:
+--   <name>_ppc<id>_faces      the faces after the skeleton split (postcode,
+--                             origin, iteration, q, region)
+--   <name>_ppc<id>_edges      the edges between them (left/right face)
+--   <name>_ppc<id>_regions    one row per postcode region
+--   <name>_ppc<id>_anomalies  what the build found odd in the input
+-- (<name> clipped to 28 bytes, <id> the build's number). ppc.map holds one
+-- row per map: its name, the four tables (regclass), SRID, parameters,
+-- statistics and Q; the map's schema and owner are those of its regions
+-- table. So PostgreSQL's own rules govern maps: CREATE on the schema to
+-- build one, ownership to replace or drop it, SELECT (GRANT) on its tables
+-- to read it; no role can write, lock or truncate another role's map.
 --
--- Every role may read every map; no role but the extension's owner may
--- write, lock (beyond ACCESS SHARE) or truncate these tables. Maps are
--- written only by ppc's C functions (src/pg/owner.c), which decide what the
--- calling role may do and then write as the extension's owner. A map
--- belongs to the role that built it (ppc.map.owner, a role OID); only that
--- role, its members and superusers may replace or drop it. When the owner
--- role is dropped, its maps stay and can then be replaced or dropped only
--- by a superuser (no other role, not even a new one of the same name,
--- inherits them).
+-- A build fills new, bare tables (heap first, then the indexes in bulk,
+-- then ANALYZE) and, in the same transaction, points the map's row at
+-- them; the old tables are retired (ppc.retired) and dropped later, by a
+-- later build or drop of any map or by ppc_vacuum_maps(), once no snapshot
+-- that could still see the old row is left (src/pg/owner.c). Lookups
+-- running during a rebuild or a drop so never wait for it and never fail.
+-- A failed or cancelled build leaves nothing: its tables were made in the
+-- caller's transaction.
+
+CREATE SEQUENCE ppc.map_id_seq;
 
 CREATE TABLE ppc.map (
-  name text COLLATE "C" PRIMARY KEY CHECK (name <> '' AND octet_length(name) <= 256),
-  owner oid NOT NULL,     -- the role that built the map (pg_authid.oid)
+  id bigint PRIMARY KEY,  -- the build's number (ppc.map_id_seq): a rebuild gets a new one
+  name text COLLATE "C" NOT NULL CHECK (name <> '' AND octet_length(name) < 64),
+  face_table regclass NOT NULL,
+  edge_table regclass NOT NULL,
+  region_table regclass NOT NULL,  -- its schema and owner are the map's
+  anomaly_table regclass NOT NULL,
   srid integer NOT NULL,
   built_at timestamptz NOT NULL DEFAULT now(),
-  edges_table text NOT NULL,
+  edges_table text NOT NULL,     -- the build's input tables
   parcels_table text NOT NULL,
   parameters jsonb NOT NULL,
   stats jsonb NOT NULL,
   q float8 NOT NULL,
-  rows_changed bigint NOT NULL DEFAULT 0, -- ppc.map_region rows written by hand since the build
+  rows_changed bigint NOT NULL DEFAULT 0, -- statements that wrote the regions table by hand since the build
   extent geometry          -- the territory the map tiles (the extent argument on the build's snap grid), NULL: none given
 );
+CREATE INDEX map_name_idx ON ppc.map (name);
+CREATE UNIQUE INDEX map_region_table_idx ON ppc.map ((region_table::oid));
 
-CREATE TABLE ppc.map_face (
-  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
-  face_id integer NOT NULL,
-  parcel_id text,
-  source_face_id integer NOT NULL,
-  origin text NOT NULL CHECK (origin IN ('addressed', 'unaddressed', 'infrastructure', 'no_parcel')),
-  postcodes text[],
-  iteration integer,
-  q float8 NOT NULL,
-  area float8 NOT NULL,
-  region_id integer,      -- the region (ppc.map_region) the face lies in
-  geom geometry NOT NULL,
-  PRIMARY KEY (map, face_id)
+-- Tables of replaced or dropped maps, waiting to be dropped: retired_xid
+-- is the transaction that retired them.
+CREATE TABLE ppc.retired (
+  relid regclass PRIMARY KEY,
+  map_id bigint NOT NULL,
+  map_name text NOT NULL,
+  retired_xid xid8 NOT NULL,
+  retired_at timestamptz NOT NULL DEFAULT now(),
+  note text                -- why the last attempt to drop it did not
 );
-CREATE INDEX map_face_geom_idx ON ppc.map_face USING gist (geom);
 
-CREATE TABLE ppc.map_edge (
-  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
-  edge_id integer NOT NULL,
-  left_face integer NOT NULL,
-  right_face integer NOT NULL,
-  kind text NOT NULL CHECK (kind IN ('boundary', 'skeleton', 'split')),
-  geom geometry NOT NULL,
-  PRIMARY KEY (map, edge_id)
-);
-CREATE INDEX map_edge_geom_idx ON ppc.map_edge USING gist (geom);
+-- The tables a catalog row names depend on the extension (DROP EXTENSION
+-- ppc refuses while maps exist; with CASCADE it drops them), also when the
+-- rows come back from pg_restore (src/pg/owner.c).
+CREATE FUNCTION _ppc_map_depends() RETURNS trigger AS 'MODULE_PATHNAME', 'ppc_map_depends' LANGUAGE C;
+REVOKE ALL ON FUNCTION _ppc_map_depends() FROM PUBLIC;
+CREATE TRIGGER map_depends AFTER INSERT OR UPDATE ON ppc.map FOR EACH ROW EXECUTE FUNCTION _ppc_map_depends();
+CREATE TRIGGER retired_depends AFTER INSERT ON ppc.retired FOR EACH ROW EXECUTE FUNCTION _ppc_map_depends();
 
-CREATE TABLE ppc.map_region (
-  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
-  region_id integer NOT NULL,
-  postcode text,          -- the postcodes joined with ',' (NULL: faces no postcode could reach)
-  postcodes text[],
-  n_faces integer NOT NULL,
-  n_addressed integer NOT NULL,
-  n_assigned integer NOT NULL,
-  n_parts integer NOT NULL,
-  q float8 NOT NULL,
-  area float8 NOT NULL,
-  geom geometry NOT NULL,
-  PRIMARY KEY (map, region_id)
-);
-CREATE INDEX map_region_geom_idx ON ppc.map_region USING gist (geom);
-CREATE INDEX map_region_postcode_idx ON ppc.map_region (map, postcode);
+-- pg_dump keeps the catalog (the per-map tables are ordinary tables and are
+-- dumped as such; regclass values are dumped as names).
+SELECT pg_catalog.pg_extension_config_dump('ppc.map', '');
+SELECT pg_catalog.pg_extension_config_dump('ppc.retired', '');
+SELECT pg_catalog.pg_extension_config_dump('ppc.map_id_seq', '');
 
-CREATE TABLE ppc.map_anomaly (
-  map text COLLATE "C" NOT NULL,  -- ppc.map(name): see ppc.map_cascade below
-  kind text NOT NULL,
-  parcel_id text,
-  face_id integer,
-  detail text,            -- what was found, in words (as ppc_load_anomalies)
-  geom geometry
-);
-CREATE INDEX map_anomaly_map_idx ON ppc.map_anomaly (map, kind);
+-- Everybody may read the catalog (as everybody may read pg_class); only
+-- the extension's owner writes it, through ppc's C functions.
+REVOKE ALL ON ppc.map, ppc.retired, ppc.map_id_seq FROM PUBLIC;
+GRANT SELECT ON ppc.map, ppc.retired TO PUBLIC;
 
--- Map names compare bytewise (COLLATE "C"): every row's primary key starts
--- with the map name, and the locale's strcoll() per comparison cost 15 %
--- more per primary-key insert (0.75 against 0.64 s for 500,000 rows).
---
--- The rows of a map belong to its ppc.map row. Foreign keys would say so,
--- but they check every inserted row by a query of its own: 3 s of a
--- 100,000-parcel build (500,000 rows), and a statement-level check over a
--- transition table still cost 0.6 s (it copies every row once more). So:
---  * deleting or renaming a map (or truncating ppc.map) deletes or renames
---    its rows: triggers, one statement per map rather than one per row;
---  * rows name an existing map because their only writers, ppc_build_map
---    and _ppc_store_map, write the map row and its rows in one
---    transaction. (The tables' owner and superusers may write rows by
---    hand: those are not checked here, and every reader of stored rows
---    treats them as untrusted input.)
--- The cascades run as the tables' owner (SECURITY DEFINER), as a foreign
--- key's cascades do.
-CREATE FUNCTION ppc.map_cascade() RETURNS trigger
-LANGUAGE plpgsql SECURITY DEFINER SET search_path = pg_catalog, pg_temp AS $$
-DECLARE t text;
+-- The rows of one map, by the map's number (internal; the tables are read
+-- with the caller's privileges).
+CREATE TYPE ppc.face_row AS (
+  face_id integer, parcel_id text, source_face_id integer, origin text, postcodes text[],
+  iteration integer, q float8, area float8, region_id integer, geom geometry);
+CREATE TYPE ppc.edge_row AS (edge_id integer, left_face integer, right_face integer, kind text, geom geometry);
+CREATE TYPE ppc.region_row AS (
+  region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+  n_assigned integer, n_parts integer, q float8, area float8, geom geometry);
+CREATE TYPE ppc.anomaly_row AS (kind text, parcel_id text, face_id integer, detail text, geom geometry);
+
+CREATE FUNCTION _ppc_map_rows(map_id bigint, kind text) RETURNS SETOF record
+LANGUAGE plpgsql STABLE SECURITY INVOKER AS $$
+DECLARE t regclass;
 BEGIN
-  FOREACH t IN ARRAY ARRAY['map_face', 'map_edge', 'map_region', 'map_anomaly'] LOOP
-    IF TG_OP = 'TRUNCATE' THEN
-      EXECUTE pg_catalog.format('TRUNCATE ppc.%I', t);
-    ELSIF TG_OP = 'DELETE' THEN
-      EXECUTE pg_catalog.format('DELETE FROM ppc.%I WHERE map OPERATOR(pg_catalog.=) $1', t) USING OLD.name;
-    ELSIF NEW.name IS DISTINCT FROM OLD.name THEN
-      EXECUTE pg_catalog.format('UPDATE ppc.%I SET map = $1 WHERE map OPERATOR(pg_catalog.=) $2', t) USING NEW.name, OLD.name;
-    END IF;
-  END LOOP;
-  RETURN NULL;
+  SELECT CASE kind WHEN 'faces' THEN m.face_table WHEN 'edges' THEN m.edge_table WHEN 'regions' THEN m.region_table
+                   WHEN 'anomalies' THEN m.anomaly_table END INTO t
+  FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) map_id;
+  IF t IS NULL THEN RETURN; END IF;
+  RETURN QUERY EXECUTE pg_catalog.format('SELECT %s FROM ONLY %s x',
+    CASE kind WHEN 'faces' THEN 'x.face_id, x.parcel_id, x.source_face_id, x.origin, x.postcodes, x.iteration, x.q, x.area, x.region_id, x.geom'
+              WHEN 'edges' THEN 'x.edge_id, x.left_face, x.right_face, x.kind, x.geom'
+              WHEN 'regions' THEN 'x.region_id, x.postcode, x.postcodes, x.n_faces, x.n_addressed, x.n_assigned, x.n_parts, x.q, x.area, x.geom'
+              ELSE 'x.kind, x.parcel_id, x.face_id, x.detail, x.geom' END, t);
 END
 $$;
-REVOKE ALL ON FUNCTION ppc.map_cascade() FROM PUBLIC;
+CREATE FUNCTION _ppc_map_faces(map_id bigint) RETURNS SETOF ppc.face_row LANGUAGE sql STABLE AS
+$$ SELECT * FROM _ppc_map_rows($1, 'faces') AS x(face_id integer, parcel_id text, source_face_id integer,
+     origin text, postcodes text[], iteration integer, q float8, area float8, region_id integer, geom geometry) $$;
+CREATE FUNCTION _ppc_map_edges(map_id bigint) RETURNS SETOF ppc.edge_row LANGUAGE sql STABLE AS
+$$ SELECT * FROM _ppc_map_rows($1, 'edges') AS x(edge_id integer, left_face integer, right_face integer,
+     kind text, geom geometry) $$;
+CREATE FUNCTION _ppc_map_regions(map_id bigint) RETURNS SETOF ppc.region_row LANGUAGE sql STABLE AS
+$$ SELECT * FROM _ppc_map_rows($1, 'regions') AS x(region_id integer, postcode text, postcodes text[],
+     n_faces integer, n_addressed integer, n_assigned integer, n_parts integer, q float8, area float8, geom geometry) $$;
+CREATE FUNCTION _ppc_map_anomalies(map_id bigint) RETURNS SETOF ppc.anomaly_row LANGUAGE sql STABLE AS
+$$ SELECT * FROM _ppc_map_rows($1, 'anomalies') AS x(kind text, parcel_id text, face_id integer,
+     detail text, geom geometry) $$;
 
-CREATE TRIGGER map_delete AFTER DELETE ON ppc.map FOR EACH ROW EXECUTE FUNCTION ppc.map_cascade();
-CREATE TRIGGER map_rename AFTER UPDATE OF name ON ppc.map FOR EACH ROW EXECUTE FUNCTION ppc.map_cascade();
-CREATE TRIGGER map_truncate AFTER TRUNCATE ON ppc.map FOR EACH STATEMENT EXECUTE FUNCTION ppc.map_cascade();
+-- Map names (src/pg/owner.c): the map a name means for the caller (its
+-- search_path for an unqualified name), as its number or as a qualified
+-- name; and where a new map of that name would go. These run with the
+-- caller's search_path (they are the only functions of ppc that do):
+-- ppc's functions that take a map name call them first.
+-- (_ppc_map_id is VOLATILE only so that the planner never calls it early
+-- to estimate a condition, with an older snapshot than the statement's.)
+CREATE FUNCTION _ppc_map_id(map_name text) RETURNS bigint
+AS 'MODULE_PATHNAME', 'ppc_map_id' LANGUAGE C VOLATILE PARALLEL SAFE;
+CREATE FUNCTION _ppc_qualify_map(map_name text) RETURNS text
+AS 'MODULE_PATHNAME', 'ppc_qualify_map' LANGUAGE C STABLE PARALLEL SAFE;
+CREATE FUNCTION _ppc_qualify_new_map(map_name text) RETURNS text
+AS 'MODULE_PATHNAME', 'ppc_qualify_new_map' LANGUAGE C STABLE PARALLEL SAFE;
 
--- Everybody may read every map; nobody but the extension's owner may
--- write these tables (see the top of this file).
-REVOKE ALL ON ppc.map, ppc.map_face, ppc.map_edge, ppc.map_region, ppc.map_anomaly FROM PUBLIC;
-GRANT SELECT ON ppc.map, ppc.map_face, ppc.map_edge, ppc.map_region, ppc.map_anomaly TO PUBLIC;
+-- The rows of a map, for ad-hoc SQL (the tables themselves are in
+-- ppc.maps: face_table, edge_table, region_table, anomaly_table).
+CREATE FUNCTION ppc_map_faces(map_name text DEFAULT 'default') RETURNS SETOF ppc.face_row
+LANGUAGE sql STABLE AS $$ SELECT * FROM @extschema@._ppc_map_faces(@extschema@._ppc_map_id($1)) $$;
+CREATE FUNCTION ppc_map_edges(map_name text DEFAULT 'default') RETURNS SETOF ppc.edge_row
+LANGUAGE sql STABLE AS $$ SELECT * FROM @extschema@._ppc_map_edges(@extschema@._ppc_map_id($1)) $$;
+CREATE FUNCTION ppc_map_regions(map_name text DEFAULT 'default') RETURNS SETOF ppc.region_row
+LANGUAGE sql STABLE AS $$ SELECT * FROM @extschema@._ppc_map_regions(@extschema@._ppc_map_id($1)) $$;
+CREATE FUNCTION ppc_map_anomalies(map_name text DEFAULT 'default') RETURNS SETOF ppc.anomaly_row
+LANGUAGE sql STABLE AS $$ SELECT * FROM @extschema@._ppc_map_anomalies(@extschema@._ppc_map_id($1)) $$;
 
--- A row of ppc.map_region written other than by ppc (by hand, by the
--- tables' owner) updates its map's row, so that the cached locators of
--- ppc_locate_many see the change (src/pg/locate.c).
-CREATE FUNCTION _ppc_region_rows_changed() RETURNS trigger
-AS 'MODULE_PATHNAME', 'ppc_region_rows_changed' LANGUAGE C;
-REVOKE ALL ON FUNCTION _ppc_region_rows_changed() FROM PUBLIC;
-CREATE TRIGGER map_region_rows_changed BEFORE INSERT OR UPDATE OR DELETE ON ppc.map_region
-  FOR EACH ROW EXECUTE FUNCTION _ppc_region_rows_changed();
-CREATE TRIGGER map_region_truncated AFTER TRUNCATE ON ppc.map_region
-  FOR EACH STATEMENT EXECUTE FUNCTION _ppc_region_rows_changed();
-
--- The maps, with their owners' names (NULL: the owner role was dropped).
-CREATE VIEW ppc.maps AS
-  SELECT m.name, r.rolname AS owner, m.owner AS owner_oid, m.srid, m.built_at, m.edges_table, m.parcels_table,
-         m.q, m.rows_changed, m.parameters, m.stats, m.extent
-  FROM ppc.map m LEFT JOIN pg_catalog.pg_roles r ON r.oid OPERATOR(pg_catalog.=) m.owner;
+-- The maps the caller may read (SELECT on the regions table and USAGE on
+-- its schema), with schema and owner.
+CREATE VIEW ppc.maps WITH (security_invoker = true) AS
+  SELECT m.name, n.nspname AS schema, pg_catalog.quote_ident(n.nspname) OPERATOR(pg_catalog.||) '.'
+           OPERATOR(pg_catalog.||) pg_catalog.quote_ident(m.name) AS qualified_name,
+         r.rolname AS owner, c.relowner AS owner_oid, m.srid, m.built_at, m.edges_table, m.parcels_table,
+         m.q, m.rows_changed, m.parameters, m.stats, m.extent, m.id,
+         m.face_table, m.edge_table, m.region_table, m.anomaly_table
+  FROM ppc.map m
+  JOIN pg_catalog.pg_class c ON c.oid OPERATOR(pg_catalog.=) m.region_table::oid
+  JOIN pg_catalog.pg_namespace n ON n.oid OPERATOR(pg_catalog.=) c.relnamespace
+  LEFT JOIN pg_catalog.pg_roles r ON r.oid OPERATOR(pg_catalog.=) c.relowner
+  WHERE pg_catalog.has_schema_privilege(n.oid, 'USAGE') AND pg_catalog.has_table_privilege(c.oid, 'SELECT');
 GRANT SELECT ON ppc.maps TO PUBLIC;
 
+-- The rows of every map the caller may read, for ad-hoc SQL over a few
+-- maps: map is the map's name without schema. A filter on map reaches
+-- only that map's tables; anything large is better read from the map's
+-- own tables (ppc.maps) or ppc_map_faces(map_name) and the like.
+CREATE VIEW ppc.map_face WITH (security_invoker = true) AS
+  SELECT v.name AS map, f.* FROM ppc.maps v CROSS JOIN LATERAL _ppc_map_faces(v.id) f;
+CREATE VIEW ppc.map_edge WITH (security_invoker = true) AS
+  SELECT v.name AS map, e.* FROM ppc.maps v CROSS JOIN LATERAL _ppc_map_edges(v.id) e;
+CREATE VIEW ppc.map_region WITH (security_invoker = true) AS
+  SELECT v.name AS map, g.* FROM ppc.maps v CROSS JOIN LATERAL _ppc_map_regions(v.id) g;
+CREATE VIEW ppc.map_anomaly WITH (security_invoker = true) AS
+  SELECT v.name AS map, a.* FROM ppc.maps v CROSS JOIN LATERAL _ppc_map_anomalies(v.id) a;
+GRANT SELECT ON ppc.map_face, ppc.map_edge, ppc.map_region, ppc.map_anomaly TO PUBLIC;
+
+-- A statement that writes a map's regions table other than ppc itself (by
+-- hand, by its owner) counts in the map's row (rows_changed), so that the
+-- cached locators of ppc_locate_many see the change (src/pg/locate.c).
+-- A trigger of every regions table; executable by everybody because every
+-- map's owner creates it on its table (it does nothing but that count).
+CREATE FUNCTION _ppc_region_rows_changed() RETURNS trigger
+AS 'MODULE_PATHNAME', 'ppc_region_rows_changed' LANGUAGE C;
+
 -- The rows of the build being stored (src/pg/build_map.c): value-per-call
--- functions over the backend's pending build, called by ppc_build_map as
--- the extension's owner in INSERT ... SELECT (in a target list they stream
--- into INSERT without being materialized). Not executable by PUBLIC.
+-- functions over this backend's pending build, called by ppc_build_map in
+-- INSERT ... SELECT into the map's new tables (in a target list they stream
+-- into INSERT without being materialized). Executable by everybody: they
+-- give only the caller's own build, and only while ppc_build_map stores it.
 CREATE FUNCTION _ppc_pending_faces(
   OUT id integer, OUT parcel_id text, OUT source_face_id integer, OUT origin text, OUT postcodes text[],
   OUT iteration integer, OUT q float8, OUT area float8, OUT region integer, OUT wkb bytea)
@@ -169,41 +202,21 @@ CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT fa
                                        OUT wkb bytea)
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE;
-REVOKE ALL ON FUNCTION _ppc_pending_faces(), _ppc_pending_edges(), _ppc_pending_regions(), _ppc_pending_anomalies()
-  FROM PUBLIC;
 
 -- Stores a map made in SQL (ppc_voronoi_map) from arrays of rows, owned by
 -- the caller and replacing the caller's map of that name (src/pg/owner.c).
+-- map_name is qualified (_ppc_qualify_new_map).
 CREATE FUNCTION _ppc_store_map(
   map_name text, srid integer, edges_table text, parcels_table text, parameters jsonb, stats jsonb, q float8,
-  faces ppc.map_face[], edges ppc.map_edge[], regions ppc.map_region[], anomalies ppc.map_anomaly[])
+  faces ppc.face_row[], edges ppc.edge_row[], regions ppc.region_row[], anomalies ppc.anomaly_row[])
 RETURNS void
 AS 'MODULE_PATHNAME', 'ppc_store_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
--- The name a build stores its map under: non-empty, not too long, and not
--- a map of another role (the caller may replace only its own maps). The C
--- functions check this again under the name's lock; this is the early,
--- cheap check of ppc_voronoi_map.
-CREATE FUNCTION _ppc_check_new_map_name(map_name text, example text) RETURNS void
-LANGUAGE plpgsql STABLE AS $$
-DECLARE o oid;
-BEGIN
-  IF map_name IS NULL OR map_name OPERATOR(pg_catalog.=) '' THEN
-    RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
-      USING HINT = pg_catalog.format('Name the map, e.g. map_name => %L.', example), ERRCODE = 'invalid_parameter_value';
-  END IF;
-  IF pg_catalog.octet_length(map_name) OPERATOR(pg_catalog.>) 256 THEN
-    RAISE EXCEPTION 'ppc: map_name is % bytes long, at most 256 are allowed', pg_catalog.octet_length(map_name)
-      USING HINT = pg_catalog.format('Choose a shorter name, e.g. map_name => %L.', example), ERRCODE = 'name_too_long';
-  END IF;
-  SELECT m.owner INTO o FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) map_name;
-  IF FOUND AND NOT (EXISTS (SELECT 1 FROM pg_catalog.pg_roles r WHERE r.oid OPERATOR(pg_catalog.=) o)
-                    AND pg_catalog.pg_has_role(o, 'MEMBER')) THEN
-    RAISE EXCEPTION 'ppc: map "%" belongs to another role', map_name
-      USING HINT = 'Choose another map_name, or ask its owner to drop it.', ERRCODE = 'insufficient_privilege';
-  END IF;
-END
-$$;
+-- Drops the retired tables no snapshot can see any more (and forgets maps
+-- whose tables were dropped by hand); returns how many tables it dropped.
+-- Builds and drops of maps do this too, for a bounded number of tables.
+CREATE FUNCTION ppc_vacuum_maps() RETURNS integer
+AS 'MODULE_PATHNAME', 'ppc_vacuum_maps' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- M1-M4 (src/pg/build_map.c): reads the tables with the caller's
 -- privileges, builds, and replaces the caller's map of that name.
@@ -226,34 +239,34 @@ COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, na
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
 
 -- Drops a stored map of the caller's (true: it existed). A map that does
--- not exist is an error, as for DROP TABLE; with if_exists, false.
+-- not exist is an error, as for DROP TABLE; with if_exists, false. Its
+-- tables are retired and dropped by the next build, drop or
+-- ppc_vacuum_maps() once nothing can read them any more.
 CREATE FUNCTION ppc_drop_map(map_name text, if_exists boolean DEFAULT false) RETURNS boolean
 AS 'MODULE_PATHNAME', 'ppc_drop_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
--- ---- reverse geocoding ----
+-- ---- reverse geocoding (src/pg/locate.c) ----
+--
+-- The lookups resolve the map once per call (the catalog row gives its
+-- SRID and tables) and run one prepared plan per table, kept for the
+-- session. They read the map's tables with the caller's privileges.
 
 CREATE TYPE ppc_location AS (
   postcode text, postcodes text[], parcel_id text, face_id integer, origin text, q float8, region_q float8);
 
--- The point's map SRID, transformed when it has another SRID; an error when
--- it has none or the map does not exist.
-CREATE FUNCTION _ppc_map_point(point geometry, map_name text) RETURNS geometry
+-- The point in the map's SRID, transformed when it has another SRID; an
+-- error when it has none or is not a point. (Called by the lookups only
+-- when the point is not already a point in the map's SRID.)
+CREATE FUNCTION _ppc_map_point(point geometry, s integer, map_name text) RETURNS geometry
 LANGUAGE plpgsql STABLE PARALLEL SAFE AS $$
-DECLARE s integer;
 BEGIN
-  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF s IS NULL THEN
-    RAISE EXCEPTION 'ppc: there is no map "%"', map_name
-      USING HINT = 'Build one with ppc_build_map(edges, parcels, map_name => ...); stored maps are in ppc.map.',
-            ERRCODE = 'undefined_object';
-  END IF;
   IF point IS NULL THEN RETURN NULL; END IF;
   IF GeometryType(point) OPERATOR(pg_catalog.<>) 'POINT' THEN
     RAISE EXCEPTION 'ppc: the point is a %, not a point', GeometryType(point)
       USING HINT = 'Pass a point, e.g. ST_PointOnSurface(geom).', ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF ST_SRID(point) = s THEN RETURN point; END IF;
-  IF ST_SRID(point) = 0 THEN
+  IF ST_SRID(point) OPERATOR(pg_catalog.=) s THEN RETURN point; END IF;
+  IF ST_SRID(point) OPERATOR(pg_catalog.=) 0 THEN
     RAISE EXCEPTION 'ppc: the point has no SRID, map "%" is in SRID %', map_name, s
       USING HINT = pg_catalog.format('Give the point its SRID, e.g. ST_SetSRID(point, %s).', s), ERRCODE = 'invalid_parameter_value';
   END IF;
@@ -274,66 +287,26 @@ $$;
 
 -- The face (and so the postcode) at a point. A point on a boundary belongs
 -- to the face with the lowest face_id among those it touches; a point
--- outside the map gives NULL. (PL/pgSQL: its plans stay cached for the
--- session, which makes single lookups cheap.)
+-- outside the map gives NULL.
 CREATE FUNCTION ppc_locate(point geometry, map_name text DEFAULT 'default') RETURNS ppc_location
-LANGUAGE plpgsql STABLE PARALLEL SAFE AS $$
-DECLARE
-  s integer;
-  r ppc_location;
-BEGIN
-  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF s IS NULL OR ST_SRID(point) <> s OR GeometryType(point) <> 'POINT' THEN point := _ppc_map_point(point, map_name); END IF;
-  -- The fence (OFFSET 0) holds only the spatial test, so that the cached
-  -- generic plan is the GiST search whatever the statistics: with the map
-  -- test inside, before ANALYZE it ANDed in the primary key's entries of the
-  -- whole map (1,600 against 7,200 lookups/s on a 10,000-parcel map); and
-  -- without a fence the planner may walk the faces in face_id order for
-  -- ORDER BY ... LIMIT 1.
-  SELECT pg_catalog.array_to_string(f.postcodes, ','), f.postcodes, f.parcel_id, f.face_id, f.origin, f.q, g.q INTO r
-  FROM (SELECT * FROM ppc.map_face c WHERE ST_Intersects(c.geom, point) OFFSET 0) f
-  LEFT JOIN ppc.map_region g ON g.map = f.map AND g.region_id = f.region_id
-  WHERE f.map = map_name
-  ORDER BY f.face_id LIMIT 1;
-  IF NOT FOUND THEN RETURN NULL; END IF;
-  RETURN r;
-END
-$$;
+AS 'MODULE_PATHNAME', 'ppc_locate' LANGUAGE C STABLE PARALLEL SAFE;
 
--- The postcode(s) at a point, joined with ',' (NULL outside the map).
+-- The postcode(s) at a point, joined with ',' (NULL outside the map); on a
+-- boundary, the region with the lowest region_id.
 CREATE FUNCTION ppc_postcode(point geometry, map_name text DEFAULT 'default') RETURNS text
-LANGUAGE plpgsql STABLE PARALLEL SAFE AS $$
-DECLARE
-  s integer;
-  pc text;
-BEGIN
-  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF s IS NULL OR ST_SRID(point) <> s OR GeometryType(point) <> 'POINT' THEN point := _ppc_map_point(point, map_name); END IF;
-  SELECT g.postcode INTO pc
-  FROM (SELECT c.map, c.postcode, c.region_id FROM ppc.map_region c WHERE ST_Intersects(c.geom, point) OFFSET 0) g
-  WHERE g.map = map_name
-  ORDER BY g.region_id LIMIT 1;
-  RETURN pc;
-END
-$$;
-
--- Point lookups re-plan on every call with custom plans (the point changes
--- the estimates); the generic plan is right for all of them: 70 against
--- 8,700 lookups/s measured on a 100,000-parcel map.
-ALTER FUNCTION ppc_locate(geometry, text) SET plan_cache_mode = force_generic_plan;
-ALTER FUNCTION ppc_postcode(geometry, text) SET plan_cache_mode = force_generic_plan;
+AS 'MODULE_PATHNAME', 'ppc_postcode' LANGUAGE C STABLE PARALLEL SAFE;
 
 -- Batch reverse geocoding: one row per input point, in input order. The
 -- points are answered in C by a grid over the map's region rings, built on
 -- the first call for a map and kept in the backend until the map changes
 -- (src/pg/locate.c); the same answers as a GiST search per point: a point
 -- on a boundary gets the lowest region_id it touches, a point outside the
--- map (or NULL, or empty) NULL.
+-- map (or NULL, or empty) NULL. map_name is qualified here.
 CREATE FUNCTION _ppc_locate_xy(map_name text, xs float8[], ys float8[])
 RETURNS TABLE(ord integer, postcode text, region_id integer)
 AS 'MODULE_PATHNAME', 'ppc_locate_xy' LANGUAGE C STABLE PARALLEL RESTRICTED;
 
-CREATE FUNCTION ppc_locate_many(points geometry[], map_name text DEFAULT 'default')
+CREATE FUNCTION _ppc_locate_many(points geometry[], map_name text)
 RETURNS TABLE(ord integer, postcode text, region_id integer)
 LANGUAGE plpgsql STABLE PARALLEL RESTRICTED AS $$
 DECLARE
@@ -342,10 +315,7 @@ DECLARE
   xs float8[];
   ys float8[];
 BEGIN
-  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF s IS NULL THEN
-    PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises: no such map
-  END IF;
+  SELECT m.srid INTO s FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name);
   SELECT u.o INTO bad FROM pg_catalog.unnest(points) WITH ORDINALITY AS u(g, o)
   WHERE u.g IS NOT NULL AND ST_GeometryType(u.g) <> 'ST_Point' LIMIT 1;
   IF FOUND THEN
@@ -354,45 +324,43 @@ BEGIN
       USING HINT = 'Pass points, e.g. ST_PointOnSurface(geom).', ERRCODE = 'invalid_parameter_value';
   END IF;
   SELECT pg_catalog.array_agg(ST_X(q.p) ORDER BY q.o), pg_catalog.array_agg(ST_Y(q.p) ORDER BY q.o) INTO xs, ys
-  FROM (SELECT u.o, CASE WHEN ST_SRID(u.g) = s THEN u.g ELSE _ppc_map_point(u.g, map_name) END AS p
+  FROM (SELECT u.o, CASE WHEN ST_SRID(u.g) = s THEN u.g ELSE _ppc_map_point(u.g, s, map_name) END AS p
         FROM pg_catalog.unnest(points) WITH ORDINALITY AS u(g, o)) q;
   RETURN QUERY SELECT * FROM _ppc_locate_xy(map_name, coalesce(xs, '{}'), coalesce(ys, '{}'));
 END
 $$;
 
+CREATE FUNCTION ppc_locate_many(points geometry[], map_name text DEFAULT 'default')
+RETURNS TABLE(ord integer, postcode text, region_id integer)
+LANGUAGE sql STABLE PARALLEL RESTRICTED AS
+$$ SELECT * FROM @extschema@._ppc_locate_many($1, @extschema@._ppc_qualify_map($2)) $$;
+
 -- ---- geocoding ----
 
--- The region of a postcode and a point inside it (a region with several
+-- The regions of a postcode and a point inside each (a region with several
 -- postcodes is found by any of them).
 CREATE FUNCTION ppc_geocode(postcode text, map_name text DEFAULT 'default')
 RETURNS TABLE(region_id integer, postcodes text[], n_parts integer, q float8, point geometry, geom geometry)
-LANGUAGE plpgsql STABLE PARALLEL SAFE AS $$
-BEGIN
-  PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises when there is no such map
-  RETURN QUERY
-    SELECT g.region_id, g.postcodes, g.n_parts, g.q, ST_PointOnSurface(g.geom), g.geom
-    FROM ppc.map_region g
-    WHERE g.map OPERATOR(pg_catalog.=) ppc_geocode.map_name AND ppc_geocode.postcode OPERATOR(pg_catalog.=) ANY (g.postcodes)
-    ORDER BY g.region_id;
-END
-$$;
+AS 'MODULE_PATHNAME', 'ppc_geocode' LANGUAGE C STABLE PARALLEL SAFE;
 
 -- ---- coarser maps (paper section 5.2): 5- and 4-position postcodes ----
 
-CREATE FUNCTION ppc_coarse_regions(map_name text DEFAULT 'default', positions integer DEFAULT 4)
+CREATE FUNCTION _ppc_coarse_regions(map_name text, positions integer)
 RETURNS TABLE(postcode text, n_regions integer, geom geometry)
 LANGUAGE plpgsql STABLE AS $$
 BEGIN
-  PERFORM _ppc_map_point(NULL::geometry, map_name);  -- raises when there is no such map
   IF positions IS NULL OR positions < 1 OR positions > 6 THEN
     RAISE EXCEPTION 'ppc: positions must be between 1 and 6, got %', positions
       USING HINT = 'Dutch postcodes: 6 = 2628BX, 5 = 2628B, 4 = 2628.', ERRCODE = 'invalid_parameter_value';
   END IF;
   RETURN QUERY
     SELECT left(pc, positions), pg_catalog.count(DISTINCT g.region_id)::integer, ST_Multi(ST_Union(g.geom))
-    FROM ppc.map_region g, pg_catalog.unnest(g.postcodes) pc
-    WHERE g.map = map_name
+    FROM _ppc_map_regions(_ppc_map_id(map_name)) g, pg_catalog.unnest(g.postcodes) pc
     GROUP BY left(pc, positions)
     ORDER BY 1;
 END
 $$;
+CREATE FUNCTION ppc_coarse_regions(map_name text DEFAULT 'default', positions integer DEFAULT 4)
+RETURNS TABLE(postcode text, n_regions integer, geom geometry)
+LANGUAGE sql STABLE AS
+$$ SELECT * FROM @extschema@._ppc_coarse_regions(@extschema@._ppc_qualify_map($1), $2) $$;

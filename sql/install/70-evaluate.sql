@@ -30,12 +30,7 @@ BEGIN
     RAISE EXCEPTION 'ppc: argument map_name must not be NULL'
       USING HINT = 'Name a stored map; stored maps are in ppc.map.', ERRCODE = 'null_value_not_allowed';
   END IF;
-  SELECT m.srid INTO s FROM ppc.map m WHERE m.name = map_name;
-  IF NOT FOUND THEN
-    RAISE EXCEPTION 'ppc: there is no map "%"', map_name
-      USING HINT = 'Build one with ppc_build_map(edges, parcels, map_name => ...); stored maps are in ppc.map.',
-            ERRCODE = 'undefined_object';
-  END IF;
+  SELECT m.srid INTO s FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name);
   RETURN s;
 END
 $$;
@@ -125,7 +120,7 @@ DECLARE
   v_extent geometry := extent;
 BEGIN
   IF v_extent IS NULL THEN
-    SELECT m.extent INTO v_extent FROM ppc.map m WHERE m.name = map_name;
+    SELECT m.extent INTO v_extent FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name);
   ELSIF ST_SRID(v_extent) <> v_srid THEN
     IF ST_SRID(v_extent) = 0 THEN
       RAISE EXCEPTION 'ppc: the extent has no SRID'
@@ -153,15 +148,21 @@ BEGIN
   CREATE TEMPORARY TABLE _ppc_eval_region ON COMMIT DROP AS
     SELECT r.region_id, r.postcode, r.postcodes,
            CASE WHEN ST_IsValid(r.geom) THEN r.geom ELSE ST_CollectionExtract(ST_MakeValid(r.geom), 3) END AS geom
-    FROM ppc.map_region r WHERE r.map = map_name;
+    FROM _ppc_map_regions(_ppc_map_id(map_name)) r;
+  -- the faces once, indexed: the checks below search them per region
+  IF to_regclass('pg_temp._ppc_eval_face') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_face; END IF;
+  CREATE TEMPORARY TABLE _ppc_eval_face ON COMMIT DROP AS
+    SELECT f.face_id, f.parcel_id, f.origin::text AS origin, f.postcodes, f.geom FROM _ppc_map_faces(_ppc_map_id(map_name)) f;
+  CREATE INDEX ON _ppc_eval_face USING gist (geom);
+  ANALYZE _ppc_eval_face;
   SELECT ST_UnaryUnion(ST_Collect(g.geom)) INTO v_union FROM _ppc_eval_region g;
   -- the outline: every part of the union and every face, holes filled
   SELECT ST_UnaryUnion(ST_Collect(o.g)) INTO v_outline
   FROM (SELECT ST_MakePolygon(ST_ExteriorRing(d.geom)) AS g FROM ST_Dump(v_union) d
         UNION ALL
         SELECT ST_MakePolygon(ST_ExteriorRing(d.geom))
-        FROM ppc.map_face f, ST_Dump(f.geom) d
-        WHERE f.map = map_name AND (v_union IS NULL OR NOT ST_Covers(v_union, f.geom))
+        FROM _ppc_eval_face f, ST_Dump(f.geom) d
+        WHERE (v_union IS NULL OR NOT ST_Covers(v_union, f.geom))
         UNION ALL
         SELECT v_extent WHERE v_extent IS NOT NULL) o;
 
@@ -183,16 +184,16 @@ BEGIN
     -- prepared geometry cache, ST_CoveredBy does not)
     SELECT DISTINCT x.face_id
     FROM _ppc_eval_region r CROSS JOIN LATERAL (
-      SELECT f.face_id FROM ppc.map_face f
-      WHERE f.map = map_name AND f.origin = 'addressed' AND f.postcodes = r.postcodes AND f.geom && r.geom
+      SELECT f.face_id FROM _ppc_eval_face f
+      WHERE f.origin = 'addressed' AND f.postcodes = r.postcodes AND f.geom && r.geom
         AND ST_Covers(r.geom, f.geom) OFFSET 0) x
   ), cut AS (
     SELECT f.face_id, f.parcel_id, f.postcodes, f.geom,
            ST_Area(CASE WHEN o.g IS NULL THEN f.geom ELSE ST_Difference(f.geom, o.g) END) AS outside
-    FROM ppc.map_face f
+    FROM _ppc_eval_face f
     LEFT JOIN LATERAL (SELECT ST_UnaryUnion(ST_Collect(r.geom)) AS g FROM _ppc_eval_region r
                        WHERE r.postcodes = f.postcodes) o ON true
-    WHERE f.map = map_name AND f.origin = 'addressed' AND f.face_id NOT IN (SELECT face_id FROM own)
+    WHERE f.origin = 'addressed' AND f.face_id NOT IN (SELECT face_id FROM own)
   )
   SELECT 'gap'::text, row_number() OVER w, (row_number() OVER w)::text,
          pg_catalog.format('%s m² not covered by any region', round(ST_Area(g.geom)::numeric, 6)),
@@ -208,7 +209,7 @@ BEGIN
   UNION ALL
   SELECT 'invalid_region', row_number() OVER w, r.region_id::text,
          pg_catalog.format('region %s (%s): %s', r.region_id, r.postcode, ST_IsValidReason(r.geom)), ST_Area(r.geom), r.geom
-  FROM ppc.map_region r WHERE r.map = map_name AND NOT ST_IsValid(r.geom) WINDOW w AS (ORDER BY r.region_id)
+  FROM _ppc_map_regions(_ppc_map_id(map_name)) r WHERE NOT ST_IsValid(r.geom) WINDOW w AS (ORDER BY r.region_id)
   UNION ALL
   SELECT 'addressed_cut', row_number() OVER w, c.face_id::text,
          pg_catalog.format('face %s, parcel %s (%s): %s of %s m² outside the region of its postcode(s)', c.face_id, c.parcel_id,
@@ -219,24 +220,25 @@ BEGIN
   SELECT 'several_parts', row_number() OVER w, r.region_id::text,
          pg_catalog.format('region %s (%s): %s parts (n_parts %s)', r.region_id, r.postcode, v.parts, r.n_parts),
          ST_Area(r.geom), r.geom
-  FROM ppc.map_region r JOIN (SELECT e.region_id, ST_NumGeometries(e.geom) AS parts FROM _ppc_eval_region e) v
-    ON v.region_id = r.region_id
-  WHERE r.map = map_name AND v.parts > 1 WINDOW w AS (ORDER BY r.region_id)
+  FROM _ppc_map_regions(_ppc_map_id(map_name)) r
+  JOIN (SELECT e.region_id, ST_NumGeometries(e.geom) AS parts FROM _ppc_eval_region e) v ON v.region_id = r.region_id
+  WHERE v.parts > 1 WINDOW w AS (ORDER BY r.region_id)
   UNION ALL
   SELECT 'several_postcodes', row_number() OVER w, r.region_id::text,
          pg_catalog.format('region %s: %s postcodes (%s)', r.region_id, pg_catalog.cardinality(r.postcodes), r.postcode),
          ST_Area(r.geom), r.geom
-  FROM ppc.map_region r WHERE r.map = map_name AND pg_catalog.cardinality(r.postcodes) > 1 WINDOW w AS (ORDER BY r.region_id)
+  FROM _ppc_map_regions(_ppc_map_id(map_name)) r WHERE pg_catalog.cardinality(r.postcodes) > 1 WINDOW w AS (ORDER BY r.region_id)
   UNION ALL
   SELECT 'no_postcode', row_number() OVER w, f.face_id::text,
          pg_catalog.format('face %s (%s%s): no postcode', f.face_id, f.origin, ', parcel ' || f.parcel_id), ST_Area(f.geom), f.geom
-  FROM ppc.map_face f WHERE f.map = map_name AND f.postcodes IS NULL WINDOW w AS (ORDER BY f.face_id)
+  FROM _ppc_eval_face f WHERE f.postcodes IS NULL WINDOW w AS (ORDER BY f.face_id)
   UNION ALL
   SELECT 'outside_extent', row_number() OVER w, (row_number() OVER w)::text,
          pg_catalog.format('%s m² of the regions outside the extent', round(ST_Area(o.geom)::numeric, 6)),
          ST_Area(o.geom), o.geom
   FROM outside o WINDOW w AS (ORDER BY ST_Area(o.geom) DESC, ST_XMin(o.geom), ST_YMin(o.geom));
   IF to_regclass('pg_temp._ppc_eval_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_region; END IF;
+  IF to_regclass('pg_temp._ppc_eval_face') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_face; END IF;
 END
 $$;
 
@@ -245,15 +247,14 @@ CREATE FUNCTION ppc_validate_findings(map_name text DEFAULT 'default', min_area 
 RETURNS TABLE(kind text, id text, detail text, area float8, geom geometry)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT v.kind, v.id, v.detail, v.area, v.geom
-  FROM _ppc_validate_rows($1, $2, $3) v
+  FROM @extschema@._ppc_validate_rows(@extschema@._ppc_qualify_map($1), $2, $3) v
   ORDER BY pg_catalog.array_position(ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
                                 'several_postcodes', 'no_postcode', 'outside_extent'], v.kind), v.ord
 $$;
 COMMENT ON FUNCTION ppc_validate_findings(text, float8, geometry) IS
 'the offending geometries of each check of ppc_validate: gap, overlap, invalid_region, addressed_cut, several_parts, several_postcodes, no_postcode, outside_extent';
 
-CREATE FUNCTION ppc_validate(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001,
-                             extent geometry DEFAULT NULL)
+CREATE FUNCTION _ppc_validate(map_name text, min_area float8, extent geometry)
 RETURNS TABLE(kind text, n bigint, area float8, value float8, detail text)
 LANGUAGE plpgsql VOLATILE SECURITY INVOKER AS $$
 DECLARE
@@ -279,17 +280,22 @@ BEGIN
   WITH s AS (
     SELECT pg_catalog.count(*) AS n, pg_catalog.min(f.q) AS q_min, percentile_cont(0.1) WITHIN GROUP (ORDER BY f.q) AS q_p10,
            percentile_cont(0.5) WITHIN GROUP (ORDER BY f.q) AS q_median, avg(f.q) AS q_mean, pg_catalog.max(f.q) AS q_max
-    FROM ppc.map_face f WHERE f.map = map_name)
+    FROM _ppc_map_faces(_ppc_map_id(map_name)) f)
   SELECT x.k, s.n, NULL::float8, x.v, x.d
   FROM s, LATERAL (VALUES (1, 'q_min', s.q_min, 'smallest face q'), (2, 'q_p10', s.q_p10, '10th percentile of face q'),
                           (3, 'q_median', s.q_median, 'median face q'),
                           (4, 'q_mean', s.q_mean, 'mean face q (the map''s Q)'),
                           (5, 'q_max', s.q_max, 'largest face q'),
-                          (6, 'q_map', (SELECT m.q FROM ppc.map m WHERE m.name = map_name), 'Q stored in ppc.map')) x(i, k, v, d)
+                          (6, 'q_map', (SELECT m.q FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name)), 'Q stored in ppc.map')) x(i, k, v, d)
   ORDER BY x.i;
   IF to_regclass('pg_temp._ppc_eval_rows') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_rows; END IF;
 END
 $$;
+CREATE FUNCTION ppc_validate(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001,
+                             extent geometry DEFAULT NULL)
+RETURNS TABLE(kind text, n bigint, area float8, value float8, detail text)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS
+$$ SELECT * FROM @extschema@._ppc_validate(@extschema@._ppc_qualify_map($1), $2, $3) $$;
 COMMENT ON FUNCTION ppc_validate(text, float8, geometry) IS
 'checks a stored map: gaps (against the extent too), regions outside the extent, overlaps, invalid regions, addressed parcels cut, disjoint regions, regions with several postcodes, faces without postcode, and the distribution of Q';
 
@@ -364,12 +370,11 @@ BEGIN
   FROM _ppc_eval_building b
   LEFT JOIN (
     SELECT y.ord, pg_catalog.count(*) AS n, pg_catalog.array_agg(coalesce(x.postcode, '') ORDER BY x.postcode COLLATE "C") AS pcs
-    FROM ppc.map_region x
+    FROM _ppc_map_regions(_ppc_map_id(map_name)) x
     -- driven by region: each region is prepared once for ST_Intersects
     CROSS JOIN LATERAL (SELECT c.ord FROM _ppc_eval_building c
                         WHERE ST_Intersects(x.geom, c.s) AND NOT ST_IsEmpty(c.s)
                           AND (tolerance > 0 OR ST_Relate(c.s, x.geom, 'T********')) OFFSET 0) y
-    WHERE x.map = map_name
     GROUP BY y.ord) h ON h.ord = b.ord
   ORDER BY b.ord;
   IF to_regclass('pg_temp._ppc_eval_building') IS NOT NULL THEN DROP TABLE pg_temp._ppc_eval_building; END IF;
@@ -382,7 +387,7 @@ RETURNS TABLE(n_buildings bigint, n_cut bigint, share float8)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT pg_catalog.count(*), pg_catalog.count(*) FILTER (WHERE b.n_regions > 1),
          (pg_catalog.count(*) FILTER (WHERE b.n_regions > 1))::float8 / nullif(pg_catalog.count(*), 0)
-  FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
+  FROM @extschema@._ppc_buildings_rows(@extschema@._ppc_qualify_map($1), $2, $3, $4, $5) b
 $$;
 COMMENT ON FUNCTION ppc_buildings_cut(text, regclass, float8, name, name) IS
 'how many building footprints the region boundaries of a map cut: more than one region reaches more than tolerance metres into the footprint';
@@ -392,7 +397,7 @@ CREATE FUNCTION ppc_buildings_cut_list(map_name text, buildings regclass, tolera
 RETURNS TABLE(building_id text, n_regions integer, postcodes text[], geom geometry)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT b.building_id, b.n_regions, b.postcodes, b.geom
-  FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
+  FROM @extschema@._ppc_buildings_rows(@extschema@._ppc_qualify_map($1), $2, $3, $4, $5) b
   WHERE b.n_regions > 1
   ORDER BY b.ord
 $$;
@@ -417,10 +422,9 @@ COMMENT ON FUNCTION ppc_buildings_cut_list(text, regclass, float8, name, name) I
 -- n_assigned 0, n_parts = polygons, q 1), ppc.map_edge the cell boundaries
 -- (kind 'boundary', 0 = outside), ppc.map_anomaly what was left out.
 
-CREATE FUNCTION ppc_voronoi_map(
+CREATE FUNCTION _ppc_voronoi_map(
   parcels regclass, clip geometry, map_name text,
-  parcel_id_column name DEFAULT 'parcel_id', location_column name DEFAULT 'geom',
-  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001)
+  parcel_id_column name, location_column name, postcode_column name, snap float8)
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 LANGUAGE plpgsql VOLATILE SECURITY INVOKER PARALLEL UNSAFE AS $$
@@ -437,7 +441,10 @@ DECLARE
   v_geographic boolean;
   bad record;
 BEGIN
-  PERFORM _ppc_check_new_map_name(map_name, 'town voronoi');
+  IF map_name IS NULL THEN
+    RAISE EXCEPTION 'ppc: map_name must be a non-empty text'
+      USING HINT = 'Name the map, e.g. map_name => ''town_voronoi''.', ERRCODE = 'invalid_parameter_value';
+  END IF;
   IF parcels IS NULL THEN
     RAISE EXCEPTION 'ppc: argument parcels must not be NULL'
       USING HINT = 'Pass the table of parcels, e.g. ''akr_parcels''.', ERRCODE = 'null_value_not_allowed';
@@ -636,10 +643,10 @@ BEGIN
       'map_q', 1.0,
       'seconds_build', extract(epoch FROM clock_timestamp() - t0)),
     1.0,
-    (SELECT pg_catalog.array_agg(ROW(map_name, f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0,
-                                     ST_Area(f.geom), f.region_id, f.geom)::ppc.map_face ORDER BY f.face_id)
+    (SELECT pg_catalog.array_agg(ROW(f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0,
+                                     ST_Area(f.geom), f.region_id, f.geom)::ppc.face_row ORDER BY f.face_id)
      FROM _ppc_vor_face f),
-    (SELECT pg_catalog.array_agg(ROW(map_name, x.edge_id, x.l, x.r, 'boundary', x.geom)::ppc.map_edge ORDER BY x.edge_id)
+    (SELECT pg_catalog.array_agg(ROW(x.edge_id, x.l, x.r, 'boundary', x.geom)::ppc.edge_row ORDER BY x.edge_id)
      FROM (
       SELECT row_number() OVER (ORDER BY e.a, e.b, ST_AsEWKB(e.geom))::integer AS edge_id, lr.l, lr.r, e.geom
       FROM _ppc_vor_edge e
@@ -654,11 +661,11 @@ BEGIN
         SELECT CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.a ELSE e.b END AS l,
                CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.b ELSE e.a END AS r
         FROM _ppc_vor_face fa WHERE fa.face_id = e.a) lr) x),
-    (SELECT pg_catalog.array_agg(ROW(map_name, r.region_id, pg_catalog.array_to_string(r.postcodes, ','), r.postcodes, r.n,
-                                     r.n, 0, ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom)::ppc.map_region
+    (SELECT pg_catalog.array_agg(ROW(r.region_id, pg_catalog.array_to_string(r.postcodes, ','), r.postcodes, r.n,
+                                     r.n, 0, ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom)::ppc.region_row
                                  ORDER BY r.region_id)
      FROM _ppc_vor_region r),
-    (SELECT pg_catalog.array_agg(ROW(map_name, y.kind, y.pid, y.face_id, y.detail, y.geom)::ppc.map_anomaly)
+    (SELECT pg_catalog.array_agg(ROW(y.kind, y.pid, y.face_id, y.detail, y.geom)::ppc.anomaly_row)
      FROM (
       SELECT 'several_parcels_at_point' AS kind, u.pid, f.face_id,
              pg_catalog.format('%s parcels share this address point; one Voronoi cell serves them all', s.n_parcels) AS detail,
@@ -672,13 +679,21 @@ BEGIN
       LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
       WHERE NOT ST_Intersects(s.geom, v_clip)) y));
   DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge, _ppc_vor_region;
-  RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored in ppc.map_region',
-    map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.name = map_name), v_sites,
-    (SELECT pg_catalog.count(*) FROM ppc.map_region r WHERE r.map = map_name);
+  RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored',
+    map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name)), v_sites,
+    (SELECT pg_catalog.count(*) FROM _ppc_map_regions(_ppc_map_id(map_name)) r);
   RETURN QUERY
     SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom
-    FROM ppc.map_region g WHERE g.map = map_name ORDER BY g.region_id;
+    FROM _ppc_map_regions(_ppc_map_id(map_name)) g ORDER BY g.region_id;
 END
 $$;
+CREATE FUNCTION ppc_voronoi_map(
+  parcels regclass, clip geometry, map_name text,
+  parcel_id_column name DEFAULT 'parcel_id', location_column name DEFAULT 'geom',
+  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001)
+RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+              n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
+LANGUAGE sql VOLATILE SECURITY INVOKER PARALLEL UNSAFE AS
+$$ SELECT * FROM @extschema@._ppc_voronoi_map($1, $2, @extschema@._ppc_qualify_new_map($3), $4, $5, $6, $7) $$;
 COMMENT ON FUNCTION ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) IS
 'the Voronoi baseline: cells of the address points merged per postcode and clipped, stored as map_name like a ppc map';

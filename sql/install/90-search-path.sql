@@ -1,4 +1,5 @@
--- Every function of ppc runs with a fixed search_path: pg_catalog first
+-- Every function of ppc (but those that resolve a map name, listed below)
+-- runs with a fixed search_path: pg_catalog first
 -- (a function or operator of the same name and argument types in a
 -- writable schema never wins over the built-in one), then the extension's
 -- schema and the schema PostGIS lives in, pg_temp last (a temporary table
@@ -19,6 +20,13 @@ BEGIN
     SELECT p.oid::regprocedure FROM pg_catalog.pg_proc p
     WHERE p.pronamespace = '@extschema@'::regnamespace
       AND (p.proname LIKE 'ppc\_%' OR p.proname LIKE '\_ppc\_%')
+      -- these take a map name and resolve it through the caller's
+      -- search_path, as a table name is (their bodies qualify every name)
+      AND p.proname NOT IN ('_ppc_map_id', '_ppc_qualify_map', '_ppc_qualify_new_map', 'ppc_map_faces',
+                            'ppc_map_edges', 'ppc_map_regions', 'ppc_map_anomalies', 'ppc_locate_many',
+                            'ppc_coarse_regions', 'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut',
+                            'ppc_buildings_cut_list', 'ppc_voronoi_map', 'ppc_build_map', 'ppc_drop_map',
+                            'ppc_locate', 'ppc_postcode', 'ppc_geocode')
   LOOP
     EXECUTE pg_catalog.format('ALTER FUNCTION %s SET search_path = pg_catalog, %I, %I, pg_temp',
                               fn, '@extschema@', postgis_schema);
@@ -33,11 +41,10 @@ $ppc$;
 ALTER FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
                              float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
                              text) SET jit = off;
-ALTER FUNCTION ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;
+ALTER FUNCTION _ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;
 
 -- ppc_validate's main statement is costed far above the JIT thresholds even
 -- on a small map: compiling it took 9 s where running it takes 0.3 s (a
 -- 500-parcel town).
 ALTER FUNCTION _ppc_validate_rows(text, float8, geometry) SET jit = off;
-ALTER FUNCTION ppc_validate(text, float8, geometry) SET jit = off;
-ALTER FUNCTION ppc_validate_findings(text, float8, geometry) SET jit = off;
+ALTER FUNCTION _ppc_validate(text, float8, geometry) SET jit = off;

@@ -328,74 +328,57 @@ static char *stats_json(const ppc_ctx *ctx, double seconds_build) {
   return b.data;
 }
 
-/* Stores the pending build as map_name, owned by `owner`. Runs in SPI, as
- * the extension's owner. Returns the rows stored per kind. */
-static void store_pending(FunctionCallInfo fcinfo, const char *map_name, Oid owner, double seconds_build,
-                          const PpcInputArgs *a, uint64 counts[4]) {
+/* Stores the pending build as map `name` in schema nsp, replacing old (if
+ * given). Runs in SPI. */
+static void store_pending(FunctionCallInfo fcinfo, Oid nsp, const char *name, const PpcMap *old,
+                          double seconds_build, const PpcInputArgs *a, uint64 counts[4], PpcMap *out) {
   const char *pgis = ppc_postgis_schema();
   const char *ext = quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid)));
-  Oid types[10] = {TEXTOID, OIDOID, INT4OID, TEXTOID, TEXTOID, JSONBOID, JSONBOID, FLOAT8OID, a->extent_type, FLOAT8OID};
-  Datum values[10];
-  char nulls[10] = "          ";
-  Oid t1[1] = {TEXTOID};
-  Datum name_value = CStringGetTextDatum(map_name);
-
-  /* the old map goes first (the cascade trigger takes its rows along) */
-  exec_own("DELETE FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) $1", 1, t1, &name_value, NULL,
-           SPI_OK_DELETE);
-  values[0] = name_value;
-  values[1] = ObjectIdGetDatum(owner);
-  values[2] = Int32GetDatum(ppc_ctx_srid(pending));
-  values[3] = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(0))));
-  values[4] = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(1))));
-  values[5] = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo, a->extent_summary)));
-  values[6] = DirectFunctionCall1(jsonb_in, CStringGetDatum(stats_json(pending, seconds_build)));
-  values[7] = Float8GetDatum(ppc_map_q(pending));
-  values[8] = a->extent;
-  if (!a->has_extent) nulls[8] = 'n';
-  values[9] = Float8GetDatum(a->snap);
-  /* the extent as the map tiles it: on the grid the build snapped it to */
-  exec_own(psprintf("INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q, extent) "
-                    "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, %s.st_snaptogrid($9, $10))",
-                    pgis),
-           10, types, values, nulls, SPI_OK_INSERT);
-  counts[0] = exec_own(psprintf("INSERT INTO ppc.map_face(map, face_id, parcel_id, source_face_id, origin, postcodes, "
-                                "iteration, q, area, region_id, geom) "
-                                "SELECT $1, (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, "
+  PpcMapMeta meta;
+  PpcRowSource src[4];
+  int k;
+  meta.srid = ppc_ctx_srid(pending);
+  meta.edges_table = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(0))));
+  meta.parcels_table = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(1))));
+  meta.parameters = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo, a->extent_summary)));
+  meta.stats = DirectFunctionCall1(jsonb_in, CStringGetDatum(stats_json(pending, seconds_build)));
+  meta.q = ppc_map_q(pending);
+  meta.extent = a->extent;
+  meta.extent_type = a->has_extent ? a->extent_type : ppc_geometry_type();
+  meta.has_extent = a->has_extent;
+  meta.snap = a->snap; /* the extent as the map tiles it: on the grid the build snapped it to */
+  src[PPC_FACES].sql = psprintf("SELECT (f).id, (f).parcel_id, (f).source_face_id, (f).origin, (f).postcodes, "
                                 "(f).iteration, (f).q, (f).area, (f).region, %s.st_geomfromewkb((f).wkb) "
                                 "FROM (SELECT %s._ppc_pending_faces() AS f) x",
-                                pgis, ext),
-                       1, t1, &name_value, NULL, SPI_OK_INSERT);
-  counts[1] = exec_own(psprintf("INSERT INTO ppc.map_edge(map, edge_id, left_face, right_face, kind, geom) "
-                                "SELECT $1, (e).id, (e).left_face, (e).right_face, (e).kind, "
-                                "%s.st_geomfromewkb((e).wkb) FROM (SELECT %s._ppc_pending_edges() AS e) x",
-                                pgis, ext),
-                       1, t1, &name_value, NULL, SPI_OK_INSERT);
-  counts[2] = exec_own(psprintf("INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, "
-                                "n_assigned, n_parts, q, area, geom) "
-                                "SELECT $1, (g).id, pg_catalog.array_to_string((g).postcodes, ','), (g).postcodes, "
-                                "(g).n_faces, (g).n_addressed, (g).n_assigned, (g).n_parts, (g).q, (g).area, "
-                                "%s.st_geomfromewkb((g).wkb) FROM (SELECT %s._ppc_pending_regions() AS g) x",
-                                pgis, ext),
-                       1, t1, &name_value, NULL, SPI_OK_INSERT);
-  counts[3] = exec_own(psprintf("INSERT INTO ppc.map_anomaly(map, kind, parcel_id, face_id, detail, geom) "
-                                "SELECT $1, (a).kind, (a).parcel_id, (a).face_id, (a).detail, "
-                                "%s.st_geomfromewkb((a).wkb) FROM (SELECT %s._ppc_pending_anomalies() AS a) x",
-                                pgis, ext),
-                       1, t1, &name_value, NULL, SPI_OK_INSERT);
+                                pgis, ext);
+  src[PPC_EDGES].sql = psprintf("SELECT (e).id, (e).left_face, (e).right_face, (e).kind, %s.st_geomfromewkb((e).wkb) "
+                                "FROM (SELECT %s._ppc_pending_edges() AS e) x",
+                                pgis, ext);
+  src[PPC_REGIONS].sql = psprintf("SELECT (g).id, pg_catalog.array_to_string((g).postcodes, ','), (g).postcodes, "
+                                  "(g).n_faces, (g).n_addressed, (g).n_assigned, (g).n_parts, (g).q, (g).area, "
+                                  "%s.st_geomfromewkb((g).wkb) FROM (SELECT %s._ppc_pending_regions() AS g) x",
+                                  pgis, ext);
+  src[PPC_ANOMALIES].sql = psprintf("SELECT (a).kind, (a).parcel_id, (a).face_id, (a).detail, "
+                                    "%s.st_geomfromewkb((a).wkb) FROM (SELECT %s._ppc_pending_anomalies() AS a) x",
+                                    pgis, ext);
+  for (k = 0; k < 4; ++k) {
+    src[k].nargs = 0;
+    src[k].argtype = InvalidOid;
+    src[k].arg = (Datum)0;
+    src[k].isnull = false;
+  }
+  ppc_map_store(nsp, name, old, &meta, src, counts, out);
 }
 
-/* The stored regions of map_name into the call's result. Runs in SPI. */
-static void return_regions(ReturnSetInfo *rsinfo, const char *map_name) {
-  Oid t1[1] = {TEXTOID};
-  Datum v1[1];
+/* The stored regions of the map into the call's result. Runs in SPI. */
+static void return_regions(ReturnSetInfo *rsinfo, const PpcMap *m) {
   uint64 i;
-  v1[0] = CStringGetTextDatum(map_name);
-  exec_own("SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, "
-           "g.area, g.geom FROM ppc.map_region g WHERE g.map OPERATOR(pg_catalog.=) $1 ORDER BY g.region_id",
-           1, t1, v1, NULL, SPI_OK_SELECT);
+  exec_own(psprintf("SELECT g.region_id, g.postcode::pg_catalog.text, g.postcodes, g.n_faces, g.n_addressed, "
+                    "g.n_assigned, g.n_parts, g.q, g.area, g.geom FROM ONLY %s g ORDER BY g.region_id",
+                    ppc_map_qualified(get_rel_namespace(m->table[PPC_REGIONS]), get_rel_name(m->table[PPC_REGIONS]))),
+           0, NULL, NULL, NULL, SPI_OK_SELECT);
   if (SPI_tuptable->tupdesc->natts != rsinfo->setDesc->natts)
-    elog(ERROR, "ppc: ppc.map_region and ppc_build_map's result differ in their columns");
+    elog(ERROR, "ppc: the map's regions table and ppc_build_map's result differ in their columns");
   for (i = 0; i < SPI_processed; ++i) {
     Datum values[10];
     bool nulls[10];
@@ -413,8 +396,11 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   instr_time t0, t_now;
   double seconds_build, seconds_store;
   uint64 counts[4] = {0, 0, 0, 0};
-  Oid caller = GetUserId();
-  PpcAsOwner as_owner = {0};
+  char *name;
+  Oid nsp;
+  int path_level;
+  PpcMap old, stored;
+  bool exists;
 
   InitMaterializedSRF(fcinfo, 0);
   INSTR_TIME_SET_CURRENT(t0);
@@ -426,7 +412,12 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
     ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: map_name must be a non-empty text"),
                     errhint("Name the map, e.g. map_name => 'amsterdam-2015'.")));
   map_name = text_to_cstring(PG_GETARG_TEXT_PP(2));
-  ppc_check_map_name(map_name, "amsterdam-2015");
+  /* the name through the caller's search_path; then ppc's own */
+  nsp = ppc_map_create_target(map_name, &name);
+  path_level = ppc_fixed_search_path_begin(
+      psprintf("pg_catalog, %s, %s, pg_temp",
+               quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid))),
+               ppc_postgis_schema()));
   ppc_pipeline_init(&p, PPC_UNTIL_MAP);
   ppc_read_input_args(fcinfo, &a, 3);
   ppc_read_build_options(fcinfo, 11, &p);
@@ -436,7 +427,8 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   /* The name first: a second build of it waits here, not after its own
    * build; another role's name is refused before any work. */
   if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  (void)ppc_map_claim(map_name);
+  (void)ppc_vacuum_retired(PPC_VACUUM_PER_CALL);
+  exists = ppc_map_claim(nsp, name, map_name, &old);
 
   if (!pending_callbacks) {
     RegisterXactCallback(pending_at_xact_end, NULL);
@@ -469,17 +461,13 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   build_active = true;
   PG_TRY();
   {
-    ppc_as_owner_begin(&as_owner);
     ppc_storing = true;
-    store_pending(fcinfo, map_name, caller, seconds_build, &a, counts);
-    ppc_storing = false;
-    ppc_as_owner_end(&as_owner);
+    store_pending(fcinfo, nsp, name, exists ? &old : NULL, seconds_build, &a, counts, &stored);
   }
   PG_FINALLY();
   {
     ppc_storing = false;
     build_active = false;
-    ppc_as_owner_end(&as_owner);
   }
   PG_END_TRY();
   if (pending) {
@@ -495,7 +483,8 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
                           map_name, counts[0], counts[0] == 1 ? "" : "s", counts[1], counts[1] == 1 ? "" : "s",
                           counts[2], counts[2] == 1 ? "" : "s", counts[3], counts[3] == 1 ? "y" : "ies",
                           ppc_report_timings ? psprintf(" (%.2f s)", seconds_store) : "")));
-  return_regions(rsinfo, map_name);
+  return_regions(rsinfo, &stored);
   SPI_finish();
+  ppc_fixed_search_path_end(path_level);
   return (Datum)0;
 }

@@ -4,10 +4,16 @@
  * (src/core/locate.h) instead of one GiST search per point.
  *
  * The locator of the last map used stays in the backend: it is rebuilt only
- * when the map's row in ppc.map is another one (xmin and ctid change when a
- * map is rebuilt or dropped, and when any row of ppc.map_region is written
- * other than by ppc itself: the trigger ppc_region_rows_changed below then
- * updates the map's row), as seen by the calling statement's snapshot.
+ * when the map's catalog row names another build or regions table, or its
+ * rows_changed differs (a statement that writes the regions table other
+ * than ppc itself counts there: the trigger ppc_region_rows_changed below),
+ * as seen by the calling statement's snapshot.
+ *
+ * ppc_postcode, ppc_locate and ppc_geocode resolve the map once per call
+ * and run one prepared plan per table (and kind of lookup), kept for the
+ * session and prepared again when the table changes (a relcache
+ * invalidation). Their queries name everything with its schema: they run
+ * with the caller's search_path, which resolves the map's name.
  * Its memory (about 60 bytes per region vertex) is given back when another
  * map is asked for or the backend exits.
  *
@@ -21,7 +27,15 @@
 #include "catalog/pg_type.h"
 #include "commands/trigger.h"
 #include "utils/datum.h"
+#include "catalog/namespace.h"
+#include "commands/extension.h"
 #include "executor/spi.h"
+#include "nodes/makefuncs.h"
+#include "parser/parse_func.h"
+#include "utils/hsearch.h"
+#include "utils/inval.h"
+#include "utils/lsyscache.h"
+#include "utils/syscache.h"
 #include "funcapi.h"
 #include "miscadmin.h"
 #include "utils/array.h"
@@ -31,6 +45,9 @@
 
 PPC_FUNCTION(ppc_locate_xy);
 PPC_FUNCTION(ppc_region_rows_changed);
+PPC_FUNCTION(ppc_postcode);
+PPC_FUNCTION(ppc_locate);
+PPC_FUNCTION(ppc_geocode);
 
 #define PPC_BATCH 1000
 
@@ -69,20 +86,19 @@ static const char *postcode_of(int32 id) {
   return hit ? hit->postcode : NULL;
 }
 
-/* The identity of the map's current row, or NULL when there is no map of
- * that name. Runs inside SPI. */
-static char *map_key(const char *map_name, int32 *srid) {
-  Oid argtypes[1] = {TEXTOID};
-  Datum values[1];
-  values[0] = CStringGetTextDatum(map_name);
-  bool isnull;
-  if (SPI_execute_with_args("SELECT m.xmin::pg_catalog.text OPERATOR(pg_catalog.||) '/' OPERATOR(pg_catalog.||) "
-                            "m.ctid::pg_catalog.text, m.srid FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) $1",
-                            1, argtypes, values, NULL, true, 1) != SPI_OK_SELECT)
-    elog(ERROR, "ppc: reading ppc.map failed");
-  if (SPI_processed == 0) return NULL;
-  *srid = DatumGetInt32(SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 2, &isnull));
-  return psprintf("%s/%s/%d", map_name, SPI_getvalue(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 1), *srid);
+/* The identity of the map's current state: build, regions table, rows
+ * changed by hand, SRID. */
+static char *map_key(const PpcMap *m) {
+  return psprintf(INT64_FORMAT "/%u/" INT64_FORMAT "/%d", m->id, m->table[PPC_REGIONS], m->rows_changed, m->srid);
+}
+
+static char *table_name(Oid relid) {
+  char *rel = get_rel_name(relid);
+  Oid nsp = get_rel_namespace(relid);
+  if (rel == NULL || !OidIsValid(nsp))
+    ereport(ERROR, (errcode(ERRCODE_UNDEFINED_TABLE), errmsg("ppc: a table of the map was dropped (OID %u)", relid),
+                    errhint("Drop the map with ppc_drop_map() and build it again.")));
+  return ppc_map_qualified(nsp, rel);
 }
 
 /* Reads the map's regions into the core context and their ids and
@@ -92,22 +108,20 @@ typedef struct RegionsRead {
   uint64 n;
 } RegionsRead;
 
-static void read_regions(PpcHandle *h, MemoryContext mcxt, const char *map_name, int32 srid, RegionsRead *out) {
-  Oid argtypes[1] = {TEXTOID};
-  Datum values[1];
+static void read_regions(PpcHandle *h, MemoryContext mcxt, const char *map_name, const PpcMap *m, RegionsRead *out) {
   SPIPlanPtr plan;
+  int32 srid = m->srid;
   Portal portal;
   MemoryContext batch, old;
   uint64 capacity = 0, k;
 
   batch = AllocSetContextCreate(CurrentMemoryContext, "ppc locator batch", ALLOCSET_DEFAULT_SIZES);
-  values[0] = CStringGetTextDatum(map_name);
-  plan = SPI_prepare(psprintf("SELECT g.region_id, g.postcode, %s.st_asewkb(g.geom) FROM ppc.map_region g "
-                              "WHERE g.map OPERATOR(pg_catalog.=) $1",
-                              ppc_postgis_schema()),
-                     1, argtypes);
+  plan = SPI_prepare(psprintf("SELECT g.region_id::pg_catalog.int4, g.postcode::pg_catalog.text, "
+                              "%s.st_asewkb(g.geom) FROM ONLY %s g",
+                              ppc_postgis_schema(), table_name(m->table[PPC_REGIONS])),
+                     0, NULL);
   if (plan == NULL) elog(ERROR, "ppc: SPI_prepare failed: %s", SPI_result_code_string(SPI_result));
-  portal = SPI_cursor_open(NULL, plan, values, NULL, true);
+  portal = SPI_cursor_open(NULL, plan, NULL, NULL, true);
   for (;;) {
     uint64 i;
     SPI_cursor_fetch(portal, true, PPC_BATCH);
@@ -129,7 +143,7 @@ static void read_regions(PpcHandle *h, MemoryContext mcxt, const char *map_name,
       id = DatumGetInt32(did);
       if (id <= 0)
         ereport(ERROR, (errcode(ERRCODE_DATA_CORRUPTED),
-                        errmsg("ppc: map \"%s\": a row of ppc.map_region has region_id %d, not > 0", map_name, id),
+                        errmsg("ppc: map \"%s\": a row of its regions table has region_id %d, not > 0", map_name, id),
                         errhint("The map's rows were changed by hand; rebuild it with ppc_build_map().")));
       wkb = DatumGetByteaPP(g);
       p = (const uint8_t *)VARDATA_ANY(wkb);
@@ -193,7 +207,7 @@ static void read_regions(PpcHandle *h, MemoryContext mcxt, const char *map_name,
 }
 
 /* Builds the locator of a map into the cache. Runs inside SPI. */
-static void cache_build(const char *map_name, const char *key, int32 srid) {
+static void cache_build(const char *map_name, const char *key, const PpcMap *m) {
   PpcHandle *h;
   MemoryContext mcxt;
   RegionsRead r = {NULL, 0};
@@ -205,7 +219,7 @@ static void cache_build(const char *map_name, const char *key, int32 srid) {
   mcxt = AllocSetContextCreate(TopMemoryContext, "ppc locator cache", ALLOCSET_DEFAULT_SIZES);
   PG_TRY();
   {
-    read_regions(h, mcxt, map_name, srid, &r);
+    read_regions(h, mcxt, map_name, m, &r);
     PPC_CALL(h, ppc_locator_build(h->ctx), NULL);
   }
   PG_CATCH();
@@ -232,7 +246,7 @@ static void cache_build(const char *map_name, const char *key, int32 srid) {
 Datum ppc_locate_xy(PG_FUNCTION_ARGS) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   char *map_name, *key;
-  int32 srid = 0;
+  PpcMap m;
   ArrayType *ax, *ay;
   Datum *xs, *ys;
   bool *xnull, *ynull;
@@ -255,11 +269,9 @@ Datum ppc_locate_xy(PG_FUNCTION_ARGS) {
                     errmsg("ppc: %d x coordinates but %d y coordinates", nx, ny)));
 
   if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  key = map_key(map_name, &srid);
-  if (key == NULL)
-    ereport(ERROR, (errcode(ERRCODE_UNDEFINED_OBJECT), errmsg("ppc: there is no map \"%s\"", map_name),
-                    errhint("Build one with ppc_build_map(edges, parcels, map_name => ...); stored maps are in ppc.map.")));
-  if (cache_ctx == NULL || cache_key == NULL || strcmp(cache_key, key) != 0) cache_build(map_name, key, srid);
+  ppc_map_find_or_error(map_name, &m);
+  key = map_key(&m);
+  if (cache_ctx == NULL || cache_key == NULL || strcmp(cache_key, key) != 0) cache_build(map_name, key, &m);
   SPI_finish();
 
   for (i = 0; i < nx; ++i) {
@@ -285,45 +297,283 @@ Datum ppc_locate_xy(PG_FUNCTION_ARGS) {
   return (Datum)0;
 }
 
-/* Trigger on ppc.map_region (BEFORE INSERT OR UPDATE OR DELETE FOR EACH
- * ROW, and AFTER TRUNCATE): a row written other than by ppc itself changes
- * its map's row in ppc.map (rows_changed + 1), so that every cached locator
- * of that map (keyed on the map row's version) is rebuilt. */
+/* Trigger of every map's regions table (AFTER INSERT OR UPDATE OR DELETE
+ * OR TRUNCATE FOR EACH STATEMENT): a statement that writes it other than
+ * ppc itself counts in the map's row in ppc.map (rows_changed + 1), so that
+ * every cached locator of that map (keyed on it) is rebuilt. Written as the
+ * extension's owner: the table's owner cannot write ppc.map. */
 Datum ppc_region_rows_changed(PG_FUNCTION_ARGS) {
   TriggerData *td = (TriggerData *)fcinfo->context;
-  HeapTuple result;
+  PpcAsOwner s = {0};
   if (!CALLED_AS_TRIGGER(fcinfo)) elog(ERROR, "ppc: ppc_region_rows_changed is a trigger function");
-  result = TRIGGER_FIRED_BY_UPDATE(td->tg_event) ? td->tg_newtuple : td->tg_trigtuple;
-  if (ppc_storing) return PointerGetDatum(result);
+  if (!TRIGGER_FIRED_FOR_STATEMENT(td->tg_event) || !TRIGGER_FIRED_AFTER(td->tg_event))
+    elog(ERROR, "ppc: ppc_region_rows_changed must be an AFTER ... FOR EACH STATEMENT trigger");
+  if (ppc_storing) return PointerGetDatum(NULL);
   if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  if (TRIGGER_FIRED_BY_TRUNCATE(td->tg_event)) {
-    if (SPI_execute("UPDATE ppc.map SET rows_changed = rows_changed OPERATOR(pg_catalog.+) 1", false, 0) !=
-        SPI_OK_UPDATE)
+  PG_TRY();
+  {
+    Oid types[1] = {OIDOID};
+    Datum v[1];
+    v[0] = ObjectIdGetDatum(RelationGetRelid(td->tg_relation));
+    ppc_as_owner_begin(&s);
+    if (SPI_execute_with_args("UPDATE ppc.map SET rows_changed = rows_changed OPERATOR(pg_catalog.+) 1 "
+                              "WHERE region_table::pg_catalog.oid OPERATOR(pg_catalog.=) $1",
+                              1, types, v, NULL, false, 0) != SPI_OK_UPDATE)
       elog(ERROR, "ppc: updating ppc.map failed");
-  } else {
-    TupleDesc desc = td->tg_relation->rd_att;
-    int att = SPI_fnumber(desc, "map");
-    HeapTuple tuples[2];
-    int i, n = 0;
-    if (att <= 0) elog(ERROR, "ppc: ppc.map_region has no column map");
-    tuples[n++] = td->tg_trigtuple;
-    if (TRIGGER_FIRED_BY_UPDATE(td->tg_event)) {
-      /* the new row's map too, when the update moved the row to another */
-      bool on, nn;
-      Datum o = SPI_getbinval(td->tg_trigtuple, desc, att, &on), m = SPI_getbinval(td->tg_newtuple, desc, att, &nn);
-      if (on != nn || (!on && !datumIsEqual(o, m, false, -1))) tuples[n++] = td->tg_newtuple;
+  }
+  PG_FINALLY();
+  { ppc_as_owner_end(&s); }
+  PG_END_TRY();
+  SPI_finish();
+  return PointerGetDatum(NULL);
+}
+
+/* ---- single lookups ---- */
+
+enum { LOOKUP_POSTCODE = 0, LOOKUP_LOCATE = 1, LOOKUP_GEOCODE = 2 };
+
+typedef struct PlanKey {
+  Oid relid; /* the faces table for LOOKUP_LOCATE, else the regions table */
+  Oid other; /* the regions table for LOOKUP_LOCATE */
+  int kind;
+} PlanKey;
+typedef struct PlanEntry {
+  PlanKey key;
+  SPIPlanPtr plan;
+  bool stale;
+} PlanEntry;
+static HTAB *plans = NULL;
+static bool callbacks_registered = false;
+/* PostGIS's st_srid and geometrytype, for the point's checks */
+static bool fn_valid = false;
+static FmgrInfo fn_srid, fn_type;
+
+static void plans_inval(Datum arg, Oid relid) {
+  HASH_SEQ_STATUS st;
+  PlanEntry *e;
+  (void)arg;
+  if (plans == NULL) return;
+  hash_seq_init(&st, plans);
+  while ((e = hash_seq_search(&st)) != NULL)
+    if (!OidIsValid(relid) || e->key.relid == relid || e->key.other == relid) e->stale = true;
+}
+
+static void fn_inval(Datum arg, int cacheid, uint32 hashvalue) {
+  (void)arg;
+  (void)cacheid;
+  (void)hashvalue;
+  fn_valid = false;
+}
+
+static void lookup_init(void) {
+  if (!callbacks_registered) {
+    CacheRegisterRelcacheCallback(plans_inval, (Datum)0);
+    CacheRegisterSyscacheCallback(PROCOID, fn_inval, (Datum)0);
+    callbacks_registered = true;
+  }
+  if (plans == NULL) {
+    HASHCTL ctl;
+    memset(&ctl, 0, sizeof ctl);
+    ctl.keysize = sizeof(PlanKey);
+    ctl.entrysize = sizeof(PlanEntry);
+    plans = hash_create("ppc lookup plans", 64, &ctl, HASH_ELEM | HASH_BLOBS);
+  }
+  if (!fn_valid) {
+    Oid geom = ppc_geometry_type();
+    char *schema = get_namespace_name(ppc_postgis_namespace());
+    Oid f1 = LookupFuncName(list_make2(makeString(schema), makeString("st_srid")), 1, &geom, false);
+    Oid f2 = LookupFuncName(list_make2(makeString(schema), makeString("geometrytype")), 1, &geom, false);
+    fmgr_info_cxt(f1, &fn_srid, TopMemoryContext);
+    fmgr_info_cxt(f2, &fn_type, TopMemoryContext);
+    fn_valid = true;
+  }
+}
+
+/* The plan of a lookup on the map's tables, prepared once per table. */
+static SPIPlanPtr lookup_plan(const PpcMap *m, int kind) {
+  PlanKey key;
+  PlanEntry *e;
+  bool found;
+  memset(&key, 0, sizeof key);
+  key.kind = kind;
+  key.relid = kind == LOOKUP_LOCATE ? m->table[PPC_FACES] : m->table[PPC_REGIONS];
+  key.other = kind == LOOKUP_LOCATE ? m->table[PPC_REGIONS] : InvalidOid;
+  e = hash_search(plans, &key, HASH_ENTER, &found);
+  if (found && !e->stale && e->plan) return e->plan;
+  if (found && e->plan) {
+    SPI_freeplan(e->plan);
+    e->plan = NULL;
+  }
+  {
+    const char *pgis = ppc_postgis_schema();
+    char *sql;
+    Oid types[1];
+    SPIPlanPtr p;
+    if (kind == LOOKUP_POSTCODE) {
+      /* the fence (OFFSET 0) holds only the spatial test, so that the plan
+       * is the GiST search, never a walk in region_id order */
+      sql = psprintf("SELECT g.postcode::pg_catalog.text FROM (SELECT c.postcode, c.region_id FROM ONLY %s c "
+                     "WHERE %s.st_intersects(c.geom, $1) OFFSET 0) g ORDER BY g.region_id LIMIT 1",
+                     table_name(key.relid), pgis);
+      types[0] = ppc_geometry_type();
+    } else if (kind == LOOKUP_LOCATE) {
+      sql = psprintf("SELECT pg_catalog.array_to_string(f.postcodes, ','), f.postcodes::pg_catalog.text[], "
+                     "f.parcel_id::pg_catalog.text, f.face_id::pg_catalog.int4, f.origin::pg_catalog.text, "
+                     "f.q::pg_catalog.float8, g.q::pg_catalog.float8 "
+                     "FROM (SELECT c.postcodes, c.parcel_id, c.face_id, c.origin, c.q, c.region_id FROM ONLY %s c "
+                     "WHERE %s.st_intersects(c.geom, $1) OFFSET 0) f "
+                     "LEFT JOIN ONLY %s g ON g.region_id OPERATOR(pg_catalog.=) f.region_id "
+                     "ORDER BY f.face_id LIMIT 1",
+                     table_name(key.relid), pgis, table_name(key.other));
+      types[0] = ppc_geometry_type();
+    } else {
+      sql = psprintf("SELECT g.region_id::pg_catalog.int4, g.postcodes::pg_catalog.text[], g.n_parts::pg_catalog.int4, "
+                     "g.q::pg_catalog.float8, %s.st_pointonsurface(g.geom), g.geom::%s.geometry FROM ONLY %s g "
+                     "WHERE g.postcodes OPERATOR(pg_catalog.@>) ARRAY[$1]::pg_catalog.text[] ORDER BY g.region_id",
+                     pgis, pgis, table_name(key.relid));
+      types[0] = TEXTOID;
     }
-    for (i = 0; i < n; ++i) {
-      bool isnull;
-      Datum name = SPI_getbinval(tuples[i], desc, att, &isnull);
-      Oid types[1] = {TEXTOID};
-      if (isnull) continue;
-      if (SPI_execute_with_args("UPDATE ppc.map SET rows_changed = rows_changed OPERATOR(pg_catalog.+) 1 "
-                                "WHERE name OPERATOR(pg_catalog.=) $1",
-                                1, types, &name, NULL, false, 0) != SPI_OK_UPDATE)
-        elog(ERROR, "ppc: updating ppc.map failed");
+    p = SPI_prepare_cursor(sql, 1, types, CURSOR_OPT_GENERIC_PLAN);
+    if (p == NULL) {
+      hash_search(plans, &key, HASH_REMOVE, NULL);
+      elog(ERROR, "ppc: preparing the lookup on the map's tables failed: %s", SPI_result_code_string(SPI_result));
+    }
+    if (SPI_keepplan(p) != 0) elog(ERROR, "ppc: SPI_keepplan failed");
+    e->plan = p;
+    e->stale = false;
+    return p;
+  }
+}
+
+/* The point in the map's SRID (transformed if needed), or an ERROR. */
+static Datum map_point(Datum point, const PpcMap *m, const char *given) {
+  int32 srid = DatumGetInt32(FunctionCall1(&fn_srid, point));
+  text *type = DatumGetTextPP(FunctionCall1(&fn_type, point));
+  if (srid == m->srid && VARSIZE_ANY_EXHDR(type) == 5 && memcmp(VARDATA_ANY(type), "POINT", 5) == 0) return point;
+  {
+    Oid types[3] = {ppc_geometry_type(), INT4OID, TEXTOID};
+    Datum v[3];
+    bool isnull;
+    v[0] = point;
+    v[1] = Int32GetDatum(m->srid);
+    v[2] = CStringGetTextDatum(given);
+    if (SPI_execute_with_args(psprintf("SELECT %s._ppc_map_point($1, $2, $3)",
+                                       quote_identifier(get_namespace_name(ppc_extension_namespace()))),
+                              3, types, v, NULL, true, 1) != SPI_OK_SELECT ||
+        SPI_processed != 1)
+      elog(ERROR, "ppc: checking the point failed");
+    return SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 1, &isnull);
+  }
+}
+
+static void require_type(TupleDesc td, int att, Oid want) {
+  if (att > td->natts || getBaseType(SPI_gettypeid(td, att)) != want)
+    ereport(ERROR, (errcode(ERRCODE_DATA_CORRUPTED), errmsg("ppc: the map's tables have unexpected column types"),
+                    errhint("The map's tables were altered by hand; rebuild it with ppc_build_map().")));
+}
+
+/* ppc_postcode(point, map_name): the postcode(s) at a point. */
+Datum ppc_postcode(PG_FUNCTION_ARGS) {
+  MemoryContext caller = CurrentMemoryContext;
+  char *given;
+  PpcMap m;
+  Datum result = (Datum)0;
+  bool isnull = true;
+  if (PG_ARGISNULL(1))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: map_name must not be NULL")));
+  given = text_to_cstring(PG_GETARG_TEXT_PP(1));
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+  ppc_map_find_or_error(given, &m);
+  if (!PG_ARGISNULL(0)) {
+    Datum point;
+    int rc;
+    lookup_init();
+    point = map_point(PG_GETARG_DATUM(0), &m, given);
+    rc = SPI_execute_plan(lookup_plan(&m, LOOKUP_POSTCODE), &point, NULL, true, 1);
+    if (rc != SPI_OK_SELECT) elog(ERROR, "ppc: the lookup failed: %s", SPI_result_code_string(rc));
+    if (SPI_processed == 1) {
+      Datum d;
+      require_type(SPI_tuptable->tupdesc, 1, TEXTOID);
+      d = SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 1, &isnull);
+      if (!isnull) {
+        MemoryContext spi = MemoryContextSwitchTo(caller);
+        result = datumCopy(d, false, -1);
+        MemoryContextSwitchTo(spi);
+      }
     }
   }
   SPI_finish();
-  return PointerGetDatum(TRIGGER_FIRED_BY_TRUNCATE(td->tg_event) ? NULL : result);
+  if (isnull) PG_RETURN_NULL();
+  PG_RETURN_DATUM(result);
+}
+
+/* ppc_locate(point, map_name): the face at a point (ppc_location). */
+Datum ppc_locate(PG_FUNCTION_ARGS) {
+  MemoryContext caller = CurrentMemoryContext;
+  char *given;
+  PpcMap m;
+  TupleDesc rd;
+  HeapTuple out = NULL;
+  if (PG_ARGISNULL(1))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: map_name must not be NULL")));
+  if (get_call_result_type(fcinfo, NULL, &rd) != TYPEFUNC_COMPOSITE || rd->natts != 7)
+    ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: ppc_locate's result type is not ppc_location")));
+  given = text_to_cstring(PG_GETARG_TEXT_PP(1));
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+  ppc_map_find_or_error(given, &m);
+  if (!PG_ARGISNULL(0)) {
+    Datum point;
+    int rc;
+    lookup_init();
+    point = map_point(PG_GETARG_DATUM(0), &m, given);
+    rc = SPI_execute_plan(lookup_plan(&m, LOOKUP_LOCATE), &point, NULL, true, 1);
+    if (rc != SPI_OK_SELECT) elog(ERROR, "ppc: the lookup failed: %s", SPI_result_code_string(rc));
+    if (SPI_processed == 1) {
+      static const Oid want[7] = {TEXTOID, TEXTARRAYOID, TEXTOID, INT4OID, TEXTOID, FLOAT8OID, FLOAT8OID};
+      Datum v[7];
+      bool nl[7];
+      int k;
+      MemoryContext spi;
+      for (k = 0; k < 7; ++k) require_type(SPI_tuptable->tupdesc, k + 1, want[k]);
+      heap_deform_tuple(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, v, nl);
+      spi = MemoryContextSwitchTo(caller);
+      rd = BlessTupleDesc(rd);
+      out = heap_form_tuple(rd, v, nl);
+      MemoryContextSwitchTo(spi);
+    }
+  }
+  SPI_finish();
+  if (out == NULL) PG_RETURN_NULL();
+  PG_RETURN_DATUM(HeapTupleGetDatum(out));
+}
+
+/* ppc_geocode(postcode, map_name): the regions of a postcode. */
+Datum ppc_geocode(PG_FUNCTION_ARGS) {
+  ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
+  char *given;
+  PpcMap m;
+  InitMaterializedSRF(fcinfo, 0);
+  if (PG_ARGISNULL(1))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: map_name must not be NULL")));
+  given = text_to_cstring(PG_GETARG_TEXT_PP(1));
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+  ppc_map_find_or_error(given, &m);
+  if (!PG_ARGISNULL(0)) {
+    Datum pc = PG_GETARG_DATUM(0);
+    int rc;
+    uint64 i;
+    lookup_init();
+    rc = SPI_execute_plan(lookup_plan(&m, LOOKUP_GEOCODE), &pc, NULL, true, 0);
+    if (rc != SPI_OK_SELECT) elog(ERROR, "ppc: the lookup failed: %s", SPI_result_code_string(rc));
+    if (SPI_tuptable->tupdesc->natts != rsinfo->setDesc->natts)
+      elog(ERROR, "ppc: ppc_geocode's result and its query differ in their columns");
+    for (i = 0; i < SPI_processed; ++i) {
+      Datum v[6];
+      bool nl[6];
+      heap_deform_tuple(SPI_tuptable->vals[i], SPI_tuptable->tupdesc, v, nl);
+      tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, v, nl);
+    }
+  }
+  SPI_finish();
+  return (Datum)0;
 }

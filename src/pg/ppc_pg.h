@@ -115,8 +115,8 @@ Datum ppc_geom_from_wkb(PpcGeomOut *g, const uint8_t *wkb, size_t len);
 
 /* ---- writing maps (owner.c) ---- */
 
-/* The longest map name, in bytes: names are btree keys of every map row. */
-#define PPC_MAX_MAP_NAME 256
+/* The longest map (and schema) name, in bytes: an identifier. */
+#define PPC_MAX_MAP_NAME (NAMEDATALEN - 1)
 /* The longest postcode and the longest set of a parcel (joined with ','),
  * in bytes: region postcodes are btree keys too (at most 2,704 bytes). */
 #define PPC_MAX_POSTCODE 32
@@ -136,15 +136,82 @@ typedef struct PpcAsOwner {
 void ppc_as_owner_begin(PpcAsOwner *s);
 void ppc_as_owner_end(PpcAsOwner *s);
 Oid ppc_extension_owner(void);
+Oid ppc_extension_namespace(void);
 /* The PostGIS schema, quoted for SQL; and its OID. */
 const char *ppc_postgis_schema(void);
 Oid ppc_postgis_namespace(void);
 
-/* A clear ERROR unless map_name is a usable name (example: for the hint). */
-void ppc_check_map_name(const char *map_name, const char *example);
-/* In SPI: refuses another role's map, then locks the name for the rest of
- * the transaction (waiting, with a NOTICE, for another session's build or
- * drop of it) and checks again. Returns whether the map exists now. */
-bool ppc_map_claim(const char *map_name);
+Oid ppc_geometry_type(void);
+
+/* ---- maps (owner.c) ---- */
+
+/* A map name as given: schema (NULL: unqualified) and name, identifiers
+ * (unquoted parts folded to lower case). A clear ERROR if it is none. */
+typedef struct PpcMapName {
+  char *schema;
+  char *name;
+} PpcMapName;
+void ppc_parse_map_name(const char *given, PpcMapName *out);
+
+/* A map's catalog row. */
+enum { PPC_FACES = 0, PPC_EDGES = 1, PPC_REGIONS = 2, PPC_ANOMALIES = 3 };
+typedef struct PpcMap {
+  int64 id;
+  Oid nsp;
+  char name[NAMEDATALEN];
+  Oid table[4]; /* PPC_FACES .. PPC_ANOMALIES */
+  int32 srid;
+  int64 rows_changed;
+} PpcMap;
+
+/* In SPI: the map a name means for the caller (schema.name, or the first
+ * schema of search_path with a map of that name), with the statement's
+ * snapshot; false (or an ERROR) when there is none. */
+bool ppc_map_find(const char *given, PpcMap *m);
+void ppc_map_find_or_error(const char *given, PpcMap *m);
+/* "schema"."name", quoted as needed. */
+char *ppc_map_qualified(Oid nsp, const char *name);
+/* The schema a new map of that name goes to (the given schema, or the
+ * first of search_path), after checking CREATE on it; *name: its name. */
+Oid ppc_map_create_target(const char *given, char **name);
+/* In SPI: refuses another role's map, then locks (nsp, name) for the rest
+ * of the transaction (waiting for another build or drop of it). True and
+ * *existing when the map exists (as committed now). */
+bool ppc_map_claim(Oid nsp, const char *name, const char *given, PpcMap *existing);
+
+/* What ppc.map holds besides the tables. */
+typedef struct PpcMapMeta {
+  int32 srid;
+  Datum edges_table, parcels_table; /* text */
+  Datum parameters, stats;          /* jsonb */
+  double q;
+  Datum extent;
+  Oid extent_type;
+  bool has_extent;
+  double snap; /* > 0: the extent is snapped to this grid */
+} PpcMapMeta;
+/* A SELECT giving one kind's rows in the table's column order, with at
+ * most one argument. */
+typedef struct PpcRowSource {
+  const char *sql;
+  int nargs;
+  Oid argtype;
+  Datum arg;
+  bool isnull;
+} PpcRowSource;
+/* In SPI: new tables in nsp filled from src (as the caller), indexed and
+ * analyzed, and the catalog row pointed at them (as the extension's
+ * owner); old's tables are retired. counts: the rows stored per kind. */
+void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMeta *meta, const PpcRowSource src[4],
+                   uint64 counts[4], PpcMap *out);
+/* In SPI: deletes the map's row and retires its tables. */
+void ppc_map_retire(const PpcMap *m);
+/* In SPI: drops at most `limit` retired tables that no snapshot can see
+ * and nobody has locked; returns how many. */
+int ppc_vacuum_retired(int limit);
+#define PPC_VACUUM_PER_CALL 64
+/* search_path set for ppc's own statements, until _end(level). */
+int ppc_fixed_search_path_begin(const char *path);
+void ppc_fixed_search_path_end(int level);
 
 #endif
