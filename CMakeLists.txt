@@ -9,7 +9,7 @@
 # PostgreSQL module is then not built: a sanitized .so cannot be loaded into
 # an unsanitized server).
 cmake_minimum_required(VERSION 3.18)
-project(ppc VERSION 0.1.0 LANGUAGES C CXX)
+project(ppc VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
