@@ -43,13 +43,13 @@ SQL
 psql -X -v ON_ERROR_STOP=1 <<'SQL'
 \pset footer off
 SELECT count(*) AS voronoi_regions
-FROM ppc_voronoi_map('town_parcels', (SELECT ST_Union(geom) FROM ppc.map_region WHERE map = 'demo'), 'demo voronoi');
+FROM ppc_voronoi_map('town_parcels', (SELECT ST_Union(geom) FROM ppc.map_region WHERE map = 'demo'), 'demo_voronoi');
 SELECT m.map_name AS map, b.n_buildings, b.n_cut AS buildings_cut, round((100 * b.share)::numeric, 2) AS percent_cut
-FROM (VALUES ('demo'), ('demo voronoi')) AS m(map_name), ppc_buildings_cut(m.map_name, 'town_buildings') AS b;
+FROM (VALUES ('demo'), ('demo_voronoi')) AS m(map_name), ppc_buildings_cut(m.map_name, 'town_buildings') AS b;
 SQL
 mkdir -p out/demo
 demo/render.sh --map demo --stages out/demo/town
-demo/render.sh --map 'demo voronoi' out/demo/voronoi
+demo/render.sh --map 'demo_voronoi' out/demo/voronoi
 # side by side (same colour per postcode in both)
 w=$(sed -n 's/.*<svg [^>]*width="\([0-9]*\)".*/\1/p' out/demo/town-map.svg | head -1)
 h=$(sed -n 's/.*<svg [^>]*height="\([0-9]*\)".*/\1/p' out/demo/town-map.svg | head -1)

@@ -142,6 +142,24 @@ LANGUAGE sql STABLE AS $$ SELECT * FROM @extschema@._ppc_map_regions(@extschema@
 CREATE FUNCTION ppc_map_anomalies(map_name text DEFAULT 'default') RETURNS SETOF ppc.anomaly_row
 LANGUAGE sql STABLE AS $$ SELECT * FROM @extschema@._ppc_map_anomalies(@extschema@._ppc_map_id($1)) $$;
 
+-- The table that holds one kind of a map's rows ('faces', 'edges',
+-- 'regions', 'anomalies'), e.g. to GRANT SELECT on it or for ad-hoc SQL.
+-- A rebuild makes new tables (and keeps their GRANTs).
+CREATE FUNCTION ppc_map_table(map_name text, kind text) RETURNS regclass
+LANGUAGE plpgsql STABLE AS $$
+DECLARE t regclass;
+BEGIN
+  IF kind IS NULL OR NOT (kind OPERATOR(pg_catalog.=) ANY (ARRAY['faces', 'edges', 'regions', 'anomalies'])) THEN
+    RAISE EXCEPTION 'ppc: kind must be ''faces'', ''edges'', ''regions'' or ''anomalies'', got %', pg_catalog.quote_nullable(kind)
+      USING HINT = 'A map keeps each kind of row in a table of its own.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  SELECT CASE kind WHEN 'faces' THEN m.face_table WHEN 'edges' THEN m.edge_table WHEN 'regions' THEN m.region_table
+                   ELSE m.anomaly_table END INTO t
+  FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) @extschema@._ppc_map_id(map_name);
+  RETURN t;
+END
+$$;
+
 -- The maps the caller may read (SELECT on the regions table and USAGE on
 -- its schema), with schema and owner.
 CREATE VIEW ppc.maps WITH (security_invoker = true) AS

@@ -26,7 +26,7 @@ BEGIN
                             'ppc_map_edges', 'ppc_map_regions', 'ppc_map_anomalies', 'ppc_locate_many',
                             'ppc_coarse_regions', 'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut',
                             'ppc_buildings_cut_list', 'ppc_voronoi_map', 'ppc_build_map', 'ppc_drop_map',
-                            'ppc_locate', 'ppc_postcode', 'ppc_geocode')
+                            'ppc_locate', 'ppc_postcode', 'ppc_geocode', 'ppc_map_table')
   LOOP
     EXECUTE pg_catalog.format('ALTER FUNCTION %s SET search_path = pg_catalog, %I, %I, pg_temp',
                               fn, '@extschema@', postgis_schema);

@@ -30,39 +30,39 @@ SELECT is((SELECT count(*) FROM ppc_locate_many((SELECT array_agg(geom ORDER BY 
 -- Shuffled input: the same map.
 CREATE TEMP TABLE e2 AS SELECT * FROM town_edges ORDER BY md5(edge_id::text);
 CREATE TEMP TABLE p2 AS SELECT * FROM town_parcels ORDER BY md5(parcel_id);
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e2', 'p2', 'town shuffled')$$, 'the shuffled build runs');
-SELECT is((SELECT md5(string_agg(postcode || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = 'town shuffled'),
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e2', 'p2', 'town_shuffled')$$, 'the shuffled build runs');
+SELECT is((SELECT md5(string_agg(postcode || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = 'town_shuffled'),
           (SELECT md5(string_agg(postcode || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = 'town'),
           'shuffled input rows give byte-identical regions');
 
 -- The two-phase merge (paper recommendation 1): same guarantees, fewer branches.
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'town 2phase', two_phase => true)$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'town_2phase', two_phase => true)$$,
                 'the two-phase build runs');
 SELECT ok((SELECT abs(sum(area) - ST_Area(ST_Union(geom))) < 1e-6 * sum(area) AND bool_and(ST_IsValid(geom))
-           FROM ppc.map_region WHERE map = 'town 2phase'), 'two-phase regions are valid and do not overlap');
-SELECT is((SELECT count(*) FROM ppc.map_face f WHERE f.map = 'town 2phase' AND f.origin = 'addressed' AND NOT EXISTS (
-             SELECT 1 FROM ppc.map_region r WHERE r.map = 'town 2phase' AND r.postcodes = f.postcodes AND ST_CoveredBy(f.geom, r.geom))),
+           FROM ppc.map_region WHERE map = 'town_2phase'), 'two-phase regions are valid and do not overlap');
+SELECT is((SELECT count(*) FROM ppc.map_face f WHERE f.map = 'town_2phase' AND f.origin = 'addressed' AND NOT EXISTS (
+             SELECT 1 FROM ppc.map_region r WHERE r.map = 'town_2phase' AND r.postcodes = f.postcodes AND ST_CoveredBy(f.geom, r.geom))),
           0::bigint, 'two-phase: every addressed parcel lies in a region of its own postcode(s)');
-SELECT cmp_ok((SELECT (stats->>'branches')::int FROM ppc.map WHERE name = 'town 2phase'), '<',
+SELECT cmp_ok((SELECT (stats->>'branches')::int FROM ppc.map WHERE name = 'town_2phase'), '<',
               (SELECT (stats->>'branches')::int FROM ppc.map WHERE name = 'town'), 'two-phase needs fewer branches');
 
 -- The rows of a map follow its ppc.map row (triggers, not foreign keys).
 CREATE TEMP TABLE n_2phase AS
-  SELECT (SELECT count(*) FROM ppc.map_face WHERE map = 'town 2phase') AS faces,
-         (SELECT count(*) FROM ppc.map_edge WHERE map = 'town 2phase') AS edges,
-         (SELECT count(*) FROM ppc.map_region WHERE map = 'town 2phase') AS regions;
-UPDATE ppc.map SET name = 'town renamed' WHERE name = 'town 2phase';
-SELECT is((SELECT (SELECT count(*) FROM ppc.map_face WHERE map = 'town renamed') = faces
-                  AND (SELECT count(*) FROM ppc.map_edge WHERE map = 'town renamed') = edges
-                  AND (SELECT count(*) FROM ppc.map_region WHERE map = 'town renamed') = regions FROM n_2phase),
+  SELECT (SELECT count(*) FROM ppc.map_face WHERE map = 'town_2phase') AS faces,
+         (SELECT count(*) FROM ppc.map_edge WHERE map = 'town_2phase') AS edges,
+         (SELECT count(*) FROM ppc.map_region WHERE map = 'town_2phase') AS regions;
+UPDATE ppc.map SET name = 'town_renamed' WHERE name = 'town_2phase';
+SELECT is((SELECT (SELECT count(*) FROM ppc.map_face WHERE map = 'town_renamed') = faces
+                  AND (SELECT count(*) FROM ppc.map_edge WHERE map = 'town_renamed') = edges
+                  AND (SELECT count(*) FROM ppc.map_region WHERE map = 'town_renamed') = regions FROM n_2phase),
           true, 'renaming a map renames its faces, edges and regions');
-SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town 2phase') + (SELECT count(*) FROM ppc.map_region WHERE map = 'town 2phase'),
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town_2phase') + (SELECT count(*) FROM ppc.map_region WHERE map = 'town_2phase'),
           0::bigint, 'no rows are left under the old name');
-DELETE FROM ppc.map WHERE name = 'town renamed';
-SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town renamed') + (SELECT count(*) FROM ppc.map_edge WHERE map = 'town renamed')
-          + (SELECT count(*) FROM ppc.map_region WHERE map = 'town renamed') + (SELECT count(*) FROM ppc.map_anomaly WHERE map = 'town renamed'),
+DELETE FROM ppc.map WHERE name = 'town_renamed';
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town_renamed') + (SELECT count(*) FROM ppc.map_edge WHERE map = 'town_renamed')
+          + (SELECT count(*) FROM ppc.map_region WHERE map = 'town_renamed') + (SELECT count(*) FROM ppc.map_anomaly WHERE map = 'town_renamed'),
           0::bigint, 'deleting the ppc.map row deletes the map''s rows');
-SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'town'), (SELECT count(*) FROM ppc.map_region WHERE map = 'town shuffled'),
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'town'), (SELECT count(*) FROM ppc.map_region WHERE map = 'town_shuffled'),
           'other maps keep their rows');
 SELECT ok(NOT EXISTS (SELECT 1 FROM pg_catalog.pg_constraint WHERE contype = 'f' AND conrelid = 'ppc.map_edge'::regclass),
           'no per-row foreign key checks on the map tables');

@@ -73,7 +73,7 @@ SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e', 'p', 'outer')$$,
 DROP TRIGGER read_pending ON ppc.map_face;
 SELECT throws_ok($$SELECT count(*) FROM _ppc_pending_edges()$$, '55000', NULL, 'stored: no rows pending');
 -- locate / geocode
-SELECT throws_ok($$SELECT ppc_locate('SRID=28992;POINT(5 5)'::geometry, 'no such map')$$, '42704', NULL, 'locate in a missing map');
+SELECT throws_ok($$SELECT ppc_locate('SRID=28992;POINT(5 5)'::geometry, 'no_such_map')$$, '42704', NULL, 'locate in a missing map');
 SELECT throws_ok($$SELECT ppc_locate('POINT(5 5)'::geometry, 'keep')$$, '22023', NULL, 'locate a point without SRID');
 SELECT is((ppc_locate('SRID=28992;POINT(500 500)'::geometry, 'keep')).postcode, NULL, 'a point outside the map gives NULL');
 SELECT is((ppc_locate(ST_Transform('SRID=28992;POINT(5 5)'::geometry, 4326), 'keep')).postcode, '1234AB',
@@ -88,13 +88,13 @@ GRANT USAGE ON SCHEMA t_bad TO regress_ppc_other;
 SET LOCAL ROLE regress_ppc_other;
 SELECT throws_ok($$SELECT * FROM ppc_faces('e', 'p')$$, '42501', NULL, 'a role without SELECT cannot read the input');
 SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'keep'), 1::bigint, 'every role can read stored maps');
-SELECT throws_ok($$SELECT * FROM ppc_build_map('e', 'p', 'keep')$$, '42501', NULL, 'nobody replaces another role''s map');
+SELECT throws_ok($$SELECT * FROM ppc_build_map('e', 'p', 'keep')$$, '42501', NULL, 'nobody replaces another role''s_map');
 RESET ROLE;
 GRANT SELECT ON t_bad.e, t_bad.p TO regress_ppc_other;
 SET LOCAL ROLE regress_ppc_other;
 SELECT is((SELECT count(*) FROM ppc_build_map('e', 'p', 'other''s')), 1::bigint, 'another role builds a map of its own');
 SELECT is((SELECT count(*) FROM ppc_voronoi_map('p', 'SRID=28992;POLYGON((0 0,20 0,20 10,0 10,0 0))'::geometry,
-                                                'other''s voronoi')), 1::bigint,
+                                                '"other''s voronoi"')), 1::bigint,
           'and a Voronoi map of its own');
 SELECT throws_ok($$SELECT ppc_drop_map('keep')$$, '42501', NULL, 'nor drops it');
 SELECT throws_ok($$DELETE FROM ppc.map WHERE name = 'keep'$$, '42501', NULL, 'nor deletes its row');
@@ -105,7 +105,7 @@ SELECT throws_ok($$INSERT INTO ppc.map_region(map, region_id, n_faces, n_address
                    VALUES ('keep', 99, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
                  'nor adds rows to it');
 SELECT throws_ok($$INSERT INTO ppc.map_region(map, region_id, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
-                   VALUES ('no such map', 1, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
+                   VALUES ('no_such_map', 1, 0, 0, 0, 0, 0, 0, 'SRID=28992;POINT(0 0)')$$, '42501', NULL,
                  'nor writes rows of a map that does not exist');
 SELECT throws_ok($$LOCK TABLE ppc.map IN ACCESS EXCLUSIVE MODE$$, '42501', NULL, 'nor locks the maps');
 SELECT throws_ok($$LOCK TABLE ppc.map_region IN SHARE MODE$$, '42501', NULL, 'not even in SHARE mode');

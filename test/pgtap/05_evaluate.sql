@@ -8,9 +8,9 @@ SET LOCAL client_min_messages = warning;
 SELECT plan(65);
 
 -- ---- ppc_validate on a good ppc map ----
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'ev town')$$, 'the ppc map of town is built');
-CREATE TEMP TABLE v_good AS SELECT * FROM ppc_validate('ev town');
-SELECT is((SELECT string_agg(kind, ' ' ORDER BY ord) FROM (SELECT kind, row_number() OVER () AS ord FROM ppc_validate('ev town')) x),
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'ev_town')$$, 'the ppc map of town is built');
+CREATE TEMP TABLE v_good AS SELECT * FROM ppc_validate('ev_town');
+SELECT is((SELECT string_agg(kind, ' ' ORDER BY ord) FROM (SELECT kind, row_number() OVER () AS ord FROM ppc_validate('ev_town')) x),
           'gap overlap invalid_region addressed_cut several_parts several_postcodes no_postcode outside_extent q_min q_p10 q_median q_mean q_max q_map',
           'ppc_validate reports every check, in a fixed order');
 SELECT is((SELECT n FROM v_good WHERE kind = 'gap'), 0::bigint, 'ppc map of town: no gaps');
@@ -18,47 +18,47 @@ SELECT is((SELECT n FROM v_good WHERE kind = 'overlap'), 0::bigint, 'ppc map of 
 SELECT is((SELECT n FROM v_good WHERE kind = 'invalid_region'), 0::bigint, 'ppc map of town: no invalid regions');
 SELECT is((SELECT n FROM v_good WHERE kind = 'addressed_cut'), 0::bigint, 'ppc map of town: no addressed parcel cut');
 SELECT is((SELECT n FROM v_good WHERE kind = 'several_postcodes'),
-          (SELECT count(*) FROM ppc.map_region WHERE map = 'ev town' AND cardinality(postcodes) > 1),
+          (SELECT count(*) FROM ppc.map_region WHERE map = 'ev_town' AND cardinality(postcodes) > 1),
           'regions with several postcodes are counted (the apartment blocks)');
 SELECT cmp_ok((SELECT n FROM v_good WHERE kind = 'several_postcodes'), '>', 0::bigint, 'the town has apartment blocks');
-SELECT ok((SELECT abs(value - (SELECT avg(q) FROM ppc.map_face WHERE map = 'ev town')) < 1e-12 FROM v_good WHERE kind = 'q_mean')
-          AND (SELECT abs(value - (SELECT q FROM ppc.map WHERE name = 'ev town')) < 1e-12 FROM v_good WHERE kind = 'q_map'),
+SELECT ok((SELECT abs(value - (SELECT avg(q) FROM ppc.map_face WHERE map = 'ev_town')) < 1e-12 FROM v_good WHERE kind = 'q_mean')
+          AND (SELECT abs(value - (SELECT q FROM ppc.map WHERE name = 'ev_town')) < 1e-12 FROM v_good WHERE kind = 'q_map'),
           'q_mean is the mean face q and equals the stored Q');
 SELECT ok((SELECT bool_and(a.value <= b.value) FROM v_good a JOIN v_good b
              ON (a.kind, b.kind) IN (('q_min', 'q_p10'), ('q_p10', 'q_median'), ('q_median', 'q_max'), ('q_min', 'q_mean'), ('q_mean', 'q_max'))),
           'min <= p10 <= median <= max and min <= mean <= max');
-SELECT is((SELECT count(*) FROM ppc_validate_findings('ev town') WHERE kind IN ('gap', 'overlap', 'invalid_region', 'addressed_cut')),
+SELECT is((SELECT count(*) FROM ppc_validate_findings('ev_town') WHERE kind IN ('gap', 'overlap', 'invalid_region', 'addressed_cut')),
           0::bigint, 'no findings for the planarity checks of a good map');
 
 -- ---- a deliberately broken copy ----
 INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q)
-  SELECT 'ev broken', owner, srid, edges_table, parcels_table, parameters, stats, q FROM ppc.map WHERE name = 'ev town';
-INSERT INTO ppc.map_face SELECT 'ev broken', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom
-  FROM ppc.map_face WHERE map = 'ev town';
-INSERT INTO ppc.map_region SELECT 'ev broken', region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom
-  FROM ppc.map_region WHERE map = 'ev town';
+  SELECT 'ev_broken', owner, srid, edges_table, parcels_table, parameters, stats, q FROM ppc.map WHERE name = 'ev_town';
+INSERT INTO ppc.map_face SELECT 'ev_broken', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom
+  FROM ppc.map_face WHERE map = 'ev_town';
+INSERT INTO ppc.map_region SELECT 'ev_broken', region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom
+  FROM ppc.map_region WHERE map = 'ev_town';
 -- overlap: region 1 also takes a circle of 0.3 m inside region 2
 CREATE TEMP TABLE b_overlap AS
-  SELECT ST_Buffer(ST_PointOnSurface(geom), 0.3) AS circle FROM ppc.map_region WHERE map = 'ev broken' AND region_id = 2;
+  SELECT ST_Buffer(ST_PointOnSurface(geom), 0.3) AS circle FROM ppc.map_region WHERE map = 'ev_broken' AND region_id = 2;
 -- gap: a hole of 0.3 m inside the largest infrastructure part of region 3
 CREATE TEMP TABLE b_gap AS
   SELECT ST_Buffer(ST_PointOnSurface(geom), 0.3) AS hole, geom AS face FROM ppc.map_face
-  WHERE map = 'ev broken' AND region_id = 3 AND origin = 'infrastructure' ORDER BY area DESC, face_id LIMIT 1;
+  WHERE map = 'ev_broken' AND region_id = 3 AND origin = 'infrastructure' ORDER BY area DESC, face_id LIMIT 1;
 -- addressed parcel cut: the first addressed face of region 4 gets another postcode
 CREATE TEMP TABLE b_cut AS
-  SELECT face_id, area FROM ppc.map_face WHERE map = 'ev broken' AND region_id = 4 AND origin = 'addressed' ORDER BY face_id LIMIT 1;
+  SELECT face_id, area FROM ppc.map_face WHERE map = 'ev_broken' AND region_id = 4 AND origin = 'addressed' ORDER BY face_id LIMIT 1;
 SELECT ok((SELECT ST_Within(o.circle, r2.geom) AND NOT ST_Intersects(o.circle, r1.geom)
            FROM b_overlap o, ppc.map_region r1, ppc.map_region r2
-           WHERE r1.map = 'ev broken' AND r1.region_id = 1 AND r2.map = 'ev broken' AND r2.region_id = 2)
+           WHERE r1.map = 'ev_broken' AND r1.region_id = 1 AND r2.map = 'ev_broken' AND r2.region_id = 2)
           AND (SELECT ST_Within(hole, face) FROM b_gap) AND (SELECT count(*) = 1 FROM b_cut),
           'precondition: the circles lie inside their regions');
-UPDATE ppc.map_region SET geom = ST_Multi(ST_Union(geom, (SELECT circle FROM b_overlap))) WHERE map = 'ev broken' AND region_id = 1;
-UPDATE ppc.map_region SET geom = ST_Multi(ST_Difference(geom, (SELECT hole FROM b_gap))) WHERE map = 'ev broken' AND region_id = 3;
-UPDATE ppc.map_face SET postcodes = '{9999ZZ}' WHERE map = 'ev broken' AND face_id = (SELECT face_id FROM b_cut);
+UPDATE ppc.map_region SET geom = ST_Multi(ST_Union(geom, (SELECT circle FROM b_overlap))) WHERE map = 'ev_broken' AND region_id = 1;
+UPDATE ppc.map_region SET geom = ST_Multi(ST_Difference(geom, (SELECT hole FROM b_gap))) WHERE map = 'ev_broken' AND region_id = 3;
+UPDATE ppc.map_face SET postcodes = '{9999ZZ}' WHERE map = 'ev_broken' AND face_id = (SELECT face_id FROM b_cut);
 -- invalid: region 5 holds its polygon twice
-UPDATE ppc.map_region SET geom = ST_Collect(ST_GeometryN(geom, 1), ST_GeometryN(geom, 1)) WHERE map = 'ev broken' AND region_id = 5;
-CREATE TEMP TABLE v_bad AS SELECT * FROM ppc_validate('ev broken');
-CREATE TEMP TABLE f_bad AS SELECT * FROM ppc_validate_findings('ev broken');
+UPDATE ppc.map_region SET geom = ST_Collect(ST_GeometryN(geom, 1), ST_GeometryN(geom, 1)) WHERE map = 'ev_broken' AND region_id = 5;
+CREATE TEMP TABLE v_bad AS SELECT * FROM ppc_validate('ev_broken');
+CREATE TEMP TABLE f_bad AS SELECT * FROM ppc_validate_findings('ev_broken');
 SELECT is((SELECT n FROM v_bad WHERE kind = 'overlap'), 1::bigint, 'broken map: the overlap is reported');
 SELECT ok((SELECT abs(area - (SELECT ST_Area(circle) FROM b_overlap)) < 1e-6 FROM v_bad WHERE kind = 'overlap'),
           'broken map: with the area of the circle');
@@ -83,47 +83,47 @@ CREATE TEMP TABLE sq_e(geom geometry);
 INSERT INTO sq_e VALUES ('SRID=28992;LINESTRING(0 0,10 0,20 0,20 10,10 10,0 10,0 0)'), ('SRID=28992;LINESTRING(10 0,10 10)');
 CREATE TEMP TABLE sq_p(parcel_id text, geom geometry, culture_code text, postcode text);
 INSERT INTO sq_p VALUES ('A', 'SRID=28992;POINT(5 5)', '11', '1111AA'), ('B', 'SRID=28992;POINT(15 5)', '11', '1111AB');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('sq_e', 'sq_p', 'ev squares')$$, 'two square regions');
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('sq_e', 'sq_p', 'ev_squares')$$, 'two square regions');
 CREATE TEMP TABLE sq_b(id integer PRIMARY KEY, geom geometry);
 INSERT INTO sq_b VALUES
   (1, 'SRID=28992;POLYGON((8 4,12 4,12 6,8 6,8 4))'),          -- straddles x = 10
   (2, 'SRID=28992;POLYGON((7 4,10 4,10 6,7 6,7 4))'),          -- touches the boundary
   (3, 'SRID=28992;POLYGON((2 2,4 2,4 4,2 4,2 2))'),            -- inside A
   (4, 'SRID=28992;POLYGON((7 7,10.03 7,10.03 8,7 8,7 7))');    -- 3 cm into B
-SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev squares', 'sq_b')), 1::bigint,
+SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev_squares', 'sq_b')), 1::bigint,
           'one building cut: not the one touching the boundary, nor the one 3 cm over it (tolerance 5 cm)');
-SELECT is((SELECT (n_buildings, n_cut, share)::text FROM ppc_buildings_cut('ev squares', 'sq_b')), '(4,1,0.25)',
+SELECT is((SELECT (n_buildings, n_cut, share)::text FROM ppc_buildings_cut('ev_squares', 'sq_b')), '(4,1,0.25)',
           'summary row: buildings, cut, share');
-SELECT is((SELECT array_agg(building_id || ':' || array_to_string(postcodes, '+') ORDER BY building_id) FROM ppc_buildings_cut_list('ev squares', 'sq_b')),
+SELECT is((SELECT array_agg(building_id || ':' || array_to_string(postcodes, '+') ORDER BY building_id) FROM ppc_buildings_cut_list('ev_squares', 'sq_b')),
           ARRAY['1:1111AA+1111AB'], 'the list names the cut building and its postcodes');
-SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev squares', 'sq_b', tolerance => 0)), 2::bigint,
+SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev_squares', 'sq_b', tolerance => 0)), 2::bigint,
           'tolerance 0: the 3 cm overhang counts, the touching building still does not');
-SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev squares', 'sq_b', tolerance => 0.02)), 2::bigint,
+SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev_squares', 'sq_b', tolerance => 0.02)), 2::bigint,
           'tolerance 2 cm: the 3 cm overhang counts');
 CREATE TEMP TABLE sq_b4326 AS SELECT id AS bid, ST_Transform(geom, 4326) AS footprint FROM sq_b;
-SELECT is((SELECT array_agg(building_id ORDER BY building_id) FROM ppc_buildings_cut_list('ev squares', 'sq_b4326', 0.05, 'footprint', 'bid')),
+SELECT is((SELECT array_agg(building_id ORDER BY building_id) FROM ppc_buildings_cut_list('ev_squares', 'sq_b4326', 0.05, 'footprint', 'bid')),
           ARRAY['1'], 'footprints in another SRID are transformed; other column names');
 
 -- ---- the Voronoi baseline ----
-SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('town_parcels', (SELECT ST_Union(geom) FROM ppc.map_region WHERE map = 'ev town'), 'ev voronoi')$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('town_parcels', (SELECT ST_Union(geom) FROM ppc.map_region WHERE map = 'ev_town'), 'ev_voronoi')$$,
                 'the Voronoi map of town is built');
-CREATE TEMP TABLE v_vor AS SELECT * FROM ppc_validate('ev voronoi');
+CREATE TEMP TABLE v_vor AS SELECT * FROM ppc_validate('ev_voronoi');
 SELECT is((SELECT array_agg(n ORDER BY kind) FROM v_vor WHERE kind IN ('gap', 'overlap', 'invalid_region')), ARRAY[0, 0, 0]::bigint[],
           'the Voronoi map is a planar partition: no gaps, overlaps or invalid regions');
-SELECT ok((SELECT abs(sum(area) - (SELECT sum(area) FROM ppc.map_region WHERE map = 'ev town')) < 1e-6 * sum(area)
-           FROM ppc.map_region WHERE map = 'ev voronoi'), 'it covers the same area as the ppc map (its clip)');
-SELECT is((SELECT (parameters->>'method') || ' ' || (stats->>'sites') || ' ' || q FROM ppc.map WHERE name = 'ev voronoi'),
+SELECT ok((SELECT abs(sum(area) - (SELECT sum(area) FROM ppc.map_region WHERE map = 'ev_town')) < 1e-6 * sum(area)
+           FROM ppc.map_region WHERE map = 'ev_voronoi'), 'it covers the same area as the ppc map (its clip)');
+SELECT is((SELECT (parameters->>'method') || ' ' || (stats->>'sites') || ' ' || q FROM ppc.map WHERE name = 'ev_voronoi'),
           'voronoi ' || (SELECT count(*) FROM town_parcels WHERE postcode IS NOT NULL) || ' 1',
           'stored in ppc.map: method voronoi, one site per address point, Q 1');
-SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'ev voronoi' AND (origin <> 'addressed' OR iteration <> 0)), 0::bigint,
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'ev_voronoi' AND (origin <> 'addressed' OR iteration <> 0)), 0::bigint,
           'every Voronoi cell is an addressed face of iteration 0');
 SELECT is((SELECT count(*) FROM town_parcels p WHERE p.postcode IS NOT NULL
-             AND (ppc_locate(p.geom, 'ev voronoi')).postcodes IS DISTINCT FROM (SELECT array_agg(DISTINCT x ORDER BY x) FROM unnest(p.postcode) x)),
+             AND (ppc_locate(p.geom, 'ev_voronoi')).postcodes IS DISTINCT FROM (SELECT array_agg(DISTINCT x ORDER BY x) FROM unnest(p.postcode) x)),
           0::bigint, 'ppc_locate on the Voronoi map returns the postcode(s) at every address point');
 SELECT is((SELECT count(*) FROM ppc.map_edge e
            LEFT JOIN ppc.map_face l ON l.map = e.map AND l.face_id = e.left_face
            LEFT JOIN ppc.map_face r ON r.map = e.map AND r.face_id = e.right_face
-           WHERE e.map = 'ev voronoi' AND (e.left_face = e.right_face OR (l.face_id IS NULL AND e.left_face <> 0)
+           WHERE e.map = 'ev_voronoi' AND (e.left_face = e.right_face OR (l.face_id IS NULL AND e.left_face <> 0)
              OR (r.face_id IS NULL AND e.right_face <> 0) OR NOT ST_DWithin(coalesce(l.geom, r.geom), e.geom, 1e-6)
              OR NOT ST_DWithin(coalesce(r.geom, l.geom), e.geom, 1e-6))), 0::bigint,
           'the Voronoi map''s edges run along the faces they separate');
@@ -132,50 +132,50 @@ CREATE TEMP TABLE dup_p(pid text, pt geometry, codes text[]);
 INSERT INTO dup_p VALUES ('a', 'SRID=28992;POINT(0 0)', '{1111AA}'), ('b', 'SRID=28992;POINT(0 0)', '{1111AB}'),
   ('c', 'SRID=28992;POINT(10 0)', '{1111AC}'), ('d', 'SRID=28992;POINT(20 0)', '{1111AC}'),
   ('e', 'SRID=28992;POINT(10 10)', '{" 1111AD ", ""}'), ('f', 'SRID=28992;POINT(5 5)', NULL);
-SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('dup_p', 'SRID=28992;POLYGON((-5 -5,25 -5,25 15,-5 15,-5 -5))', 'ev dup',
+SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('dup_p', 'SRID=28992;POLYGON((-5 -5,25 -5,25 15,-5 15,-5 -5))', 'ev_dup',
                                                         parcel_id_column => 'pid', location_column => 'pt', postcode_column => 'codes')$$,
                 'duplicate points do not break the Voronoi diagram');
-SELECT is((SELECT array_agg(postcode ORDER BY region_id) FROM ppc.map_region WHERE map = 'ev dup'),
+SELECT is((SELECT array_agg(postcode ORDER BY region_id) FROM ppc.map_region WHERE map = 'ev_dup'),
           ARRAY['1111AA,1111AB', '1111AC', '1111AD'], 'the shared point carries both postcodes; postcodes are trimmed');
-SELECT is((SELECT n_faces || ' ' || n_parts FROM ppc.map_region WHERE map = 'ev dup' AND postcode = '1111AC'), '2 1',
+SELECT is((SELECT n_faces || ' ' || n_parts FROM ppc.map_region WHERE map = 'ev_dup' AND postcode = '1111AC'), '2 1',
           'two cells merged into one region');
-SELECT is((SELECT array_agg(parcel_id ORDER BY parcel_id) FROM ppc.map_anomaly WHERE map = 'ev dup' AND kind = 'several_parcels_at_point'),
+SELECT is((SELECT array_agg(parcel_id ORDER BY parcel_id) FROM ppc.map_anomaly WHERE map = 'ev_dup' AND kind = 'several_parcels_at_point'),
           ARRAY['a', 'b'], 'the parcels sharing a point are reported');
 
 -- ---- acceptance: ppc against Voronoi on the generated town ----
 CREATE TEMP TABLE agree AS
   SELECT m.map, sum(ST_Area(ST_Intersection(t.geom, r.geom))) / (SELECT sum(ST_Area(geom)) FROM town_truth) AS share
-  FROM (VALUES ('ev town'), ('ev voronoi')) m(map)
+  FROM (VALUES ('ev_town'), ('ev_voronoi')) m(map)
   JOIN town_truth t ON true
   JOIN ppc.map_region r ON r.map = m.map AND r.postcodes = ARRAY[t.postcode] AND r.geom && t.geom
   GROUP BY m.map;
-SELECT cmp_ok((SELECT share FROM agree WHERE map = 'ev town'), '>', (SELECT share FROM agree WHERE map = 'ev voronoi'),
+SELECT cmp_ok((SELECT share FROM agree WHERE map = 'ev_town'), '>', (SELECT share FROM agree WHERE map = 'ev_voronoi'),
               'acceptance: ppc agrees with the ground truth on more area than the Voronoi map');
-SELECT cmp_ok((SELECT n_cut FROM ppc_buildings_cut('ev town', 'town_buildings')), '<',
-              (SELECT n_cut FROM ppc_buildings_cut('ev voronoi', 'town_buildings')),
+SELECT cmp_ok((SELECT n_cut FROM ppc_buildings_cut('ev_town', 'town_buildings')), '<',
+              (SELECT n_cut FROM ppc_buildings_cut('ev_voronoi', 'town_buildings')),
               'acceptance: ppc cuts fewer buildings than the Voronoi map');
-SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev town', 'town_buildings')), 0::bigint, 'ppc cuts no building of the town');
+SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev_town', 'town_buildings')), 0::bigint, 'ppc cuts no building of the town');
 
 -- ---- bad input ----
 SELECT throws_ok($$SELECT * FROM ppc_validate(NULL)$$, '22004', NULL, 'validate: NULL map');
-SELECT throws_ok($$SELECT * FROM ppc_validate('no such map')$$, '42704', 'ppc: there is no map "no such map"', 'validate: unknown map');
+SELECT throws_ok($$SELECT * FROM ppc_validate('no_such_map')$$, '42704', 'ppc: there is no map "no_such_map"', 'validate: unknown map');
 SELECT throws_ok($$SELECT * FROM ppc_validate_findings('it''s; DROP TABLE ppc.map; --')$$, '42704', NULL,
                  'findings: a map name with quotes and semicolons is just an unknown name');
 SELECT throws_ok($$SELECT * FROM ppc_buildings_cut(NULL, 'sq_b')$$, '22004', NULL, 'buildings_cut: NULL map');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', NULL)$$, '22004', NULL, 'buildings_cut: NULL table');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('no such map', 'sq_b')$$, '42704', NULL, 'buildings_cut: unknown map');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', 'no_such_table')$$, '42P01', NULL, 'buildings_cut: missing table');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', 'sq_b', geom_column => 'nope')$$, '42703', NULL, 'buildings_cut: missing column');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut_list('ev squares', 'sq_b', geom_column => 'id')$$, '42804', NULL,
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', NULL)$$, '22004', NULL, 'buildings_cut: NULL table');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('no_such_map', 'sq_b')$$, '42704', NULL, 'buildings_cut: unknown map');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', 'no_such_table')$$, '42P01', NULL, 'buildings_cut: missing table');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', 'sq_b', geom_column => 'nope')$$, '42703', NULL, 'buildings_cut: missing column');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut_list('ev_squares', 'sq_b', geom_column => 'id')$$, '42804', NULL,
                  'buildings_cut: the geometry column is an integer');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', 'sq_b', tolerance => -1)$$, '22023', NULL, 'buildings_cut: negative tolerance');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', 'sq_b', tolerance => 'NaN')$$, '22023', NULL, 'buildings_cut: NaN tolerance');
-SELECT throws_ok($$SELECT * FROM ppc_validate('ev squares', min_area => -1)$$, '22023', NULL, 'validate: negative min_area');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', 'sq_b', tolerance => -1)$$, '22023', NULL, 'buildings_cut: negative tolerance');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', 'sq_b', tolerance => 'NaN')$$, '22023', NULL, 'buildings_cut: NaN tolerance');
+SELECT throws_ok($$SELECT * FROM ppc_validate('ev_squares', min_area => -1)$$, '22023', NULL, 'validate: negative min_area');
 CREATE TEMP TABLE sq_bad(id integer, geom geometry);
 INSERT INTO sq_bad VALUES (1, 'POLYGON((8 4,12 4,12 6,8 6,8 4))');
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', 'sq_bad')$$, '22023', NULL, 'buildings_cut: footprints without SRID');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', 'sq_bad')$$, '22023', NULL, 'buildings_cut: footprints without SRID');
 UPDATE sq_bad SET geom = 'SRID=28992;LINESTRING(8 4,12 4)';
-SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev squares', 'sq_bad')$$, '22023', NULL, 'buildings_cut: a line is not a footprint');
+SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', 'sq_bad')$$, '22023', NULL, 'buildings_cut: a line is not a footprint');
 SELECT throws_ok($$SELECT * FROM ppc_voronoi_map(NULL, NULL, 'x')$$, '22004', NULL, 'voronoi: NULL parcels');
 SELECT throws_ok($$SELECT * FROM ppc_voronoi_map('dup_p', NULL, NULL, 'pid', 'pt', 'codes')$$, '22023', NULL, 'voronoi: NULL map name');
 SELECT throws_ok($$SELECT * FROM ppc_voronoi_map('dup_p', NULL, 'x', 'pid', 'pt', 'pt')$$, '42804', NULL, 'voronoi: postcode column not text');

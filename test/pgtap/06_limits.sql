@@ -12,20 +12,20 @@ LOAD 'ppc';
 SELECT is(current_setting('ppc.max_memory'), '4GB', 'the default ceiling is 4 GB');
 
 -- a map to keep
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'lim keep')$$, 'a map is built');
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'lim_keep')$$, 'a map is built');
 CREATE TEMP TABLE lim_before AS
-  SELECT region_id, postcode, md5(ST_AsEWKB(geom)) AS h FROM ppc.map_region WHERE map = 'lim keep';
+  SELECT region_id, postcode, md5(ST_AsEWKB(geom)) AS h FROM ppc.map_region WHERE map = 'lim_keep';
 
 SET LOCAL ppc.max_memory = '1MB';
-SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim new')$$, '53200', NULL,
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim_new')$$, '53200', NULL,
                  'build_map past the ceiling: ERROR 53200');
-SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'lim new'), 0::bigint, 'no ppc.map row of the failed build');
-SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'lim new'), 0::bigint, 'no faces of the failed build');
-SELECT is((SELECT count(*) FROM ppc.map_edge WHERE map = 'lim new'), 0::bigint, 'no edges of the failed build');
-SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'lim new'), 0::bigint, 'no regions of the failed build');
-SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim keep')$$, '53200', NULL,
+SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'lim_new'), 0::bigint, 'no ppc.map row of the failed build');
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'lim_new'), 0::bigint, 'no faces of the failed build');
+SELECT is((SELECT count(*) FROM ppc.map_edge WHERE map = 'lim_new'), 0::bigint, 'no edges of the failed build');
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'lim_new'), 0::bigint, 'no regions of the failed build');
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim_keep')$$, '53200', NULL,
                  'rebuilding an existing map past the ceiling: ERROR 53200');
-SELECT set_eq($$SELECT region_id, postcode, md5(ST_AsEWKB(geom)) FROM ppc.map_region WHERE map = 'lim keep'$$,
+SELECT set_eq($$SELECT region_id, postcode, md5(ST_AsEWKB(geom)) FROM ppc.map_region WHERE map = 'lim_keep'$$,
               $$SELECT * FROM lim_before$$, 'the old map is unchanged');
 -- The ceiling counts growth of the backend's resident memory: memory the
 -- failed builds above freed is reused without growth, so M1 and M2 alone
@@ -45,10 +45,10 @@ SELECT throws_ok($$SET LOCAL ppc.max_memory = -1$$, '22023', NULL, 'a negative c
 
 -- 0 switches the ceiling off; the backend works on
 SET LOCAL ppc.max_memory = 0;
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim new')$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim_new')$$,
                 'without a ceiling the same build succeeds');
-SELECT cmp_ok((SELECT count(*) FROM ppc.map_region WHERE map = 'lim new'), '>', 100::bigint, 'and stores its regions');
-SELECT ok((SELECT (stats->>'max_poll_gap_M1_load')::float8 >= 0 FROM ppc.map WHERE name = 'lim new'),
+SELECT cmp_ok((SELECT count(*) FROM ppc.map_region WHERE map = 'lim_new'), '>', 100::bigint, 'and stores its regions');
+SELECT ok((SELECT (stats->>'max_poll_gap_M1_load')::float8 >= 0 FROM ppc.map WHERE name = 'lim_new'),
           'the longest stretch between interrupt checks is recorded per phase');
 RESET ppc.max_memory;
 SELECT is(current_setting('ppc.max_memory'), '4GB', 'RESET restores the default');

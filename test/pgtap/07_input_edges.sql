@@ -65,9 +65,9 @@ CREATE TABLE p_big AS
          ST_SetSRID(ST_MakePoint(0.5 + i % 999, 0.5 + (i / 999) % 999), 28992) AS geom,
          '11'::text AS culture_code, '1234AB'::text AS postcode
   FROM generate_series(1, 1000000) i;
-SELECT results_eq($$SELECT postcode, n_faces, n_addressed FROM ppc_build_map('e_big', 'p_big', 'more million')$$,
+SELECT results_eq($$SELECT postcode, n_faces, n_addressed FROM ppc_build_map('e_big', 'p_big', 'more_million')$$,
                   $$VALUES ('1234AB'::text, 1, 1)$$, 'a million parcels in one face: one region');
-SELECT is((SELECT count(*) FROM ppc.map_anomaly WHERE map = 'more million' AND kind = 'several_parcels_in_face'),
+SELECT is((SELECT count(*) FROM ppc.map_anomaly WHERE map = 'more_million' AND kind = 'several_parcels_in_face'),
           999999::bigint, 'every parcel beyond the first is reported');
 
 SELECT * FROM finish();

@@ -12,9 +12,9 @@ CREATE TEMP TABLE multi AS
   FROM town_parcels WHERE cardinality(postcode) > 1;
 SELECT cmp_ok((SELECT count(*) FROM multi), '>', 0::bigint, 'the town has parcels with several postcodes');
 
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'split default')$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'split_default')$$,
                 'the default build runs');
-SELECT cmp_ok((SELECT count(*) FROM ppc.map_region WHERE map = 'split default' AND cardinality(postcodes) > 1), '>',
+SELECT cmp_ok((SELECT count(*) FROM ppc.map_region WHERE map = 'split_default' AND cardinality(postcodes) > 1), '>',
               0::bigint, 'by default, regions with several postcodes (the paper''s choice)');
 
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'split', split_multi => true)$$,
@@ -58,14 +58,14 @@ SELECT is((SELECT count(*) FROM multi m WHERE NOT (SELECT ARRAY[ppc_postcode(m.g
 -- shuffled input rows: the same split map
 CREATE TEMP TABLE e2 AS SELECT * FROM town_edges ORDER BY md5(edge_id::text);
 CREATE TEMP TABLE p2 AS SELECT * FROM town_parcels ORDER BY md5(parcel_id);
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e2', 'p2', 'split shuffled', split_multi => true)$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('e2', 'p2', 'split_shuffled', split_multi => true)$$,
                 'the shuffled build runs');
-SELECT is((SELECT md5(string_agg(postcode || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = 'split shuffled'),
+SELECT is((SELECT md5(string_agg(postcode || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = 'split_shuffled'),
           (SELECT md5(string_agg(postcode || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = 'split'),
           'shuffled input rows give byte-identical regions');
 
 -- bad input
-SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'split null', split_multi => NULL)$$,
+SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'split_null', split_multi => NULL)$$,
                  '22004', 'ppc: split_multi must not be NULL', 'split_multi NULL is refused');
 
 SELECT * FROM finish();

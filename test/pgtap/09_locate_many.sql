@@ -40,8 +40,8 @@ SELECT results_eq(
 SELECT is((SELECT count(*) FROM ppc_locate_many('{}'::geometry[], 'lm')), 0::bigint, 'no points, no rows');
 
 -- bad input: clear errors
-SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'no such map')$$,
-                 '42704', 'ppc: there is no map "no such map"', 'an unknown map is an error');
+SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'no_such_map')$$,
+                 '42704', 'ppc: there is no map "no_such_map"', 'an unknown map is an error');
 SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry,
                    'SRID=28992;POLYGON((0 0,1 0,1 1,0 0))'], 'lm')$$,
                  '22023', 'ppc: element 2 of points is a ST_Polygon, not a point', 'a non-point element is an error');

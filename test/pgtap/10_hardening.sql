@@ -116,7 +116,7 @@ RESET ROLE;
 -- ---- another role cannot touch alice's map ----
 SET LOCAL ROLE regress_ppc_bob;
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'alice')$$, '42501',
-                 'ppc: map "alice" belongs to role regress_ppc_alice', 'bob cannot replace alice''s map');
+                 'ppc: map "alice" belongs to role regress_ppc_alice', 'bob cannot replace alice''s_map');
 SELECT throws_ok($$SELECT ppc_drop_map('alice')$$, '42501', NULL, 'nor drop it');
 SELECT throws_ok($$SELECT * FROM _ppc_store_map('alice', 28992, '', '', '{}', '{}', 1, NULL, NULL, NULL, NULL)$$,
                  '42501', NULL, 'nor overwrite it through the internal store');
@@ -159,7 +159,7 @@ SELECT throws_ok(format($$SELECT * FROM _ppc_store_map(%L, 28992, '', '', '{}', 
 SELECT throws_ok(format($$SELECT count(*) FROM ppc_voronoi_map('public.small_parcels', NULL, %L)$$, repeat('m', 300)),
                  '42622', NULL, 'and for a Voronoi map');
 SELECT is(ppc_drop_map(repeat('m', 300), if_exists => true), false, 'no map has such a name to drop');
-SELECT throws_ok($$SELECT ppc_drop_map('no such map')$$, '42704', 'ppc: there is no map "no such map"',
+SELECT throws_ok($$SELECT ppc_drop_map('no_such_map')$$, '42704', 'ppc: there is no map "no_such_map"',
                  'dropping a map that does not exist: an error, as for DROP TABLE');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'x', snap => 1e-300)$$,
                  '22023', NULL, 'snap 1e-300');

@@ -73,14 +73,14 @@ SELECT pg_catalog.count(*) FROM public.ppc_buildings_cut('victim', 'public.small
 SELECT pg_catalog.count(*) FROM public.ppc_faces('public.small_edges', 'public.small_parcels');
 SELECT pg_catalog.count(*) FROM public.ppc_load_anomalies('public.small_edges', 'public.small_parcels');
 SELECT pg_catalog.count(*) FROM public.ppc_skeletonize('public.small_edges', 'public.small_parcels');
-SELECT pg_catalog.count(*) FROM public.ppc_voronoi_map('public.small_parcels', NULL, 'victim voronoi');
+SELECT pg_catalog.count(*) FROM public.ppc_voronoi_map('public.small_parcels', NULL, 'victim_voronoi');
 SET LOCAL search_path = pg_catalog;
 RESET ROLE;
 SELECT pg_catalog.set_config('ppc_test.result', pg_catalog.current_setting('ppc_test.hostile'), false);
 SET LOCAL search_path = public, pg_catalog;
 SELECT is(current_setting('ppc_test.result'), '',
           'no hostile object ran inside ppc''s functions called by an ordinary role');
-SELECT is((SELECT pg_catalog.count(*) FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) ANY (ARRAY['victim', 'victim voronoi'])),
+SELECT is((SELECT pg_catalog.count(*) FROM ppc.map m WHERE m.name OPERATOR(pg_catalog.=) ANY (ARRAY['victim', 'victim_voronoi'])),
           2::bigint, 'and they did their work');
 SET LOCAL search_path = pg_catalog;
 SELECT pg_catalog.set_config('ppc_test.hostile', '', false);
@@ -89,7 +89,7 @@ SELECT pg_catalog.set_config('ppc_test.hostile', '', false);
 SET LOCAL search_path = public, pg_catalog;
 SELECT public.ppc_postcode(public.st_pointonsurface(g.geom), 'victim') FROM ppc.map_region g WHERE g.map OPERATOR(pg_catalog.=) 'victim';
 SELECT pg_catalog.count(*) FROM public.ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'victim');
-SELECT public.ppc_drop_map('victim voronoi');
+SELECT public.ppc_drop_map('victim_voronoi');
 SET LOCAL search_path = pg_catalog;
 SELECT pg_catalog.set_config('ppc_test.result', pg_catalog.current_setting('ppc_test.hostile'), false);
 SET LOCAL search_path = public, pg_catalog;

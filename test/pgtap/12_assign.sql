@@ -4,21 +4,21 @@ SELECT plan(6);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'assign town')$$, 'the town''s map');
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'assign_town')$$, 'the town''s_map');
 SELECT set_eq(
   $$SELECT face_id, source_face_id, parcel_id, origin, postcodes, iteration, q, area, ST_AsEWKB(geom)
     FROM ppc_assign('town_edges', 'town_parcels')$$,
   $$SELECT face_id, source_face_id, parcel_id, origin, postcodes, iteration, q, area, ST_AsEWKB(geom)
-    FROM ppc.map_face WHERE map = 'assign town'$$,
+    FROM ppc.map_face WHERE map = 'assign_town'$$,
   'ppc_assign returns the faces ppc_build_map stores, bit for bit');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'assign small', two_phase => true,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'assign_small', two_phase => true,
                                                       split_multi => true, steiner_spacing => 10)$$,
                 'a map with two_phase, split_multi and other Steiner points');
 SELECT set_eq(
   $$SELECT face_id, source_face_id, parcel_id, origin, postcodes, iteration, q, area, ST_AsEWKB(geom)
     FROM ppc_assign('small_edges', 'small_parcels', two_phase => true, split_multi => true, steiner_spacing => 10)$$,
   $$SELECT face_id, source_face_id, parcel_id, origin, postcodes, iteration, q, area, ST_AsEWKB(geom)
-    FROM ppc.map_face WHERE map = 'assign small'$$,
+    FROM ppc.map_face WHERE map = 'assign_small'$$,
   'and with the same options ppc_assign gives the same faces');
 SELECT is((SELECT count(*) FILTER (WHERE origin = 'infrastructure')
            FROM ppc_assign('small_edges', 'small_parcels', skeletonize => false)),

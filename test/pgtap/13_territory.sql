@@ -68,10 +68,10 @@ SELECT ok((SELECT sum(ST_Area(ST_Intersection(r.geom, v.geom))) FROM ppc.map_reg
           'the south bank''s postcodes get about half of the river');
 SELECT ok((SELECT stats->>'faces_without_parcel_split' FROM ppc.map WHERE name = 'terr')::int >= 2,
           'the river and the land outside the cadastre were split like infrastructure');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr whole', gap_area => 0,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr_whole', gap_area => 0,
                                                       extent => (SELECT geom FROM m_extent))$$, 'gap_area => 0');
 SELECT is((SELECT count(DISTINCT r.postcode) FROM ppc.map_region r, m_river v
-           WHERE r.map = 'terr whole' AND ST_Area(ST_Intersection(r.geom, v.geom)) > 1), 1::bigint,
+           WHERE r.map = 'terr_whole' AND ST_Area(ST_Intersection(r.geom, v.geom)) > 1), 1::bigint,
           'gap_area => 0: the river goes whole to one neighbour');
 
 -- ---- clipping by the extent
@@ -85,32 +85,32 @@ SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'terr' AND postcode =
           'a stray location point in a road does not address the road');
 SELECT is((SELECT face_id IS NOT NULL FROM ppc.map_anomaly WHERE map = 'terr' AND kind = 'point_in_infrastructure'
            AND parcel_id = 'sliver'), true, 'it is reported');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr keep', stray_points => 'keep',
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr_keep', stray_points => 'keep',
                                                       extent => (SELECT geom FROM m_extent))$$, 'stray_points => keep');
-SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'terr keep' AND postcode LIKE '%1000ZZ%'), 1::bigint,
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'terr_keep' AND postcode LIKE '%1000ZZ%'), 1::bigint,
           'stray_points => keep: the point counts for the road face');
 
 -- ---- without an extent: the union of the faces, and the island
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'no extent')$$, 'the map without extent');
-SELECT ok((SELECT area FROM ppc_validate('no extent', extent => (SELECT geom FROM m_extent)) WHERE kind = 'gap') > 40000,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'no_extent')$$, 'the map without extent');
+SELECT ok((SELECT area FROM ppc_validate('no_extent', extent => (SELECT geom FROM m_extent)) WHERE kind = 'gap') > 40000,
           'checked against the extent, the map without it leaves the margin uncovered');
-SELECT is((SELECT count(*) FROM ppc.map_face f WHERE f.map = 'no extent' AND f.parcel_id IN ('isl1', 'isl2')
+SELECT is((SELECT count(*) FROM ppc.map_face f WHERE f.map = 'no_extent' AND f.parcel_id IN ('isl1', 'isl2')
            AND f.postcodes IS NOT NULL), 2::bigint, 'the unreachable island gets a postcode');
-SELECT is((SELECT count(*) FROM ppc.map_anomaly WHERE map = 'no extent' AND kind = 'face_unreachable'), 1::bigint,
+SELECT is((SELECT count(*) FROM ppc.map_anomaly WHERE map = 'no_extent' AND kind = 'face_unreachable'), 1::bigint,
           'one unreachable group, reported');
-SELECT ok((SELECT min(f.iteration) FROM ppc.map_face f WHERE f.map = 'no extent' AND f.parcel_id IN ('isl1', 'isl2')) >
-          (SELECT max(f.iteration) FROM ppc.map_face f WHERE f.map = 'no extent' AND f.parcel_id NOT IN ('isl1', 'isl2')),
+SELECT ok((SELECT min(f.iteration) FROM ppc.map_face f WHERE f.map = 'no_extent' AND f.parcel_id IN ('isl1', 'isl2')) >
+          (SELECT max(f.iteration) FROM ppc.map_face f WHERE f.map = 'no_extent' AND f.parcel_id NOT IN ('isl1', 'isl2')),
           'its rounds come after every other face''s (a lower q)');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'no extent null', unreachable => 'null')$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'no_extent_null', unreachable => 'null')$$,
                 'unreachable => null');
-SELECT is((SELECT n FROM ppc_validate('no extent null') WHERE kind = 'no_postcode'), 2::bigint,
+SELECT is((SELECT n FROM ppc_validate('no_extent_null') WHERE kind = 'no_postcode'), 2::bigint,
           'unreachable => null: the island keeps no postcode');
 
 -- ---- a dangling line across the road's boundary leaves no trace
 INSERT INTO m_edges(geom) VALUES ('SRID=28992;LINESTRING(20 45, 20 60)'), ('SRID=28992;LINESTRING(120 44, 130 47)');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr dangling', extent => (SELECT geom FROM m_extent))$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr_dangling', extent => (SELECT geom FROM m_extent))$$,
                 'the map with two dangling lines');
-SELECT is(pg_temp.fingerprint('terr dangling'), pg_temp.fingerprint('terr'), 'the same regions, bit for bit');
+SELECT is(pg_temp.fingerprint('terr_dangling'), pg_temp.fingerprint('terr'), 'the same regions, bit for bit');
 
 -- ---- bad extents and options: clear errors, the old map kept
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 'terr', extent => 'SRID=28992;LINESTRING(0 0, 1 1)')$$,
@@ -127,7 +127,7 @@ SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('m_edges', 'm_parcels', 't
                  '22023', NULL, 'an unknown stray_points');
 SELECT throws_ok($$SELECT count(*) FROM ppc_assign('m_edges', 'm_parcels', unreachable => NULL)$$,
                  '22004', NULL, 'a NULL unreachable');
-SELECT is(pg_temp.fingerprint('terr'), pg_temp.fingerprint('terr dangling'), 'after the failed rebuilds the map is unchanged');
+SELECT is(pg_temp.fingerprint('terr'), pg_temp.fingerprint('terr_dangling'), 'after the failed rebuilds the map is unchanged');
 
 SELECT * FROM finish();
 ROLLBACK;

@@ -50,12 +50,12 @@ wait_started() {
 }
 
 # ---- 1. the same role builds one name twice at once
-as regress_ppc_cc_alice -c "$(build "cc one")" >/dev/null 2>&1
-first=$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc one'")
-hold regress_ppc_cc_alice "$(build "cc one")" 2 "$tmp/s1"
+as regress_ppc_cc_alice -c "$(build "cc_one")" >/dev/null 2>&1
+first=$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc_one'")
+hold regress_ppc_cc_alice "$(build "cc_one")" 2 "$tmp/s1"
 wait_started regress_ppc_cc_alice
 t0=$(now)
-as regress_ppc_cc_alice -c "$(build "cc one")" >"$tmp/s2.out" 2>"$tmp/s2.err"
+as regress_ppc_cc_alice -c "$(build "cc_one")" >"$tmp/s2.out" 2>"$tmp/s2.err"
 rc=$?
 t2=$(calc "$(now) - $t0")
 wait
@@ -64,8 +64,8 @@ if [ $rc -eq 0 ] && grep -q "waiting for another session's build or drop of map 
 else
   notok "a second build of the same name: rc $rc"; cat "$tmp/s2.err"
 fi
-if ! grep -q "duplicate key" "$tmp/s1.err" "$tmp/s2.err" && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc one'")" = 1 ] &&
-   [ "$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc one'")" != "$first" ]; then
+if ! grep -q "duplicate key" "$tmp/s1.err" "$tmp/s2.err" && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc_one'")" = 1 ] &&
+   [ "$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc_one'")" != "$first" ]; then
   ok "one map of that name, the second build's, and no duplicate-key error"
 else
   notok "after two builds of one name"; cat "$tmp/s1.err" "$tmp/s2.err"
@@ -96,26 +96,26 @@ else
 fi
 
 # ---- 3. a drop during a build waits, then drops the built map
-hold regress_ppc_cc_alice "$(build "cc three")" 2 "$tmp/s1"
+hold regress_ppc_cc_alice "$(build "cc_three")" 2 "$tmp/s1"
 wait_started regress_ppc_cc_alice
-out=$(as regress_ppc_cc_alice -c "SELECT ppc_drop_map('cc three')" 2>"$tmp/d.err")
+out=$(as regress_ppc_cc_alice -c "SELECT ppc_drop_map('cc_three')" 2>"$tmp/d.err")
 wait
-if [ "$out" = t ] && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc three'")" = 0 ] &&
-   [ "$(q -c "SELECT count(*) FROM ppc.map_face WHERE map = 'cc three'")" = 0 ]; then
+if [ "$out" = t ] && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc_three'")" = 0 ] &&
+   [ "$(q -c "SELECT count(*) FROM ppc.map_face WHERE map = 'cc_three'")" = 0 ]; then
   ok "a drop during the build waits and then drops the map"
 else
   notok "a drop during the build: $out"; cat "$tmp/d.err"
 fi
 
 # ---- 4. lookups during a rebuild and during a drop never wait
-pt=$(q -c "SELECT ST_AsEWKT(ST_PointOnSurface(geom)) FROM ppc.map_region WHERE map = 'cc one' AND postcode IS NOT NULL ORDER BY region_id LIMIT 1")
-pc=$(q -c "SELECT ppc_postcode('$pt'::geometry, 'cc one')")
+pt=$(q -c "SELECT ST_AsEWKT(ST_PointOnSurface(geom)) FROM ppc.map_region WHERE map = 'cc_one' AND postcode IS NOT NULL ORDER BY region_id LIMIT 1")
+pc=$(q -c "SELECT ppc_postcode('$pt'::geometry, 'cc_one')")
 for what in rebuild drop; do
-  if [ $what = rebuild ]; then sql=$(build "cc one"); else sql="SELECT ppc_drop_map('cc one')"; fi
+  if [ $what = rebuild ]; then sql=$(build "cc_one"); else sql="SELECT ppc_drop_map('cc_one')"; fi
   hold regress_ppc_cc_alice "$sql" 1.5 "$tmp/s1"
   wait_started regress_ppc_cc_alice
   t0=$(now)
-  got=$(as regress_ppc_cc_bob -c "SELECT ppc_postcode('$pt'::geometry, 'cc one')" -c "SELECT count(*) FROM ppc_locate_many(ARRAY['$pt'::geometry], 'cc one') WHERE postcode = '$pc'" 2>&1 | tr '\n' ' ')
+  got=$(as regress_ppc_cc_bob -c "SELECT ppc_postcode('$pt'::geometry, 'cc_one')" -c "SELECT count(*) FROM ppc_locate_many(ARRAY['$pt'::geometry], 'cc_one') WHERE postcode = '$pc'" 2>&1 | tr '\n' ' ')
   t2=$(calc "$(now) - $t0")
   wait
   if [ "$got" = "$pc 1 " ] && less "$t2" 0.5; then

@@ -99,7 +99,7 @@ INSERT INTO extreme VALUES
   ('codes', '''{}'''), ('codes', 'ARRAY[NULL::text]'), ('codes', 'ARRAY[repeat(''4'', 10000)]'),
   ('word', ''''''), ('word', '''JONES'''), ('word', 'repeat(''x'', 10000)'),
   ('new_map', ''''''), ('new_map', 'repeat(''m'', 257)'), ('new_map', '''args''''; --'''),
-  ('map', ''''''), ('map', '''no such map'''), ('map', 'repeat(''m'', 10000)'),
+  ('map', ''''''), ('map', '''no_such_map'''), ('map', 'repeat(''m'', 10000)'),
   ('point', '''POINT EMPTY''::geometry'), ('point', '''POINT(15 10)''::geometry'),
   ('point', '''SRID=4326;POINT(1e300 1e300)''::geometry'), ('point', '''SRID=990001;POINT(15 10)''::geometry'),
   ('point', '''SRID=28992;LINESTRING(0 0,1 1)''::geometry'), ('point', '''SRID=28992;POINT(1e308 -1e308)''::geometry'),
