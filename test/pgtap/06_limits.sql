@@ -1,12 +1,13 @@
 -- The memory ceiling (ppc.max_memory) and atomicity: a build stopped by the
 -- ceiling is a clear ERROR (53200 with a hint), the backend goes on, the
--- old map under the same name is untouched and a new name leaves no rows.
+-- old map under the same name is untouched (its tables kept, none retired)
+-- and a new name leaves no rows and no tables.
 -- (Cancel and statement_timeout cannot be caught inside a pgTAP
 -- transaction: test/reliability/cancel.sh tests them.)
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(16);
+SELECT plan(20);
 
 LOAD 'ppc';
 SELECT is(current_setting('ppc.max_memory'), '4GB', 'the default ceiling is 4 GB');
@@ -15,6 +16,8 @@ SELECT is(current_setting('ppc.max_memory'), '4GB', 'the default ceiling is 4 GB
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'lim_keep')$$, 'a map is built');
 CREATE TEMP TABLE lim_before AS
   SELECT region_id, postcode, md5(ST_AsEWKB(geom)) AS h FROM ppc.map_region WHERE map = 'lim_keep';
+CREATE TEMP TABLE lim_before_tables AS
+  SELECT face_table, edge_table, region_table, anomaly_table FROM ppc.map WHERE name = 'lim_keep';
 
 SET LOCAL ppc.max_memory = '1MB';
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim_new')$$, '53200', NULL,
@@ -23,10 +26,16 @@ SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'lim_new'), 0::bigint, 'no 
 SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'lim_new'), 0::bigint, 'no faces of the failed build');
 SELECT is((SELECT count(*) FROM ppc.map_edge WHERE map = 'lim_new'), 0::bigint, 'no edges of the failed build');
 SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'lim_new'), 0::bigint, 'no regions of the failed build');
+SELECT is((SELECT count(*) FROM pg_class WHERE relname LIKE 'lim\_new\_ppc%'), 0::bigint, 'no tables of the failed build');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lim_keep')$$, '53200', NULL,
                  'rebuilding an existing map past the ceiling: ERROR 53200');
 SELECT set_eq($$SELECT region_id, postcode, md5(ST_AsEWKB(geom)) FROM ppc.map_region WHERE map = 'lim_keep'$$,
               $$SELECT * FROM lim_before$$, 'the old map is unchanged');
+SELECT results_eq($$SELECT face_table, edge_table, region_table, anomaly_table FROM ppc.map WHERE name = 'lim_keep'$$,
+                  $$SELECT * FROM lim_before_tables$$, 'the old map keeps its tables');
+SELECT is((SELECT count(*) FROM ppc.retired WHERE map_name = 'lim_keep'), 0::bigint, 'none of them is retired');
+SELECT is((SELECT count(*) FROM pg_class WHERE relname LIKE 'lim\_keep\_ppc%' AND relkind = 'r'), 4::bigint,
+          'and the failed rebuild left no tables of its own');
 -- The ceiling counts growth of the backend's resident memory: memory the
 -- failed builds above freed is reused without growth, so M1 and M2 alone
 -- get an input nine times the town (3 x 3 copies, 10 km apart).

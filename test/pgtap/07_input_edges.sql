@@ -5,7 +5,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(15);
+SELECT plan(16);
 CREATE SCHEMA t_more;
 SET LOCAL search_path = t_more, public;
 
@@ -35,6 +35,7 @@ UPDATE p_arr SET postcode = ARRAY['1234AB', 'x,y'] WHERE parcel_id = 'A';
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('e', 'p_arr', 'more')$$, '22023', NULL,
                  'a text[] element with a comma');
 SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'more'), 0::bigint, 'no map is left by the refused builds');
+SELECT is((SELECT count(*) FROM pg_class WHERE relname LIKE 'more\_ppc%'), 0::bigint, 'and no table of one');
 SELECT is((SELECT count(*) FROM ppc_faces('e', 'p')), 3::bigint, 'the backend goes on');
 -- blanks around a postcode are trimmed; an empty array element is no postcode
 UPDATE p_arr SET postcode = ARRAY['1234AB', '  '] WHERE parcel_id = 'A';

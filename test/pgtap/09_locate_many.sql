@@ -1,11 +1,12 @@
 -- Batch reverse geocoding, ppc_locate_many: answered in C by a grid over the
 -- region rings, kept in the backend per map. It must give exactly what a
 -- GiST search per point gives (ppc_postcode), boundaries included, and
--- notice when the map it cached is rebuilt.
+-- notice when the map it cached is rebuilt, dropped, or when the name means
+-- another map (another schema first in search_path).
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(16);
+SELECT plan(20);
 
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lm')$$, 'a map is built');
 
@@ -57,6 +58,23 @@ SELECT is((SELECT count(*) FROM pts p JOIN after a ON a.ord = p.i WHERE a.postco
           0::bigint, 'after the rebuild the answers are the new map''s');
 SELECT cmp_ok((SELECT count(*) FROM before b JOIN after a USING (ord) WHERE a.region_id IS DISTINCT FROM b.region_id), '>',
               0::bigint, 'and they did change');
+-- A map of the same name in a schema earlier in search_path: the name now
+-- means that map, and the cache follows (it is keyed on the map, not the name)
+CREATE SCHEMA lm_other;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'lm_other.lm')$$,
+                'a map of that name in another schema, as first built');
+SET LOCAL search_path = lm_other, public;
+CREATE TEMP TABLE other AS SELECT * FROM ppc_locate_many((SELECT array_agg(g ORDER BY i) FROM pts), 'lm');
+SELECT is((SELECT count(*) FROM before b JOIN other o USING (ord) WHERE o.region_id IS DISTINCT FROM b.region_id
+             OR o.postcode IS DISTINCT FROM b.postcode), 0::bigint,
+          'with that schema first in search_path, ''lm'' is answered from that map');
+SELECT is((SELECT count(*) FROM ppc_locate_many((SELECT array_agg(g ORDER BY i) FROM pts), 'public.lm') a
+           JOIN after USING (ord) WHERE a.region_id IS DISTINCT FROM after.region_id), 0::bigint,
+          'and ''public.lm'' from the rebuilt one');
+RESET search_path;
+SELECT is((SELECT count(*) FROM pts p JOIN ppc_locate_many((SELECT array_agg(g ORDER BY i) FROM pts), 'lm') a ON a.ord = p.i
+           WHERE a.postcode IS DISTINCT FROM ppc_postcode(p.g, 'lm')), 0::bigint,
+          'back on the default search_path, the rebuilt map again');
 SELECT lives_ok($$SELECT ppc_drop_map('lm')$$, 'the map is dropped');
 SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'lm')$$,
                  '42704', NULL, 'a dropped map is not answered from the cache');

@@ -26,6 +26,6 @@ SELECT is((SELECT count(*) FROM ppc.map_face m JOIN messy_parcels p ON p.parcel_
            WHERE m.map = 'messy' AND m.postcodes IS NULL), 0::bigint, 'the unaddressed island gets postcodes');
 SELECT is((SELECT count(*) FROM messy_features f WHERE f.kind IN ('gap', 'sliver')
            AND ppc_postcode(ST_PointOnSurface(f.geom), 'messy') IS NULL), 0::bigint, 'gaps and slivers are covered');
-SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_parcels', 'messy no extent')$$, 'and without it');
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_parcels', 'messy_no_extent')$$, 'and without it');
 SELECT * FROM finish();
 ROLLBACK;

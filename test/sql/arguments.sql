@@ -53,7 +53,7 @@ INSERT INTO fn VALUES
 INSERT INTO fn VALUES
   ('ppc_build_map', 3, 'map_name', 'new_map', '''args'''), ('ppc_build_map', 17, 'skeletonize', 'flag', 'true'),
   ('ppc_build_map', 18, 'two_phase', 'flag', 'false'), ('ppc_build_map', 19, 'split_multi', 'flag', 'false'),
-  ('ppc_drop_map', 1, 'map_name', 'map', '''no map of this name'''), ('ppc_drop_map', 2, 'if_exists', 'flag', 'true'),
+  ('ppc_drop_map', 1, 'map_name', 'map', '''no_map_of_this_name'''), ('ppc_drop_map', 2, 'if_exists', 'flag', 'true'),
   ('ppc_locate', 1, 'point', 'point', '''SRID=28992;POINT(15 10)''::geometry'), ('ppc_locate', 2, 'map_name', 'map', '''args'''),
   ('ppc_postcode', 1, 'point', 'point', '''SRID=28992;POINT(15 10)''::geometry'), ('ppc_postcode', 2, 'map_name', 'map', '''args'''),
   ('ppc_locate_many', 1, 'points', 'points', 'ARRAY[''SRID=28992;POINT(15 10)''::geometry]'),
@@ -71,7 +71,7 @@ INSERT INTO fn VALUES
   ('ppc_buildings_cut', 3, 'tolerance', 'metres', '0.05'), ('ppc_buildings_cut', 4, 'geom_column', 'column', '''geom'''),
   ('ppc_buildings_cut', 5, 'id_column', 'column', '''id'''),
   ('ppc_voronoi_map', 1, 'parcels', 'parcels', '''parcels'''), ('ppc_voronoi_map', 2, 'clip', 'clip', 'NULL::geometry'),
-  ('ppc_voronoi_map', 3, 'map_name', 'new_map', '''args voronoi'''),
+  ('ppc_voronoi_map', 3, 'map_name', 'new_map', '''args_voronoi'''),
   ('ppc_voronoi_map', 4, 'parcel_id_column', 'column', '''parcel_id'''),
   ('ppc_voronoi_map', 5, 'location_column', 'column', '''geom'''),
   ('ppc_voronoi_map', 6, 'postcode_column', 'column', '''postcode'''), ('ppc_voronoi_map', 7, 'snap', 'metres', '0.001');
@@ -99,7 +99,8 @@ INSERT INTO extreme VALUES
   ('codes', '''{}'''), ('codes', 'ARRAY[NULL::text]'), ('codes', 'ARRAY[repeat(''4'', 10000)]'),
   ('word', ''''''), ('word', '''JONES'''), ('word', 'repeat(''x'', 10000)'),
   ('new_map', ''''''), ('new_map', 'repeat(''m'', 257)'), ('new_map', '''args''''; --'''),
-  ('map', ''''''), ('map', '''no_such_map'''), ('map', 'repeat(''m'', 10000)'),
+  ('new_map', '''"args''''; --"'''), ('new_map', '''no_such_schema.args'''),
+  ('map', ''''''), ('map', '''no_such_map'''), ('map', 'repeat(''m'', 10000)'), ('map', '''no_such_schema.args'''),
   ('point', '''POINT EMPTY''::geometry'), ('point', '''POINT(15 10)''::geometry'),
   ('point', '''SRID=4326;POINT(1e300 1e300)''::geometry'), ('point', '''SRID=990001;POINT(15 10)''::geometry'),
   ('point', '''SRID=28992;LINESTRING(0 0,1 1)''::geometry'), ('point', '''SRID=28992;POINT(1e308 -1e308)''::geometry'),

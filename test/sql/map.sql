@@ -27,6 +27,17 @@ FROM ppc_build_map('edges', 'parcels', 'demo');
 
 SELECT name, srid, edges_table, round(q::numeric, 4) AS q, stats->>'faces' AS faces, stats->>'regions' AS regions
 FROM ppc.map WHERE name = 'demo';
+-- The map lives in the schema it was made in (the first of search_path),
+-- as four tables of its own owned by the builder; ppc.maps lists it.
+SELECT schema, qualified_name, owner = current_user AS owner_is_builder,
+       regexp_replace(face_table::text, '_ppc[0-9]+_', '_ppc<id>_') AS face_table,
+       regexp_replace(edge_table::text, '_ppc[0-9]+_', '_ppc<id>_') AS edge_table,
+       regexp_replace(region_table::text, '_ppc[0-9]+_', '_ppc<id>_') AS region_table,
+       regexp_replace(anomaly_table::text, '_ppc[0-9]+_', '_ppc<id>_') AS anomaly_table
+FROM ppc.maps WHERE name = 'demo';
+SELECT count(*) AS tables_owned_by_builder FROM ppc.maps m, pg_class c
+WHERE m.name = 'demo' AND c.oid IN (m.face_table, m.edge_table, m.region_table, m.anomaly_table)
+  AND c.relowner = current_user::regrole AND c.relnamespace = 't_map'::regnamespace;
 SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, round(q::numeric, 4) AS q, round(area::numeric, 1) AS area
 FROM ppc.map_face WHERE map = 'demo' ORDER BY face_id;
 SELECT kind, count(*) FROM ppc.map_edge WHERE map = 'demo' GROUP BY 1 ORDER BY 1;
@@ -55,12 +66,32 @@ SELECT region_id, postcodes, n_parts, round(q::numeric, 4) AS q, ST_Contains(geo
 FROM ppc_geocode('1000AC', 'demo');
 SELECT postcode, n_regions, round(ST_Area(geom)::numeric, 1) AS area FROM ppc_coarse_regions('demo', 5);
 
--- Rebuilding under the same name replaces the map; dropping removes it.
+-- Rebuilding under the same name replaces the map (new tables; the old
+-- ones are retired, to be dropped once no snapshot can read them);
+-- dropping removes it (its tables retired too, then dropped by
+-- ppc_vacuum_maps() in a later transaction).
+CREATE TEMP TABLE old_tables AS
+  SELECT unnest(ARRAY[face_table, edge_table, region_table, anomaly_table])::oid AS relid FROM ppc.map WHERE name = 'demo';
 SELECT count(*) FROM ppc_build_map('edges', 'parcels', 'demo', skeletonize => false);
 SELECT count(*) AS maps FROM ppc.map WHERE name = 'demo';
+SELECT count(*) AS old_tables_in_use FROM ppc.map m, old_tables o
+WHERE o.relid IN (m.face_table, m.edge_table, m.region_table, m.anomaly_table);
+SELECT count(*) AS old_tables_retired FROM ppc.retired r JOIN old_tables o ON o.relid = r.relid::oid
+WHERE r.map_name = 'demo';
+CREATE TEMP TABLE map_tables AS
+  SELECT unnest(ARRAY[face_table, edge_table, region_table, anomaly_table])::oid AS relid FROM ppc.map WHERE name = 'demo';
 SELECT ppc_drop_map('demo'), ppc_drop_map('demo', if_exists => true);
 SELECT ppc_drop_map('demo');
+SELECT count(*) AS maps_left FROM ppc.map WHERE name = 'demo';
 SELECT count(*) AS faces_left FROM ppc.map_face WHERE map = 'demo';
+SELECT count(*) AS regions_left FROM ppc.map_region WHERE map = 'demo';
+SELECT count(*) AS tables_retired FROM ppc.retired r JOIN map_tables t ON t.relid = r.relid::oid;
+SELECT ppc_vacuum_maps() >= 4 AS vacuumed;
+SELECT count(*) AS tables_left FROM pg_class c
+WHERE c.oid IN (SELECT relid FROM old_tables UNION ALL SELECT relid FROM map_tables)
+   OR (c.relnamespace = 't_map'::regnamespace AND c.relname LIKE 'demo\_ppc%');
+SELECT count(*) AS retired_left FROM ppc.retired r
+WHERE r.relid::oid IN (SELECT relid FROM old_tables UNION ALL SELECT relid FROM map_tables);
 
 -- The rows of a build are read only by ppc_build_map itself (as the
 -- extension's owner): without a build being stored there are none, even
