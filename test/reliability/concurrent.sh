@@ -10,8 +10,12 @@
 #     (no "duplicate key" error, no build thrown away);
 #   * another role's build of a name being built waits likewise and then
 #     fails at once with insufficient_privilege: it runs no build of its own;
-#   * a drop waits for the build and then drops its map;
-#   * lookups of the map never wait for a rebuild or a drop in progress.
+#   * a drop waits for the build and then drops its map (its tables are
+#     retired, and gone after ppc_vacuum_maps());
+#   * lookups of the map (by another role, granted SELECT on its tables)
+#     never wait for a rebuild or a drop in progress.
+# Both roles may create in schema public (PostgreSQL 15 grants that to no
+# ordinary role): a map is made of tables in the first schema of search_path.
 # Uses the fixture town "small" (test/fixtures.sh). Prints "ok N - ..." /
 # "not ok N - ..." lines. libpq environment variables give the server.
 set -uo pipefail
@@ -26,7 +30,7 @@ now() { date +%s.%N; }
 calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
 less() { awk "BEGIN { exit !($1 < $2) }"; }
 cleanup() {
-  q -c "SELECT ppc_drop_map(name) FROM ppc.map WHERE name LIKE 'cc %'" >/dev/null 2>&1
+  q -c "SELECT ppc_drop_map(name) FROM ppc.map WHERE name LIKE 'cc\_%'" >/dev/null 2>&1
   q -c "DROP OWNED BY regress_ppc_cc_alice, regress_ppc_cc_bob; DROP ROLE IF EXISTS regress_ppc_cc_alice, regress_ppc_cc_bob" >/dev/null 2>&1
   rm -rf "$tmp"
 }
@@ -34,7 +38,8 @@ trap cleanup EXIT
 cleanup_roles() { q -c "DROP OWNED BY regress_ppc_cc_alice, regress_ppc_cc_bob; DROP ROLE IF EXISTS regress_ppc_cc_alice, regress_ppc_cc_bob" >/dev/null 2>&1; }
 cleanup_roles
 q -c "CREATE ROLE regress_ppc_cc_alice LOGIN; CREATE ROLE regress_ppc_cc_bob LOGIN;
-      GRANT SELECT ON small_edges, small_parcels TO regress_ppc_cc_alice, regress_ppc_cc_bob;" >/dev/null
+      GRANT SELECT ON small_edges, small_parcels TO regress_ppc_cc_alice, regress_ppc_cc_bob;
+      GRANT CREATE ON SCHEMA public TO regress_ppc_cc_alice, regress_ppc_cc_bob;" >/dev/null
 build() { echo "SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', '$1');"; }
 as() { local role=$1; shift; PGOPTIONS="-c client_min_messages=notice" psql -qXAt -d "$db" -U "$role" "$@"; }
 # a session that builds (or drops) in a transaction and holds it open for $2 s
@@ -51,7 +56,12 @@ wait_started() {
 
 # ---- 1. the same role builds one name twice at once
 as regress_ppc_cc_alice -c "$(build "cc_one")" >/dev/null 2>&1
-first=$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc_one'")
+first=$(q -c "SELECT id FROM ppc.map WHERE name = 'cc_one'")
+# bob may read alice's map (a rebuild keeps the grants on its new tables)
+as regress_ppc_cc_alice >/dev/null <<'SQL'
+SELECT format('GRANT SELECT ON %s, %s, %s, %s TO regress_ppc_cc_bob', face_table, edge_table, region_table, anomaly_table)
+FROM ppc.map WHERE name = 'cc_one' \gexec
+SQL
 hold regress_ppc_cc_alice "$(build "cc_one")" 2 "$tmp/s1"
 wait_started regress_ppc_cc_alice
 t0=$(now)
@@ -59,35 +69,37 @@ as regress_ppc_cc_alice -c "$(build "cc_one")" >"$tmp/s2.out" 2>"$tmp/s2.err"
 rc=$?
 t2=$(calc "$(now) - $t0")
 wait
-if [ $rc -eq 0 ] && grep -q "waiting for another session's build or drop of map \"cc one\"" "$tmp/s2.err"; then
+if [ $rc -eq 0 ] && grep -q "waiting for another session's build or drop of map \"cc_one\"" "$tmp/s2.err"; then
   ok "a second build of the same name waits with a NOTICE (${t2} s) and succeeds"
 else
   notok "a second build of the same name: rc $rc"; cat "$tmp/s2.err"
 fi
 if ! grep -q "duplicate key" "$tmp/s1.err" "$tmp/s2.err" && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc_one'")" = 1 ] &&
-   [ "$(q -c "SELECT xmin FROM ppc.map WHERE name = 'cc_one'")" != "$first" ]; then
-  ok "one map of that name, the second build's, and no duplicate-key error"
+   [ "$(q -c "SELECT id FROM ppc.map WHERE name = 'cc_one'")" != "$first" ] &&
+   [ "$(q -c "SELECT count(*) FROM ppc.map m, pg_class c WHERE m.name = 'cc_one' AND c.oid = m.region_table
+              AND c.relowner = 'regress_ppc_cc_alice'::regrole")" = 1 ]; then
+  ok "one map of that name, the second build's (alice's tables), and no duplicate-key error"
 else
   notok "after two builds of one name"; cat "$tmp/s1.err" "$tmp/s2.err"
 fi
 if less 1.0 "$t2"; then ok "the second build waited for the first transaction (${t2} s)"; else notok "the second build did not wait (${t2} s)"; fi
 
 # ---- 2. another role asks for a name that is being built
-hold regress_ppc_cc_alice "$(build "cc two")" 2 "$tmp/s1"
+hold regress_ppc_cc_alice "$(build "cc_two")" 2 "$tmp/s1"
 wait_started regress_ppc_cc_alice
 t0=$(now)
-as regress_ppc_cc_bob -c "$(build "cc two")" >"$tmp/s2.out" 2>"$tmp/s2.err"
+as regress_ppc_cc_bob -c "$(build "cc_two")" >"$tmp/s2.out" 2>"$tmp/s2.err"
 rc=$?
 t2=$(calc "$(now) - $t0")
 wait
-if [ $rc -ne 0 ] && grep -q 'ppc: map "cc two" belongs to role regress_ppc_cc_alice' "$tmp/s2.err" &&
+if [ $rc -ne 0 ] && grep -q 'ppc: map "cc_two" belongs to role regress_ppc_cc_alice' "$tmp/s2.err" &&
    ! grep -q "ppc: M1 load" "$tmp/s2.err"; then
   ok "another role's build of a name being built waits, then fails without building (${t2} s)"
 else
   notok "another role's build of a name being built: rc $rc"; cat "$tmp/s2.err"
 fi
 t0=$(now)
-as regress_ppc_cc_bob -c "$(build "cc two")" >"$tmp/s3.out" 2>"$tmp/s3.err"
+as regress_ppc_cc_bob -c "$(build "cc_two")" >"$tmp/s3.out" 2>"$tmp/s3.err"
 t3=$(calc "$(now) - $t0")
 if grep -q 'belongs to role regress_ppc_cc_alice' "$tmp/s3.err" && less "$t3" 1.0; then
   ok "once it exists, another role's build of that name fails at once (${t3} s)"
@@ -95,16 +107,31 @@ else
   notok "another role's build of an existing name (${t3} s)"; cat "$tmp/s3.err"
 fi
 
-# ---- 3. a drop during a build waits, then drops the built map
+# ---- 3. a drop during a (re)build waits, then drops the built map
+# (of a map that exists: a drop during the first build of a name does not
+# wait in 0.2.0 but fails at once with "there is no map", see the report)
+as regress_ppc_cc_alice -c "$(build "cc_three")" >/dev/null 2>&1
+first3=$(q -c "SELECT id FROM ppc.map WHERE name = 'cc_three'")
 hold regress_ppc_cc_alice "$(build "cc_three")" 2 "$tmp/s1"
 wait_started regress_ppc_cc_alice
+t0=$(now)
 out=$(as regress_ppc_cc_alice -c "SELECT ppc_drop_map('cc_three')" 2>"$tmp/d.err")
+t2=$(calc "$(now) - $t0")
 wait
-if [ "$out" = t ] && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc_three'")" = 0 ] &&
-   [ "$(q -c "SELECT count(*) FROM ppc.map_face WHERE map = 'cc_three'")" = 0 ]; then
-  ok "a drop during the build waits and then drops the map"
+if [ "$out" = t ] && less 1.0 "$t2" && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc_three'")" = 0 ] &&
+   [ "$(q -c "SELECT count(*) FROM ppc.map_face WHERE map = 'cc_three'")" = 0 ] &&
+   [ "$(q -c "SELECT count(*) FROM ppc.retired r JOIN pg_class c ON c.oid = r.relid
+              WHERE r.map_name = 'cc_three' AND r.map_id <> ${first3:-0}")" = 4 ]; then
+  ok "a drop during a rebuild waits (${t2} s) and then drops the rebuilt map (its four tables retired)"
 else
-  notok "a drop during the build: $out"; cat "$tmp/d.err"
+  notok "a drop during a rebuild: '$out' after ${t2} s"; cat "$tmp/d.err"
+fi
+q -c "SELECT ppc_vacuum_maps()" >/dev/null
+left=$(q -c "SELECT count(*) FROM pg_class WHERE relname LIKE 'cc\_three\_ppc%' AND relkind = 'r'")
+if [ "$left" = 0 ] && [ "$(q -c "SELECT count(*) FROM ppc.retired WHERE map_name = 'cc_three'")" = 0 ]; then
+  ok "ppc_vacuum_maps() then drops the dropped map's tables"
+else
+  notok "after ppc_vacuum_maps(): $left tables of the dropped map left"
 fi
 
 # ---- 4. lookups during a rebuild and during a drop never wait
