@@ -15,7 +15,9 @@
 #     a full build of it takes three seconds (cancel at a quarter of it, the
 #     timeout at half);
 #   * after each stop, nothing half-written: a new map name has no rows in
-#     any ppc.map* table, and rebuilding "rel_big" left it byte-identical.
+#     ppc.map or the ppc.map_* views and no tables of its own
+#     (<name>_ppc<id>_*), and rebuilding "rel_big" left it byte-identical,
+#     with the same build number and tables and none of them retired.
 # Prints TAP-like "ok N - ..." / "not ok N - ..." lines and the latencies.
 # libpq environment variables give the server.
 set -uo pipefail
@@ -37,7 +39,9 @@ less() { awk "BEGIN { exit !($1 < $2) }"; }
 # the fingerprint of a stored map: every row of every table, in order
 fingerprint() {
   q "SELECT md5(string_agg(r, '|' ORDER BY r)) FROM (
-       SELECT 'm' || m.stats::text || m.q AS r FROM ppc.map m WHERE m.name = '$1'
+       SELECT 'm' || m.id || ':' || m.face_table::oid || ',' || m.edge_table::oid || ',' || m.region_table::oid || ','
+              || m.anomaly_table::oid || ':' || m.stats::text || m.q AS r FROM ppc.map m WHERE m.name = '$1'
+       UNION ALL SELECT 'x' || count(*) FROM ppc.retired x JOIN ppc.map m ON m.id = x.map_id WHERE m.name = '$1'
        UNION ALL SELECT 'f' || f.face_id || ':' || coalesce(f.postcodes::text, '') || md5(ST_AsEWKB(f.geom)) FROM ppc.map_face f WHERE f.map = '$1'
        UNION ALL SELECT 'r' || g.region_id || ':' || coalesce(g.postcode, '') || md5(ST_AsEWKB(g.geom)) FROM ppc.map_region g WHERE g.map = '$1'
        UNION ALL SELECT 'e' || count(*) FROM ppc.map_edge e WHERE e.map = '$1') s"
@@ -45,7 +49,8 @@ fingerprint() {
 rows_of() {
   q "SELECT (SELECT count(*) FROM ppc.map WHERE name = '$1') + (SELECT count(*) FROM ppc.map_face WHERE map = '$1')
           + (SELECT count(*) FROM ppc.map_edge WHERE map = '$1') + (SELECT count(*) FROM ppc.map_region WHERE map = '$1')
-          + (SELECT count(*) FROM ppc.map_anomaly WHERE map = '$1')"
+          + (SELECT count(*) FROM ppc.map_anomaly WHERE map = '$1')
+          + (SELECT count(*) FROM pg_class WHERE relname ~ ('^' || '$1' || '_ppc[0-9]+_'))"
 }
 
 build_sql() { echo "SET ppc.report_timings = on; SELECT count(*) FROM ppc_build_map('rel_edges', 'rel_parcels', '$1');"; }
