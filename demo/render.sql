@@ -1,6 +1,7 @@
 -- ppc picture renderer: SVG documents of a stored map, made with SQL only.
 -- Run by demo/render.sh, which sets these psql variables:
---   map      the map name (ppc.map.name)
+--   map      the map name, as ppc_build_map takes it ('town', 'postcodes.town');
+--            an unqualified name is found through search_path
 --   bbox     '' or 'xmin,ymin,xmax,ymax' in the map's SRID
 --   width    picture width in px
 --   stages   'true' or 'false': also Figure 7 (a-f) and Figure 8
@@ -65,12 +66,19 @@ DECLARE
   w integer := current_setting('ppcr.width')::integer;
   mw float8; mh float8; s float8; pad float8; cx float8; cy float8; maxh float8;
   units text;
+  found_map boolean := false;
 BEGIN
-  SELECT * INTO m FROM ppc.map WHERE name = current_setting('ppcr.map');
-  IF NOT FOUND THEN
-    RAISE EXCEPTION 'render: there is no map "%" in ppc.map', current_setting('ppcr.map')
+  -- the map the name means (through search_path, as ppc's functions find it)
+  BEGIN
+    SELECT * INTO m FROM ppc.maps x WHERE x.region_table = ppc_map_table(current_setting('ppcr.map'), 'regions');
+    found_map := FOUND;
+  EXCEPTION WHEN undefined_object OR invalid_name OR name_too_long OR invalid_parameter_value THEN
+    found_map := false;
+  END;
+  IF NOT found_map THEN
+    RAISE EXCEPTION 'render: there is no map "%" (of those you can read, in ppc.maps)', current_setting('ppcr.map')
       USING HINT = 'Build one with ppc_build_map(edges, parcels, map_name => ...), or pass --map NAME: '
-                   || coalesce((SELECT string_agg(name, ', ' ORDER BY name) FROM ppc.map), 'no maps stored');
+                   || coalesce((SELECT string_agg(qualified_name, ', ' ORDER BY qualified_name) FROM ppc.maps), 'no maps stored');
   END IF;
   IF current_setting('ppcr.bbox') <> '' THEN
     b := string_to_array(current_setting('ppcr.bbox'), ',')::float8[];
@@ -81,7 +89,7 @@ BEGIN
     x0 := b[1]; y0 := b[2]; x1 := b[3]; y1 := b[4];
   ELSE
     SELECT ST_XMin(e), ST_YMin(e), ST_XMax(e), ST_YMax(e) INTO x0, y0, x1, y1
-    FROM (SELECT ST_Extent(geom)::box2d AS e FROM ppc.map_face WHERE map = m.name) q;
+    FROM (SELECT ST_Extent(geom)::box2d AS e FROM ppc_map_faces(m.qualified_name)) q;
     IF x0 IS NULL THEN RAISE EXCEPTION 'render: map "%" has no faces', m.name; END IF;
     pad := greatest(x1 - x0, y1 - y0) * 0.015;
     x0 := x0 - pad; y0 := y0 - pad; x1 := x1 + pad; y1 := y1 + pad;
@@ -98,7 +106,7 @@ BEGIN
               WHEN proj4text LIKE '%+units=ft%' THEN 'ft' WHEN proj4text LIKE '%longlat%' THEN 'deg' ELSE 'm' END
   INTO units FROM spatial_ref_sys WHERE srid = m.srid;
   CREATE TEMP TABLE _v AS
-    SELECT m.name AS map, m.srid, m.edges_table, m.parcels_table, m.parameters, m.stats, m.q AS map_q,
+    SELECT m.name AS map, m.qualified_name AS qmap, m.srid, m.edges_table, m.parcels_table, m.parameters, m.stats, m.q AS map_q,
            x0, y0, x1, y1, s, w, mw, mh::integer AS mh, coalesce(units, 'm') AS units,
            current_setting('ppcr.bbox') <> '' AS zoomed,
            ST_MakeEnvelope(x0 - 4 / s, y0 - 4 / s, x1 + 4 / s, y1 + 4 / s, m.srid) AS box;
@@ -139,13 +147,13 @@ $$;
 -- ---------------------------------------------------------------------------
 CREATE TEMP TABLE _face AS
   SELECT f.face_id, f.origin, f.postcodes, array_to_string(f.postcodes, ',') AS key, f.iteration, f.q, f.geom
-  FROM ppc.map_face f, _v WHERE f.map = _v.map AND f.geom && _v.box;
+  FROM _v, ppc_map_faces(_v.qmap) f WHERE f.geom && _v.box;
 CREATE TEMP TABLE _region AS
   SELECT r.region_id, r.postcode AS key, r.postcodes, r.n_faces, r.n_addressed, r.n_parts, r.q, r.area,
          pg_temp.clip(r.geom) AS geom
-  FROM ppc.map_region r, _v WHERE r.map = _v.map AND r.geom && _v.box;
+  FROM _v, ppc_map_regions(_v.qmap) r WHERE r.geom && _v.box;
 CREATE TEMP TABLE _edge AS
-  SELECT e.kind, e.geom FROM ppc.map_edge e, _v WHERE e.map = _v.map AND e.geom && _v.box;
+  SELECT e.kind, e.geom FROM _v, ppc_map_edges(_v.qmap) e WHERE e.geom && _v.box;
 
 -- Postcode adjacency over the whole map (so that the colours do not change
 -- with --bbox), then a greedy colouring in a hash order: a postcode takes
@@ -155,10 +163,9 @@ CREATE TEMP TABLE _edge AS
 CREATE TEMP TABLE _adj AS
   SELECT DISTINCT kl AS a, kr AS b FROM (
     SELECT array_to_string(l.postcodes, ',') AS kl, array_to_string(r.postcodes, ',') AS kr
-    FROM ppc.map_edge e
-    JOIN ppc.map_face l ON l.map = e.map AND l.face_id = e.left_face
-    JOIN ppc.map_face r ON r.map = e.map AND r.face_id = e.right_face
-    WHERE e.map = (SELECT map FROM _v)) q
+    FROM ppc_map_edges((SELECT qmap FROM _v)) e
+    JOIN ppc_map_faces((SELECT qmap FROM _v)) l ON l.face_id = e.left_face
+    JOIN ppc_map_faces((SELECT qmap FROM _v)) r ON r.face_id = e.right_face) q
   WHERE kl <> kr;
 INSERT INTO _adj SELECT b, a FROM _adj EXCEPT SELECT a, b FROM _adj;
 CREATE INDEX ON _adj (a);
@@ -169,8 +176,8 @@ DECLARE
   k text; n integer := cardinality(pg_temp.palette()); start integer; c integer; chosen integer;
   c1 integer[]; c2 integer[];
 BEGIN
-  FOR k IN SELECT r.postcode FROM ppc.map_region r, _v
-           WHERE r.map = _v.map AND r.postcode IS NOT NULL GROUP BY r.postcode ORDER BY md5(r.postcode) LOOP
+  FOR k IN SELECT r.postcode FROM _v, ppc_map_regions(_v.qmap) r
+           WHERE r.postcode IS NOT NULL GROUP BY r.postcode ORDER BY md5(r.postcode) LOOP
     SELECT coalesce(array_agg(DISTINCT c.ci), '{}') INTO c1 FROM _adj j JOIN _colour c ON c.key = j.b WHERE j.a = k;
     SELECT coalesce(array_agg(DISTINCT c.ci), '{}') INTO c2
       FROM _adj j JOIN _adj j2 ON j2.a = j.b JOIN _colour c ON c.key = j2.b WHERE j.a = k AND j2.b <> k;
@@ -432,11 +439,11 @@ $$;
 CREATE FUNCTION pg_temp.subtitle() RETURNS text LANGUAGE sql AS $$ SELECT sub FROM _sub $$;
 CREATE FUNCTION pg_temp.subtitle0() RETURNS text LANGUAGE sql AS $$
   SELECT format('%s regions, %s postcodes, %s faces (%s addressed, %s parts of %s infrastructure), Q = %s · %s / %s · EPSG:%s%s',
-    pg_temp.n((SELECT count(*) FROM ppc.map_region WHERE map = _v.map)),
-    pg_temp.n((SELECT count(DISTINCT p) FROM ppc.map_region, unnest(postcodes) p WHERE map = _v.map)),
-    pg_temp.n((SELECT count(*) FROM ppc.map_face WHERE map = _v.map)),
-    pg_temp.n((SELECT count(*) FROM ppc.map_face WHERE map = _v.map AND origin = 'addressed')),
-    pg_temp.n((SELECT count(*) FROM ppc.map_face WHERE map = _v.map AND origin = 'infrastructure')),
+    pg_temp.n((SELECT count(*) FROM ppc_map_regions(_v.qmap))),
+    pg_temp.n((SELECT count(DISTINCT p) FROM ppc_map_regions(_v.qmap), unnest(postcodes) p)),
+    pg_temp.n((SELECT count(*) FROM ppc_map_faces(_v.qmap))),
+    pg_temp.n((SELECT count(*) FROM ppc_map_faces(_v.qmap) WHERE origin = 'addressed')),
+    pg_temp.n((SELECT count(*) FROM ppc_map_faces(_v.qmap) WHERE origin = 'infrastructure')),
     pg_temp.n(coalesce((_v.stats->>'infrastructure_faces')::bigint, 0)),
     to_char(_v.map_q, 'FM0.000'), _v.edges_table, _v.parcels_table, _v.srid,
     CASE WHEN _v.zoomed THEN format(' · view %s,%s – %s,%s', round(_v.x0::numeric), round(_v.y0::numeric),
@@ -511,8 +518,8 @@ CREATE FUNCTION pg_temp.items_iter() RETURNS pg_temp.li[] LANGUAGE sql AS $$
              CASE WHEN iteration IS NULL THEN 'unassignable' WHEN iteration = 0 THEN 'addressed (0)'
                   WHEN iteration >= 7 THEN 'iteration ≥ 7' ELSE 'iteration ' || iteration END
              || ': ' || pg_temp.n(n)))::pg_temp.li
-    FROM (SELECT least(iteration, 7) AS iteration, count(*) AS n FROM ppc.map_face mf, _v
-          WHERE mf.map = _v.map GROUP BY 1) q
+    FROM (SELECT least(iteration, 7) AS iteration, count(*) AS n FROM _v, ppc_map_faces(_v.qmap) mf
+          GROUP BY 1) q
     ORDER BY iteration NULLS LAST)
 $$;
 
