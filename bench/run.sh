@@ -76,7 +76,11 @@ done
 # rows is done (it would otherwise run during the measurement)
 big=$prev
 psql -qX -c "VACUUM ANALYZE"
-read -r xmin ymin xmax ymax < <(psql -XAt -F' ' -c "SELECT round(ST_XMin(e)), round(ST_YMin(e)), round(ST_XMax(e)), round(ST_YMax(e)) FROM (SELECT ST_Extent(geom)::geometry e FROM ppc.map_region WHERE map = 'b$big') x")
+# the map's own tables (a map is stored in four tables of its own)
+ft=$(psql -XAt -c "SELECT ppc_map_table('b$big', 'faces')")
+et=$(psql -XAt -c "SELECT ppc_map_table('b$big', 'edges')")
+rt=$(psql -XAt -c "SELECT ppc_map_table('b$big', 'regions')")
+read -r xmin ymin xmax ymax < <(psql -XAt -F' ' -c "SELECT round(ST_XMin(e)), round(ST_YMin(e)), round(ST_XMax(e)), round(ST_YMax(e)) FROM (SELECT ST_Extent(geom)::geometry e FROM $rt) x")
 cat >"$dir/locate.sql" <<SQL
 \set x random($xmin, $xmax)
 \set y random($ymin, $ymax)
@@ -85,7 +89,7 @@ SQL
 cat >"$dir/gist.sql" <<SQL
 \set x random($xmin, $xmax)
 \set y random($ymin, $ymax)
-SELECT postcode FROM ppc.map_region WHERE map = 'b$big' AND ST_Intersects(geom, ST_SetSRID(ST_MakePoint(:x, :y), 28992)) LIMIT 1;
+SELECT postcode FROM $rt WHERE ST_Intersects(geom, ST_SetSRID(ST_MakePoint(:x, :y), 28992)) LIMIT 1;
 SQL
 cat >"$dir/locate_full.sql" <<SQL
 \set x random($xmin, $xmax)
@@ -118,22 +122,23 @@ SQL
   echo "|---|---:|"
   echo "| ppc_postcode(point, map) | $t_pc |"
   echo "| ppc_locate(point, map) (face, parcel, Q) | $t_full |"
-  echo "| bare GiST: SELECT postcode FROM ppc.map_region WHERE ST_Intersects(...) | $t_gist |"
+  echo "| bare GiST: SELECT postcode FROM <the map's regions table> WHERE ST_Intersects(...) | $t_gist |"
   printf '| ppc_locate_many(%s parcel points), first call (builds the grid) | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt" 'BEGIN{print n/t}')"
   printf '| ppc_locate_many(%s parcel points), next call | %.0f points/s |\n' "$batch" "$(awk -v n="$batch" -v t="$dt_warm" 'BEGIN{print n/t}')"
 } >>"$out"
 # The floor of storing a map: the largest map's finished rows, copied to
-# plain tables first, inserted again (1) into tables like the schema's, whose
-# GiST and primary-key indexes are maintained row by row as ppc_build_map
-# stores; (2) the same without the GiST indexes; (3) into bare tables whose
-# indexes are built afterwards, in bulk (sorted GiST build).
+# plain tables first, inserted again (1) into tables like the map's own,
+# whose GiST, GIN and primary-key indexes are maintained row by row (as
+# ppc_build_map stored before 0.2.0); (2) the same without the GiST
+# indexes; (3) into bare tables whose indexes are built afterwards, in bulk
+# (sorted GiST build), as ppc_build_map stores since 0.2.0.
 store_floor() { # variant -> seconds
   psql -qXAt -v ON_ERROR_STOP=1 <<SQL | tail -1
 SET client_min_messages = warning;
 DROP TABLE IF EXISTS fl_face, fl_edge, fl_region;
-CREATE TABLE fl_face (LIKE ppc.map_face INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
-CREATE TABLE fl_edge (LIKE ppc.map_edge INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
-CREATE TABLE fl_region (LIKE ppc.map_region INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
+CREATE TABLE fl_face (LIKE $ft INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
+CREATE TABLE fl_edge (LIKE $et INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
+CREATE TABLE fl_region (LIKE $rt INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
 $([ "$1" = nogist ] && echo "DROP INDEX fl_face_geom_idx, fl_edge_geom_idx, fl_region_geom_idx;")
 CHECKPOINT;
 SELECT extract(epoch FROM clock_timestamp()) AS t0 \gset
@@ -141,15 +146,15 @@ INSERT INTO fl_face SELECT * FROM src_face;
 INSERT INTO fl_edge SELECT * FROM src_edge;
 INSERT INTO fl_region SELECT * FROM src_region;
 $([ "$1" = bulk ] && echo "CREATE INDEX ON fl_face USING gist (geom); CREATE INDEX ON fl_edge USING gist (geom);
-CREATE INDEX ON fl_region USING gist (geom); CREATE INDEX ON fl_region (map, postcode);
-ALTER TABLE fl_face ADD PRIMARY KEY (map, face_id); ALTER TABLE fl_edge ADD PRIMARY KEY (map, edge_id);
-ALTER TABLE fl_region ADD PRIMARY KEY (map, region_id);")
+CREATE INDEX ON fl_region USING gist (geom); CREATE INDEX ON fl_region USING gin (postcodes);
+ALTER TABLE fl_face ADD PRIMARY KEY (face_id); ALTER TABLE fl_edge ADD PRIMARY KEY (edge_id);
+ALTER TABLE fl_region ADD PRIMARY KEY (region_id);")
 SELECT round((extract(epoch FROM clock_timestamp()) - :t0)::numeric, 2);
 SQL
 }
-psql -qX -v ON_ERROR_STOP=1 -c "CREATE TABLE src_face AS SELECT * FROM ppc.map_face WHERE map = 'b$big'" \
-  -c "CREATE TABLE src_edge AS SELECT * FROM ppc.map_edge WHERE map = 'b$big'" \
-  -c "CREATE TABLE src_region AS SELECT * FROM ppc.map_region WHERE map = 'b$big'"
+psql -qX -v ON_ERROR_STOP=1 -c "CREATE TABLE src_face AS SELECT * FROM $ft" \
+  -c "CREATE TABLE src_edge AS SELECT * FROM $et" \
+  -c "CREATE TABLE src_region AS SELECT * FROM $rt"
 rows=$(psql -XAt -c "SELECT (SELECT count(*) FROM src_face) || ' faces, ' || (SELECT count(*) FROM src_edge) || ' edges, ' || (SELECT count(*) FROM src_region) || ' regions'")
 s_row=$(store_floor row)
 s_nogist=$(store_floor nogist)
@@ -161,8 +166,8 @@ psql -qX -c "DROP TABLE fl_face, fl_edge, fl_region, src_face, src_edge, src_reg
   echo
   echo "| how | seconds |"
   echo "|---|---:|"
-  echo "| indexes maintained row by row (GiST and primary keys, as ppc_build_map stores) | $s_row |"
+  echo "| indexes maintained row by row (GiST, GIN and primary keys; ppc_build_map before 0.2.0) | $s_row |"
   echo "| the same without the GiST indexes | $s_nogist |"
-  echo "| bare tables, indexes built afterwards in bulk | $s_bulk |"
+  echo "| bare tables, indexes built afterwards in bulk (ppc_build_map since 0.2.0) | $s_bulk |"
 } >>"$out"
 cat "$out"
