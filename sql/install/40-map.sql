@@ -153,8 +153,9 @@ BEGIN
     RAISE EXCEPTION 'ppc: kind must be ''faces'', ''edges'', ''regions'' or ''anomalies'', got %', pg_catalog.quote_nullable(kind)
       USING HINT = 'A map keeps each kind of row in a table of its own.', ERRCODE = 'invalid_parameter_value';
   END IF;
-  SELECT CASE kind WHEN 'faces' THEN m.face_table WHEN 'edges' THEN m.edge_table WHEN 'regions' THEN m.region_table
-                   ELSE m.anomaly_table END INTO t
+  SELECT CASE WHEN kind OPERATOR(pg_catalog.=) 'faces' THEN m.face_table
+              WHEN kind OPERATOR(pg_catalog.=) 'edges' THEN m.edge_table
+              WHEN kind OPERATOR(pg_catalog.=) 'regions' THEN m.region_table ELSE m.anomaly_table END INTO t
   FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) @extschema@._ppc_map_id(map_name);
   RETURN t;
 END

@@ -242,15 +242,19 @@ BEGIN
 END
 $$;
 
-CREATE FUNCTION ppc_validate_findings(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001,
-                                      extent geometry DEFAULT NULL)
+CREATE FUNCTION _ppc_validate_findings(map_name text, min_area float8, extent geometry)
 RETURNS TABLE(kind text, id text, detail text, area float8, geom geometry)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT v.kind, v.id, v.detail, v.area, v.geom
-  FROM @extschema@._ppc_validate_rows(@extschema@._ppc_qualify_map($1), $2, $3) v
+  FROM _ppc_validate_rows($1, $2, $3) v
   ORDER BY pg_catalog.array_position(ARRAY['gap', 'overlap', 'invalid_region', 'addressed_cut', 'several_parts',
                                 'several_postcodes', 'no_postcode', 'outside_extent'], v.kind), v.ord
 $$;
+CREATE FUNCTION ppc_validate_findings(map_name text DEFAULT 'default', min_area float8 DEFAULT 0.000001,
+                                      extent geometry DEFAULT NULL)
+RETURNS TABLE(kind text, id text, detail text, area float8, geom geometry)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS
+$$ SELECT * FROM @extschema@._ppc_validate_findings(@extschema@._ppc_qualify_map($1), $2, $3) $$;
 COMMENT ON FUNCTION ppc_validate_findings(text, float8, geometry) IS
 'the offending geometries of each check of ppc_validate: gap, overlap, invalid_region, addressed_cut, several_parts, several_postcodes, no_postcode, outside_extent';
 
@@ -381,26 +385,36 @@ BEGIN
 END
 $$;
 
-CREATE FUNCTION ppc_buildings_cut(map_name text, buildings regclass, tolerance float8 DEFAULT 0.05,
-                                  geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
+CREATE FUNCTION _ppc_buildings_cut(map_name text, buildings regclass, tolerance float8, geom_column name,
+                                   id_column name)
 RETURNS TABLE(n_buildings bigint, n_cut bigint, share float8)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT pg_catalog.count(*), pg_catalog.count(*) FILTER (WHERE b.n_regions > 1),
          (pg_catalog.count(*) FILTER (WHERE b.n_regions > 1))::float8 / nullif(pg_catalog.count(*), 0)
-  FROM @extschema@._ppc_buildings_rows(@extschema@._ppc_qualify_map($1), $2, $3, $4, $5) b
+  FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
 $$;
+CREATE FUNCTION ppc_buildings_cut(map_name text, buildings regclass, tolerance float8 DEFAULT 0.05,
+                                  geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
+RETURNS TABLE(n_buildings bigint, n_cut bigint, share float8)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS
+$$ SELECT * FROM @extschema@._ppc_buildings_cut(@extschema@._ppc_qualify_map($1), $2, $3, $4, $5) $$;
 COMMENT ON FUNCTION ppc_buildings_cut(text, regclass, float8, name, name) IS
 'how many building footprints the region boundaries of a map cut: more than one region reaches more than tolerance metres into the footprint';
 
-CREATE FUNCTION ppc_buildings_cut_list(map_name text, buildings regclass, tolerance float8 DEFAULT 0.05,
-                                       geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
+CREATE FUNCTION _ppc_buildings_cut_list(map_name text, buildings regclass, tolerance float8, geom_column name,
+                                        id_column name)
 RETURNS TABLE(building_id text, n_regions integer, postcodes text[], geom geometry)
 LANGUAGE sql VOLATILE SECURITY INVOKER AS $$
   SELECT b.building_id, b.n_regions, b.postcodes, b.geom
-  FROM @extschema@._ppc_buildings_rows(@extschema@._ppc_qualify_map($1), $2, $3, $4, $5) b
+  FROM _ppc_buildings_rows($1, $2, $3, $4, $5) b
   WHERE b.n_regions > 1
   ORDER BY b.ord
 $$;
+CREATE FUNCTION ppc_buildings_cut_list(map_name text, buildings regclass, tolerance float8 DEFAULT 0.05,
+                                       geom_column name DEFAULT 'geom', id_column name DEFAULT NULL)
+RETURNS TABLE(building_id text, n_regions integer, postcodes text[], geom geometry)
+LANGUAGE sql VOLATILE SECURITY INVOKER AS
+$$ SELECT * FROM @extschema@._ppc_buildings_cut_list(@extschema@._ppc_qualify_map($1), $2, $3, $4, $5) $$;
 COMMENT ON FUNCTION ppc_buildings_cut_list(text, regclass, float8, name, name) IS
 'the building footprints the region boundaries of a map cut, with the postcodes of the regions involved';
 

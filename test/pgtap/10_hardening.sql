@@ -2,7 +2,7 @@
 -- change another's maps or answers, degenerate builds keep the old map,
 -- arguments at their extremes get clear errors before any work.
 BEGIN;
-SELECT plan(44);
+SELECT plan(62);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 CREATE SCHEMA t_h;
@@ -10,7 +10,10 @@ SET LOCAL search_path = t_h, public;
 
 CREATE ROLE regress_ppc_alice;
 CREATE ROLE regress_ppc_bob;
-GRANT USAGE ON SCHEMA t_h TO regress_ppc_alice, regress_ppc_bob;
+GRANT USAGE, CREATE ON SCHEMA t_h TO regress_ppc_alice, regress_ppc_bob;
+-- a map's regions table, for rows written by hand
+CREATE FUNCTION t_h.rt(m text) RETURNS text LANGUAGE sql AS $$ SELECT ppc_map_table(m, 'regions')::text $$;
+CREATE FUNCTION t_h.run(q text) RETURNS void LANGUAGE plpgsql AS $$ BEGIN EXECUTE q; END $$;
 GRANT SELECT ON public.small_edges, public.small_parcels TO regress_ppc_alice, regress_ppc_bob;
 -- a point inside each region of alice's map, to look up
 CREATE TABLE t_h.probe(region_id integer, postcode text, p geometry);
@@ -19,16 +22,19 @@ GRANT SELECT ON t_h.probe TO regress_ppc_alice, regress_ppc_bob;
 SET LOCAL ROLE regress_ppc_alice;
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'alice')$$,
                 'alice builds a map');
+-- and lets bob read it, as one lets another role read a table
+SELECT t_h.run(format('GRANT SELECT ON %s, %s TO regress_ppc_bob', ppc_map_table('alice', 'regions'),
+                      ppc_map_table('alice', 'faces')));
 RESET ROLE;
 INSERT INTO t_h.probe SELECT g.region_id, g.postcode, ST_PointOnSurface(g.geom) FROM ppc.map_region g
 WHERE g.map = 'alice' AND g.postcode IS NOT NULL;
-SELECT is((SELECT o.rolname::text FROM ppc.map m JOIN pg_roles o ON o.oid = m.owner WHERE m.name = 'alice'),
-          'regress_ppc_alice', 'the map''s owner is stored as the role''s OID');
+SELECT is((SELECT c.relowner::regrole::text FROM ppc.map m JOIN pg_class c ON c.oid = m.region_table WHERE m.name = 'alice'),
+          'regress_ppc_alice', 'the map''s tables belong to the role that built it');
 
 -- ---- crash 1: a region_id at the top of int4, written by hand ----
-INSERT INTO ppc.map_region(map, region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
-SELECT 'alice', 2147483647, 'HUGE1', '{HUGE1}', 1, 1, 0, 1, 1, 1, ST_Translate(g.geom, 100000, 0)
-FROM ppc.map_region g WHERE g.map = 'alice' AND g.region_id = (SELECT min(region_id) FROM t_h.probe);
+SELECT t_h.run(format('INSERT INTO %s(region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
+  SELECT 2147483647, ''HUGE1'', ''{HUGE1}'', 1, 1, 0, 1, 1, 1, ST_Translate(g.geom, 100000, 0)
+  FROM %s g WHERE g.region_id = (SELECT min(region_id) FROM t_h.probe)', t_h.rt('alice'), t_h.rt('alice')));
 SET LOCAL ROLE regress_ppc_bob;
 SELECT results_eq(
   $$SELECT l.postcode, l.region_id FROM ppc_locate_many(ARRAY[(SELECT ST_Translate(p, 100000, 0) FROM t_h.probe
@@ -41,35 +47,39 @@ SELECT is((SELECT count(*) FROM t_h.probe t JOIN ppc_locate_many((SELECT array_a
           (SELECT count(*) FROM t_h.probe), 'and every other region still answers right');
 RESET ROLE;
 -- other hostile region rows: an id below 1, another SRID, an overlong postcode
-INSERT INTO ppc.map_region(map, region_id, postcode, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
-VALUES ('alice', -5, 'NEG', 1, 1, 0, 1, 1, 1, 'SRID=28992;POLYGON((0 0,1 0,1 1,0 0))');
+SELECT t_h.run(format('INSERT INTO %s(region_id, postcode, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
+  VALUES (-5, ''NEG'', 1, 1, 0, 1, 1, 1, ''SRID=28992;POLYGON((0 0,1 0,1 1,0 0))'')', t_h.rt('alice')));
 SET LOCAL ROLE regress_ppc_bob;
 SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'alice')$$, 'XX001',
-                 'ppc: map "alice": a row of ppc.map_region has region_id -5, not > 0', 'a region_id below 1: a clear error');
+                 'ppc: map "t_h.alice": a row of its regions table has region_id -5, not > 0', 'a region_id below 1: a clear error');
 RESET ROLE;
-UPDATE ppc.map_region SET region_id = 2147483646, geom = 'SRID=3857;POLYGON((0 0,1 0,1 1,0 0))' WHERE map = 'alice' AND region_id = -5;
+SELECT throws_ok(format($$UPDATE %s SET region_id = 2147483646, geom = 'SRID=3857;POLYGON((0 0,1 0,1 1,0 0))' WHERE region_id = -5$$,
+                        t_h.rt('alice')), '22023', NULL, 'a region in another SRID cannot even be written (the column''s SRID)');
+-- the owner may change the column's type; the lookups still check every row's SRID
+SELECT t_h.run(format('ALTER TABLE %s ALTER COLUMN geom TYPE geometry', t_h.rt('alice')));
+SELECT t_h.run(format($$UPDATE %s SET region_id = 2147483646, geom = 'SRID=3857;POLYGON((0 0,1 0,1 1,0 0))' WHERE region_id = -5$$,
+                      t_h.rt('alice')));
 SET LOCAL ROLE regress_ppc_bob;
 SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'alice')$$, 'XX001',
-                 'ppc: map "alice": region 2147483646 is in SRID 3857, the map in SRID 28992', 'a region in another SRID: a clear error');
+                 'ppc: map "t_h.alice": region 2147483646 is in SRID 3857, the map in SRID 28992', 'a region in another SRID: a clear error');
 RESET ROLE;
-UPDATE ppc.map_region SET geom = 'SRID=28992;POLYGON((0 0,1 0,1 1,0 0))', postcode = repeat('x', 3000)
-WHERE map = 'alice' AND region_id = 2147483646;
+SELECT t_h.run(format($$UPDATE %s SET geom = 'SRID=28992;POLYGON((0 0,1 0,1 1,0 0))', postcode = repeat('x', 3000)
+                        WHERE region_id = 2147483646$$, t_h.rt('alice')));
 SET LOCAL ROLE regress_ppc_bob;
 SELECT throws_ok($$SELECT * FROM ppc_locate_many(ARRAY['SRID=28992;POINT(0 0)'::geometry], 'alice')$$, 'XX001',
                  NULL, 'an overlong postcode: a clear error');
 RESET ROLE;
-UPDATE ppc.map_region SET region_id = 2147483645 WHERE map = 'alice' AND region_id = 2147483647;
-SELECT throws_ok($$UPDATE ppc.map_region SET region_id = 2147483645, postcode = 'DUP'
-                   WHERE map = 'alice' AND region_id = 2147483646$$, '23505',
-                 NULL, 'a duplicate region_id cannot even be written (primary key)');
-DELETE FROM ppc.map_region WHERE map = 'alice' AND region_id >= 2147483645;
+SELECT t_h.run(format('UPDATE %s SET region_id = 2147483645 WHERE region_id = 2147483647', t_h.rt('alice')));
+SELECT throws_ok(format($$UPDATE %s SET region_id = 2147483645, postcode = 'DUP' WHERE region_id = 2147483646$$, t_h.rt('alice')),
+                 '23505', NULL, 'a duplicate region_id cannot even be written (primary key)');
+SELECT t_h.run(format('DELETE FROM %s WHERE region_id >= 2147483645', t_h.rt('alice')));
 
 -- ---- crash 2: a ring of 92,801 points zig-zagging between two corners ----
-INSERT INTO ppc.map_region(map, region_id, postcode, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
-SELECT 'alice', 2147483600, 'ZIGZAG', 1, 1, 0, 1, 1, 1,
-       ST_SetSRID(ST_MakePolygon(ST_MakeLine(array_agg(CASE WHEN i % 2 = 0 THEN ST_MakePoint(-50000, -50000)
-                                                            ELSE ST_MakePoint(-40000, -40000 + (i % 7)) END ORDER BY i))), 28992)
-FROM generate_series(0, 92800) i;
+SELECT t_h.run(format($$INSERT INTO %s(region_id, postcode, n_faces, n_addressed, n_assigned, n_parts, q, area, geom)
+SELECT 2147483600, 'ZIGZAG', 1, 1, 0, 1, 1, 1,
+       ST_SetSRID(ST_MakePolygon(ST_MakeLine(array_agg(CASE WHEN i %% 2 = 0 THEN ST_MakePoint(-50000, -50000)
+                                                            ELSE ST_MakePoint(-40000, -40000 + (i %% 7)) END ORDER BY i))), 28992)
+FROM generate_series(0, 92800) i$$, t_h.rt('alice')));
 CREATE FUNCTION t_h.try_locate(map_name text) RETURNS text LANGUAGE plpgsql AS $$
 BEGIN
   PERFORM count(*) FROM ppc_locate_many((SELECT array_agg(p) FROM t_h.probe), map_name);
@@ -84,15 +94,17 @@ SELECT is((SELECT count(*) FROM t_h.probe t JOIN ppc_locate_many((SELECT array_a
            WHERE l.region_id = t.region_id),
           (SELECT count(*) FROM t_h.probe), 'and the regions are still answered right');
 RESET ROLE;
-DELETE FROM ppc.map_region WHERE map = 'alice' AND region_id = 2147483600;
+SELECT t_h.run(format('DELETE FROM %s WHERE region_id = 2147483600', t_h.rt('alice')));
 
 -- ---- the locator cache sees rows changed by hand ----
 SET LOCAL ROLE regress_ppc_bob;
 SELECT is((SELECT l.postcode FROM ppc_locate_many(ARRAY[(SELECT p FROM t_h.probe ORDER BY region_id LIMIT 1)], 'alice') l),
           (SELECT postcode FROM t_h.probe ORDER BY region_id LIMIT 1), 'cached: the first region answers');
 RESET ROLE;
-DELETE FROM ppc.map_region WHERE map = 'alice' AND region_id = (SELECT min(region_id) FROM t_h.probe);
-SELECT is((SELECT rows_changed FROM ppc.map WHERE name = 'alice'), 10::bigint, 'the map row counts the rows changed by hand');
+CREATE TEMP TABLE before_delete AS SELECT rows_changed FROM ppc.map WHERE name = 'alice';
+SELECT t_h.run(format('DELETE FROM %s WHERE region_id = (SELECT min(region_id) FROM t_h.probe)', t_h.rt('alice')));
+SELECT is((SELECT m.rows_changed - b.rows_changed FROM ppc.map m, before_delete b WHERE m.name = 'alice'), 1::bigint,
+          'the map row counts the statements that changed its regions by hand');
 SET LOCAL ROLE regress_ppc_bob;
 SELECT is((SELECT l.postcode FROM ppc_locate_many(ARRAY[(SELECT p FROM t_h.probe ORDER BY region_id LIMIT 1)], 'alice') l),
           NULL, 'after its rows were deleted by hand the cached locator is rebuilt: no answer');
@@ -118,47 +130,99 @@ SET LOCAL ROLE regress_ppc_bob;
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'alice')$$, '42501',
                  'ppc: map "alice" belongs to role regress_ppc_alice', 'bob cannot replace alice''s_map');
 SELECT throws_ok($$SELECT ppc_drop_map('alice')$$, '42501', NULL, 'nor drop it');
-SELECT throws_ok($$SELECT * FROM _ppc_store_map('alice', 28992, '', '', '{}', '{}', 1, NULL, NULL, NULL, NULL)$$,
+SELECT throws_ok($$SELECT * FROM _ppc_store_map('t_h.alice', 28992, '', '', '{}', '{}', 1, NULL, NULL, NULL, NULL)$$,
                  '42501', NULL, 'nor overwrite it through the internal store');
+SELECT throws_ok(format('DELETE FROM %s', t_h.rt('alice')), '42501', NULL, 'nor delete its rows (granted SELECT only)');
+SELECT throws_ok(format('LOCK TABLE %s IN ACCESS EXCLUSIVE MODE', t_h.rt('alice')), '42501', NULL, 'nor lock its tables');
+SELECT throws_ok(format('TRUNCATE %s', t_h.rt('alice')), '42501', NULL, 'nor truncate them');
 SELECT throws_ok($$SELECT count(*) FROM ppc_voronoi_map('public.small_parcels', NULL, 'alice')$$, '42501', NULL,
                  'nor with a Voronoi map');
-SELECT lives_ok($$SELECT * FROM _ppc_store_map('bob', 28992, '', '', '{}', '{}', 1, NULL, NULL, NULL, NULL)$$,
+SELECT lives_ok($$SELECT * FROM _ppc_store_map('t_h.bob', 28992, '', '', '{}', '{}', 1, NULL, NULL, NULL, NULL)$$,
                 'the internal store writes only the caller''s own map');
 SELECT is((SELECT owner FROM ppc.maps WHERE name = 'bob'), 'regress_ppc_bob'::name, 'owned by the caller');
 RESET ROLE;
 
--- ---- a dropped owner: the map stays, nobody inherits it ----
+-- ---- another role's maps change nothing of alice's answers ----
+-- bob: a flood map of large overlapping regions, a map in another SRID
+-- over the same area, and a map named like hers in a schema of his
+CREATE SCHEMA t_bob AUTHORIZATION regress_ppc_bob;
+CREATE TABLE t_h.alice_answers AS
+  SELECT t.region_id, ppc_postcode(t.p, 'alice') AS pc, (ppc_locate(t.p, 'alice')).face_id AS face FROM t_h.probe t;
+CREATE TABLE t_h.e_3857 AS SELECT ST_SetSRID(geom, 3857) AS geom FROM public.small_edges;
+CREATE TABLE t_h.p_3857 AS SELECT parcel_id, ST_SetSRID(geom, 3857) AS geom, culture_code, postcode FROM public.small_parcels;
+GRANT SELECT ON t_h.e_3857, t_h.p_3857 TO regress_ppc_bob;
+GRANT SELECT ON t_h.alice_answers TO regress_ppc_alice;
+SET LOCAL ROLE regress_ppc_bob;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('t_h.e_3857', 't_h.p_3857', 't_bob.srid3857')$$,
+                'bob builds a map in another SRID over the same coordinates');
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 't_bob.alice')$$,
+                'and a map named like alice''s in his own schema');
+SELECT lives_ok($$SELECT _ppc_store_map('t_bob.flood', 28992, '', '', '{}', '{}', 1, NULL, NULL,
+  ARRAY(SELECT ROW(i, 'FLOOD', '{FLOOD}', 1, 1, 0, 1, 1, 1,
+                   ST_Multi(ST_Buffer(ST_MakePoint(i % 50, i / 50), 5000, 64)))::ppc.region_row
+        FROM generate_series(1, 2000) i), NULL)$$, 'and a flood map of 2,000 large overlapping regions');
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_alice;
+SELECT is((SELECT count(*) FROM t_h.alice_answers a WHERE ppc_postcode((SELECT p FROM t_h.probe t WHERE t.region_id = a.region_id), 'alice')
+                                                          IS NOT DISTINCT FROM a.pc
+                                                      AND (ppc_locate((SELECT p FROM t_h.probe t WHERE t.region_id = a.region_id), 'alice')).face_id
+                                                          IS NOT DISTINCT FROM a.face),
+          (SELECT count(*) FROM t_h.alice_answers), 'alice''s answers are unchanged by bob''s maps');
+SELECT is((SELECT count(*) FROM t_h.probe t JOIN ppc_locate_many((SELECT array_agg(p ORDER BY region_id) FROM t_h.probe), 'alice') l
+           ON l.ord = (SELECT count(*) FROM t_h.probe u WHERE u.region_id <= t.region_id)
+           JOIN t_h.alice_answers a ON a.region_id = t.region_id WHERE l.postcode IS NOT DISTINCT FROM a.pc),
+          (SELECT count(*) FROM t_h.probe), 'also in batch');
+SELECT is((SELECT schema FROM ppc.maps WHERE name = 'alice'), 't_h'::name,
+          'alice sees only her own map of that name (bob''s schema is not hers to read)');
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_bob;
+SELECT throws_ok($$SELECT * FROM ppc_drop_map('t_h.alice')$$, '42501', NULL, 'bob cannot drop hers by its qualified name');
+SET LOCAL search_path = t_bob, t_h, public;
+SELECT is(ppc_map_table('alice', 'regions'), ppc_map_table('t_bob.alice', 'regions'),
+          'for bob, with his schema first on search_path, ''alice'' is his own map');
+SET LOCAL search_path = t_h, public;
+RESET ROLE;
+
+-- ---- an owner role that goes: as for its tables ----
 CREATE ROLE regress_ppc_carol;
+GRANT USAGE, CREATE ON SCHEMA t_h TO regress_ppc_carol;
 GRANT SELECT ON public.small_edges, public.small_parcels TO regress_ppc_carol;
 SET LOCAL ROLE regress_ppc_carol;
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'carol')$$,
                 'carol builds a map');
 RESET ROLE;
-DROP OWNED BY regress_ppc_carol;
-DROP ROLE regress_ppc_carol;
-SELECT is((SELECT owner FROM ppc.maps WHERE name = 'carol'), NULL, 'her role dropped, the map stays without owner name');
-SELECT ok((SELECT ppc_postcode((SELECT p FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'carol')) IS NOT NULL,
-          'and still answers');
-CREATE ROLE regress_ppc_carol;
-GRANT SELECT ON public.small_edges, public.small_parcels TO regress_ppc_carol;
+SELECT throws_ok($$DROP ROLE regress_ppc_carol$$, '2BP01', NULL, 'a role that owns a map cannot be dropped');
+REASSIGN OWNED BY regress_ppc_carol TO regress_ppc_alice;
+SELECT is((SELECT owner FROM ppc.maps WHERE name = 'carol'), 'regress_ppc_alice'::name, 'REASSIGN OWNED hands her maps over');
 SET LOCAL ROLE regress_ppc_carol;
-SELECT throws_ok($$SELECT ppc_drop_map('carol')$$, '42501', NULL, 'a new role of the same name does not inherit it');
-SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'carol')$$,
-                 '42501', NULL, 'nor replaces it');
+SELECT throws_ok($$SELECT ppc_drop_map('carol')$$, '42501', NULL, 'and she can no longer drop it');
 RESET ROLE;
-SELECT is(ppc_drop_map('carol'), true, 'a superuser drops it');
+SELECT ok((SELECT ppc_postcode((SELECT p FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'carol')) IS NOT NULL,
+          'it still answers');
+SET LOCAL ROLE regress_ppc_carol;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'carol2')$$,
+                'carol builds another map');
+RESET ROLE;
 DROP OWNED BY regress_ppc_carol;
 DROP ROLE regress_ppc_carol;
+SELECT is((SELECT count(*) FROM ppc.maps WHERE name = 'carol2'), 0::bigint, 'DROP OWNED drops her map''s tables: the map is gone');
+SELECT throws_ok($$SELECT ppc_postcode('SRID=28992;POINT(0 0)'::geometry, 'carol2')$$, '42704', NULL, 'and not found');
+SELECT ok(EXISTS (SELECT 1 FROM ppc.map WHERE name = 'carol2'), 'its catalog row is still there');
+SELECT ok(ppc_vacuum_maps() >= 0, 'ppc_vacuum_maps runs');
+SELECT ok(NOT EXISTS (SELECT 1 FROM ppc.map WHERE name = 'carol2'),
+          'and forgets the catalog row of a map whose tables were dropped');
+SELECT is(ppc_drop_map('carol'), true, 'a superuser drops any map');
 
 -- ---- arguments at their extremes: clear errors before any work ----
 SET LOCAL ROLE regress_ppc_alice;
 SELECT throws_ok(format($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', %L)$$, repeat('m', 300)),
-                 '42622', 'ppc: map_name is 300 bytes long, at most 256 are allowed', 'a map name too long for the index');
+                 '42622', NULL, 'a map name too long for an identifier');
 SELECT throws_ok(format($$SELECT * FROM _ppc_store_map(%L, 28992, '', '', '{}', '{}', 1, NULL, NULL, NULL, NULL)$$, repeat('m', 300)),
                  '42622', NULL, 'also for the internal store');
 SELECT throws_ok(format($$SELECT count(*) FROM ppc_voronoi_map('public.small_parcels', NULL, %L)$$, repeat('m', 300)),
                  '42622', NULL, 'and for a Voronoi map');
-SELECT is(ppc_drop_map(repeat('m', 300), if_exists => true), false, 'no map has such a name to drop');
+SELECT throws_ok(format($$SELECT ppc_drop_map(%L, if_exists => true)$$, repeat('m', 300)), '42622', NULL,
+                 'no map has such a name to drop');
 SELECT throws_ok($$SELECT ppc_drop_map('no_such_map')$$, '42704', 'ppc: there is no map "no_such_map"',
                  'dropping a map that does not exist: an error, as for DROP TABLE');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'x', snap => 1e-300)$$,

@@ -9,13 +9,14 @@
 -- The marks are read with public off the search_path and kept in
 -- ppc_test.result before pgTAP (which needs public) checks them.
 BEGIN;
-SELECT plan(8);
+SELECT plan(9);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
 CREATE ROLE regress_ppc_mallory;
 CREATE ROLE regress_ppc_victim;
 GRANT CREATE ON SCHEMA public TO regress_ppc_mallory;
+GRANT CREATE ON SCHEMA public TO regress_ppc_victim;  -- maps are tables: their builder needs CREATE
 GRANT SELECT ON public.small_edges, public.small_parcels, public.small_buildings TO regress_ppc_victim;
 
 SET LOCAL ROLE regress_ppc_mallory;
@@ -74,6 +75,15 @@ SELECT pg_catalog.count(*) FROM public.ppc_faces('public.small_edges', 'public.s
 SELECT pg_catalog.count(*) FROM public.ppc_load_anomalies('public.small_edges', 'public.small_parcels');
 SELECT pg_catalog.count(*) FROM public.ppc_skeletonize('public.small_edges', 'public.small_parcels');
 SELECT pg_catalog.count(*) FROM public.ppc_voronoi_map('public.small_parcels', NULL, 'victim_voronoi');
+SELECT public.ppc_map_table('victim', 'regions') IS NOT NULL;
+SELECT pg_catalog.count(*) FROM public.ppc_map_faces('victim');
+SELECT pg_catalog.count(*) FROM public.ppc_map_edges('victim');
+SELECT pg_catalog.count(*) FROM public.ppc_map_regions('victim');
+SELECT pg_catalog.count(*) FROM public.ppc_map_anomalies('victim');
+SELECT pg_catalog.count(*) FROM public.ppc_validate_findings('victim');
+SELECT pg_catalog.count(*) FROM public.ppc_buildings_cut_list('victim', 'public.small_buildings');
+SELECT pg_catalog.count(*) FROM public.ppc_voronoi_map('public.small_parcels', NULL, 'victim_voronoi2');
+SELECT public.ppc_drop_map('victim_voronoi2');
 SET LOCAL search_path = pg_catalog;
 RESET ROLE;
 SELECT pg_catalog.set_config('ppc_test.result', pg_catalog.current_setting('ppc_test.hostile'), false);
@@ -122,7 +132,9 @@ SELECT is_empty($$
   WHERE pg_catalog.lower(m[1]) OPERATOR(pg_catalog.=) ANY (SELECT name FROM risky)
 $$, 'every call of a polymorphic or variadic built-in in ppc''s SQL is qualified with pg_catalog.');
 
--- every ppc function runs with pg_catalog first on its search_path
+-- every ppc function runs with pg_catalog first on its search_path, but
+-- those that resolve a map name through the caller's search_path (as a
+-- table name is resolved): they are all called above with the hostile path
 SELECT is_empty($$
   SELECT p.oid::regprocedure::text FROM pg_catalog.pg_proc p
   JOIN pg_catalog.pg_depend d ON d.classid OPERATOR(pg_catalog.=) 'pg_catalog.pg_proc'::regclass
@@ -131,7 +143,23 @@ SELECT is_empty($$
   WHERE NOT EXISTS (SELECT 1 FROM pg_catalog.unnest(p.proconfig) c
                     WHERE c OPERATOR(pg_catalog.~~) 'search_path=pg_catalog,%'
                        OR c OPERATOR(pg_catalog.~~) 'search_path=pg_catalog, %')
-$$, 'every function of ppc has search_path = pg_catalog, ...');
+    AND NOT (p.proname::text OPERATOR(pg_catalog.=) ANY (ARRAY['_ppc_map_id', '_ppc_qualify_map', '_ppc_qualify_new_map',
+      'ppc_map_faces', 'ppc_map_edges', 'ppc_map_regions', 'ppc_map_anomalies', 'ppc_locate_many', 'ppc_coarse_regions',
+      'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut', 'ppc_buildings_cut_list', 'ppc_voronoi_map',
+      'ppc_build_map', 'ppc_drop_map', 'ppc_locate', 'ppc_postcode', 'ppc_geocode', 'ppc_map_table']))
+$$, 'every function of ppc has search_path = pg_catalog, ... (but the map-name resolvers)');
+-- and those resolvers written in SQL call nothing unqualified
+SELECT is_empty($$
+  SELECT p.oid::regprocedure::text, m[1] FROM pg_catalog.pg_proc p
+  JOIN pg_catalog.pg_depend d ON d.classid OPERATOR(pg_catalog.=) 'pg_catalog.pg_proc'::regclass
+   AND d.objid OPERATOR(pg_catalog.=) p.oid AND d.deptype OPERATOR(pg_catalog.=) 'e'
+  JOIN pg_catalog.pg_extension e ON e.oid OPERATOR(pg_catalog.=) d.refobjid AND e.extname OPERATOR(pg_catalog.=) 'ppc'
+  JOIN pg_catalog.pg_language l ON l.oid OPERATOR(pg_catalog.=) p.prolang
+   AND l.lanname OPERATOR(pg_catalog.=) ANY (ARRAY['sql', 'plpgsql']::name[]),
+  pg_catalog.regexp_matches(p.prosrc, '(?<![[:alnum:]_.])([[:alpha:]_][[:alnum:]_]*)\s*\(', 'g') m
+  WHERE p.proconfig IS NULL
+    AND NOT (pg_catalog.lower(m[1]) OPERATOR(pg_catalog.=) ANY (ARRAY['any', 'array', 'in', 'exists', 'values', 'case', 'not', 'operator']))
+$$, 'the map-name resolvers written in SQL qualify every function they call');
 
 -- ppc's tables: nobody but the owner may write, lock or truncate them
 SELECT is_empty($$
@@ -141,11 +169,12 @@ SELECT is_empty($$
     AND x.grantee OPERATOR(pg_catalog.<>) c.relowner
     AND x.privilege_type OPERATOR(pg_catalog.<>) 'SELECT'
 $$, 'no role but the owner holds a privilege other than SELECT on ppc''s tables');
--- internal functions with state are not executable by PUBLIC
-SELECT is_empty($$
-  SELECT p.oid::regprocedure::text FROM pg_catalog.pg_proc p
-  WHERE p.proname OPERATOR(pg_catalog.~~) '\_ppc\_pending\_%' AND pg_catalog.has_function_privilege('regress_ppc_victim', p.oid, 'EXECUTE')
-$$, 'the pending-build row functions are not executable by other roles');
+-- the pending-build row functions give a role only its own build being
+-- stored (they are executable by everybody: the builder fills its own tables)
+SET LOCAL ROLE regress_ppc_victim;
+SELECT throws_ok($$SELECT pg_catalog.count(*) FROM public._ppc_pending_faces()$$, '55000', NULL,
+                 'the pending-build row functions give nothing outside the caller''s own build');
+RESET ROLE;
 
 SELECT * FROM finish();
 ROLLBACK;
