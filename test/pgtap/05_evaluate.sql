@@ -31,12 +31,10 @@ SELECT is((SELECT count(*) FROM ppc_validate_findings('ev_town') WHERE kind IN (
           0::bigint, 'no findings for the planarity checks of a good map');
 
 -- ---- a deliberately broken copy ----
-INSERT INTO ppc.map(name, owner, srid, edges_table, parcels_table, parameters, stats, q)
-  SELECT 'ev_broken', owner, srid, edges_table, parcels_table, parameters, stats, q FROM ppc.map WHERE name = 'ev_town';
-INSERT INTO ppc.map_face SELECT 'ev_broken', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, geom
-  FROM ppc.map_face WHERE map = 'ev_town';
-INSERT INTO ppc.map_region SELECT 'ev_broken', region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, geom
-  FROM ppc.map_region WHERE map = 'ev_town';
+SELECT _ppc_store_map('public.ev_broken', m.srid, m.edges_table, m.parcels_table, m.parameters, m.stats, m.q,
+                      ARRAY(SELECT f FROM ppc_map_faces('ev_town') f), NULL, ARRAY(SELECT g FROM ppc_map_regions('ev_town') g), NULL)
+FROM ppc.map m WHERE m.name = 'ev_town';
+CREATE FUNCTION pg_temp.run(q text) RETURNS void LANGUAGE plpgsql AS $$ BEGIN EXECUTE q; END $$;
 -- overlap: region 1 also takes a circle of 0.3 m inside region 2
 CREATE TEMP TABLE b_overlap AS
   SELECT ST_Buffer(ST_PointOnSurface(geom), 0.3) AS circle FROM ppc.map_region WHERE map = 'ev_broken' AND region_id = 2;
@@ -52,11 +50,15 @@ SELECT ok((SELECT ST_Within(o.circle, r2.geom) AND NOT ST_Intersects(o.circle, r
            WHERE r1.map = 'ev_broken' AND r1.region_id = 1 AND r2.map = 'ev_broken' AND r2.region_id = 2)
           AND (SELECT ST_Within(hole, face) FROM b_gap) AND (SELECT count(*) = 1 FROM b_cut),
           'precondition: the circles lie inside their regions');
-UPDATE ppc.map_region SET geom = ST_Multi(ST_Union(geom, (SELECT circle FROM b_overlap))) WHERE map = 'ev_broken' AND region_id = 1;
-UPDATE ppc.map_region SET geom = ST_Multi(ST_Difference(geom, (SELECT hole FROM b_gap))) WHERE map = 'ev_broken' AND region_id = 3;
-UPDATE ppc.map_face SET postcodes = '{9999ZZ}' WHERE map = 'ev_broken' AND face_id = (SELECT face_id FROM b_cut);
+SELECT pg_temp.run(format('UPDATE %s SET geom = ST_Multi(ST_Union(geom, (SELECT circle FROM b_overlap))) WHERE region_id = 1',
+                          ppc_map_table('ev_broken', 'regions')));
+SELECT pg_temp.run(format('UPDATE %s SET geom = ST_Multi(ST_Difference(geom, (SELECT hole FROM b_gap))) WHERE region_id = 3',
+                          ppc_map_table('ev_broken', 'regions')));
+SELECT pg_temp.run(format($$UPDATE %s SET postcodes = '{9999ZZ}' WHERE face_id = (SELECT face_id FROM b_cut)$$,
+                          ppc_map_table('ev_broken', 'faces')));
 -- invalid: region 5 holds its polygon twice
-UPDATE ppc.map_region SET geom = ST_Collect(ST_GeometryN(geom, 1), ST_GeometryN(geom, 1)) WHERE map = 'ev_broken' AND region_id = 5;
+SELECT pg_temp.run(format('UPDATE %s SET geom = ST_Collect(ST_GeometryN(geom, 1), ST_GeometryN(geom, 1)) WHERE region_id = 5',
+                          ppc_map_table('ev_broken', 'regions')));
 CREATE TEMP TABLE v_bad AS SELECT * FROM ppc_validate('ev_broken');
 CREATE TEMP TABLE f_bad AS SELECT * FROM ppc_validate_findings('ev_broken');
 SELECT is((SELECT n FROM v_bad WHERE kind = 'overlap'), 1::bigint, 'broken map: the overlap is reported');
@@ -159,7 +161,7 @@ SELECT is((SELECT n_cut FROM ppc_buildings_cut('ev_town', 'town_buildings')), 0:
 -- ---- bad input ----
 SELECT throws_ok($$SELECT * FROM ppc_validate(NULL)$$, '22004', NULL, 'validate: NULL map');
 SELECT throws_ok($$SELECT * FROM ppc_validate('no_such_map')$$, '42704', 'ppc: there is no map "no_such_map"', 'validate: unknown map');
-SELECT throws_ok($$SELECT * FROM ppc_validate_findings('it''s; DROP TABLE ppc.map; --')$$, '42704', NULL,
+SELECT throws_ok($$SELECT * FROM ppc_validate_findings('"it''s; DROP TABLE ppc.map; --"')$$, '42704', NULL,
                  'findings: a map name with quotes and semicolons is just an unknown name');
 SELECT throws_ok($$SELECT * FROM ppc_buildings_cut(NULL, 'sq_b')$$, '22004', NULL, 'buildings_cut: NULL map');
 SELECT throws_ok($$SELECT * FROM ppc_buildings_cut('ev_squares', NULL)$$, '22004', NULL, 'buildings_cut: NULL table');
@@ -181,9 +183,9 @@ SELECT throws_ok($$SELECT * FROM ppc_voronoi_map('dup_p', NULL, NULL, 'pid', 'pt
 SELECT throws_ok($$SELECT * FROM ppc_voronoi_map('dup_p', NULL, 'x', 'pid', 'pt', 'pt')$$, '42804', NULL, 'voronoi: postcode column not text');
 SELECT throws_ok($$SELECT * FROM ppc_voronoi_map('dup_p', 'POLYGON((0 0,1 0,1 1,0 0))', 'x', 'pid', 'pt', 'codes')$$, '22023', NULL,
                  'voronoi: a clip without SRID');
-SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('dup_p', NULL, 'it''s; DROP TABLE ppc.map; --', 'pid', 'pt', 'codes')$$,
+SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('dup_p', NULL, '"it''s; DROP TABLE ppc.map; --"', 'pid', 'pt', 'codes')$$,
                 'voronoi: a map name with quotes and semicolons (clip: the convex hull)');
-SELECT is((SELECT count(*) FROM ppc_validate('it''s; DROP TABLE ppc.map; --') WHERE kind IN ('gap', 'overlap') AND n = 0), 2::bigint,
+SELECT is((SELECT count(*) FROM ppc_validate('"it''s; DROP TABLE ppc.map; --"') WHERE kind IN ('gap', 'overlap') AND n = 0), 2::bigint,
           'stored and validated under that name');
 
 SELECT * FROM finish();
