@@ -32,6 +32,7 @@
 #include "catalog/catalog.h"
 #include "catalog/dependency.h"
 #include "catalog/indexing.h"
+#include "catalog/pg_collation.h"
 #include "catalog/pg_depend.h"
 #include "catalog/namespace.h"
 #include "catalog/pg_extension.h"
@@ -53,6 +54,7 @@
 #include "utils/lsyscache.h"
 #include "utils/memutils.h"
 #include "utils/rel.h"
+#include "utils/snapmgr.h"
 #include "utils/resowner.h"
 #include "utils/syscache.h"
 
@@ -192,61 +194,97 @@ char *ppc_map_qualified(Oid nsp, const char *name) {
   return quote_qualified_identifier(schema ? schema : "?", name);
 }
 
-/* The catalog rows of a name (all schemas), with their regions table's
- * schema. A saved plan: the catalog is read on every lookup. */
-static SPIPlanPtr find_plan = NULL;
+/* ppc.map read directly through its name index (a lookup reads it on
+ * every call: an index scan costs a few microseconds, an SPI query ten
+ * times that). Its OIDs and column numbers, checked when they change. */
+typedef struct MapCatalog {
+  Oid rel, idx;
+  AttrNumber id, name, table[4], srid, rows;
+} MapCatalog;
+static MapCatalog cat;
 
-static void map_from_row(HeapTuple tup, TupleDesc td, PpcMap *m) {
-  bool isnull;
+static AttrNumber catalog_column(Relation r, const char *col, Oid type) {
+  TupleDesc td = RelationGetDescr(r);
   int k;
-  m->id = DatumGetInt64(SPI_getbinval(tup, td, 1, &isnull));
-  for (k = 0; k < 4; ++k) m->table[k] = DatumGetObjectId(SPI_getbinval(tup, td, 3 + k, &isnull));
-  m->srid = DatumGetInt32(SPI_getbinval(tup, td, 7, &isnull));
-  m->rows_changed = DatumGetInt64(SPI_getbinval(tup, td, 8, &isnull));
+  for (k = 0; k < td->natts; ++k) {
+    Form_pg_attribute a = TupleDescAttr(td, k);
+    if (!a->attisdropped && strcmp(NameStr(a->attname), col) == 0) {
+      if (a->atttypid != type) break;
+      return a->attnum;
+    }
+  }
+  ereport(ERROR, (errcode(ERRCODE_DATA_CORRUPTED), errmsg("ppc: ppc.map has no column %s of the expected type", col),
+                  errhint("The catalog was altered by hand: reinstall the extension.")));
+  return InvalidAttrNumber; /* not reached */
+}
+
+static Relation catalog_open(void) {
+  Oid nsp = get_namespace_oid("ppc", false);
+  Oid rel = get_relname_relid("map", nsp), idx = get_relname_relid("map_name_idx", nsp);
+  Relation r;
+  if (!OidIsValid(rel) || !OidIsValid(idx)) elog(ERROR, "ppc: the catalog ppc.map or its index is missing");
+  r = table_open(rel, AccessShareLock);
+  if (rel != cat.rel || idx != cat.idx) {
+    static const char *const tcols[4] = {"face_table", "edge_table", "region_table", "anomaly_table"};
+    int k;
+    cat.id = catalog_column(r, "id", INT8OID);
+    cat.name = catalog_column(r, "name", TEXTOID);
+    for (k = 0; k < 4; ++k) cat.table[k] = catalog_column(r, tcols[k], REGCLASSOID);
+    cat.srid = catalog_column(r, "srid", INT4OID);
+    cat.rows = catalog_column(r, "rows_changed", INT8OID);
+    cat.rel = rel;
+    cat.idx = idx;
+  }
+  return r;
 }
 
 /* The map `name` in schema nsp, or in the first schema of the caller's
  * search_path that has one (nsp invalid). latest: read the catalog with a
- * new snapshot (READ COMMITTED: what committed meanwhile), else with the
- * statement's. Runs in SPI. */
+ * new snapshot (what committed meanwhile), else with the statement's. */
 static bool map_find_in(Oid nsp, const char *name, bool latest, PpcMap *m) {
-  Datum v[1];
-  uint64 i;
-  int rc;
-  List *path = NIL;
+  Relation r = catalog_open();
+  ScanKeyData key;
+  SysScanDesc scan;
+  HeapTuple tup;
+  PpcMap found[16];
+  int n = 0, k;
+  bool hit = false;
+  Snapshot snap = latest || !ActiveSnapshotSet() ? GetLatestSnapshot() : GetActiveSnapshot();
+  List *path;
   ListCell *lc;
-  if (find_plan == NULL) {
-    Oid t[1] = {TEXTOID};
-    SPIPlanPtr p = SPI_prepare(
-        "SELECT m.id, c.relnamespace, m.face_table::pg_catalog.oid, m.edge_table::pg_catalog.oid, "
-        "m.region_table::pg_catalog.oid, m.anomaly_table::pg_catalog.oid, m.srid, m.rows_changed "
-        "FROM ppc.map m JOIN pg_catalog.pg_class c ON c.oid OPERATOR(pg_catalog.=) m.region_table::pg_catalog.oid "
-        "WHERE m.name OPERATOR(pg_catalog.=) $1",
-        1, t);
-    if (p == NULL) elog(ERROR, "ppc: SPI_prepare of the map lookup failed: %s", SPI_result_code_string(SPI_result));
-    if (SPI_keepplan(p) != 0) elog(ERROR, "ppc: SPI_keepplan failed");
-    find_plan = p;
+  ScanKeyEntryInitialize(&key, 0, cat.name, BTEqualStrategyNumber, InvalidOid, C_COLLATION_OID, F_TEXTEQ,
+                         CStringGetTextDatum(name));
+  scan = systable_beginscan(r, cat.idx, true, snap, 1, &key);
+  while (HeapTupleIsValid(tup = systable_getnext(scan))) {
+    TupleDesc td = RelationGetDescr(r);
+    bool isnull;
+    PpcMap *f;
+    Oid regions = DatumGetObjectId(heap_getattr(tup, cat.table[PPC_REGIONS], td, &isnull));
+    Oid where = isnull ? InvalidOid : get_rel_namespace(regions);
+    if (!OidIsValid(where) || (OidIsValid(nsp) && where != nsp)) continue; /* elsewhere, or its tables are gone */
+    if (n == (int)lengthof(found)) break; /* a name in more than 16 schemas: the first 16 found */
+    f = &found[n++];
+    f->nsp = where;
+    f->id = DatumGetInt64(heap_getattr(tup, cat.id, td, &isnull));
+    for (k = 0; k < 4; ++k) f->table[k] = DatumGetObjectId(heap_getattr(tup, cat.table[k], td, &isnull));
+    f->srid = DatumGetInt32(heap_getattr(tup, cat.srid, td, &isnull));
+    f->rows_changed = DatumGetInt64(heap_getattr(tup, cat.rows, td, &isnull));
   }
-  v[0] = CStringGetTextDatum(name);
-  rc = SPI_execute_plan(find_plan, v, NULL, !latest, 0);
-  if (rc != SPI_OK_SELECT) elog(ERROR, "ppc: reading ppc.map failed: %s", SPI_result_code_string(rc));
-  if (SPI_processed == 0) return false;
-  if (SPI_tuptable->tupdesc->natts != 8) elog(ERROR, "ppc: ppc.map has an unexpected shape");
-  if (!OidIsValid(nsp)) path = fetch_search_path(false);
-  else path = list_make1_oid(nsp);
+  systable_endscan(scan);
+  table_close(r, AccessShareLock);
+  if (n == 0) return false;
+  path = OidIsValid(nsp) ? list_make1_oid(nsp) : fetch_search_path(false);
   foreach (lc, path) {
-    Oid want = lfirst_oid(lc);
-    for (i = 0; i < SPI_processed; ++i) {
-      bool isnull;
-      Oid got = DatumGetObjectId(SPI_getbinval(SPI_tuptable->vals[i], SPI_tuptable->tupdesc, 2, &isnull));
-      if (isnull || got != want) continue;
-      map_from_row(SPI_tuptable->vals[i], SPI_tuptable->tupdesc, m);
-      m->nsp = got;
-      strlcpy(m->name, name, sizeof m->name);
-      return true;
-    }
+    for (k = 0; k < n && !hit; ++k)
+      if (found[k].nsp == lfirst_oid(lc)) {
+        *m = found[k];
+        strlcpy(m->name, name, sizeof m->name);
+        hit = true;
+      }
+    if (hit) break;
   }
-  return false;
+  list_free(path);
+  return hit;
 }
 
 bool ppc_map_find(const char *given, PpcMap *m) {
