@@ -343,6 +343,7 @@ typedef struct PlanEntry {
   bool stale;
 } PlanEntry;
 static HTAB *plans = NULL;
+static bool plans_stale = false; /* some entry was invalidated: sweep those whose table is gone */
 static bool callbacks_registered = false;
 /* PostGIS's st_srid and geometrytype, for the point's checks */
 static bool fn_valid = false;
@@ -355,7 +356,29 @@ static void plans_inval(Datum arg, Oid relid) {
   if (plans == NULL) return;
   hash_seq_init(&st, plans);
   while ((e = hash_seq_search(&st)) != NULL)
-    if (!OidIsValid(relid) || e->key.relid == relid || e->key.other == relid) e->stale = true;
+    if (!OidIsValid(relid) || e->key.relid == relid || e->key.other == relid) {
+      e->stale = true;
+      plans_stale = true;
+    }
+}
+
+/* Frees the plans of tables that were dropped (a rebuilt map's retired
+ * tables): the cache stays as large as the maps in use. Never from the
+ * invalidation callback itself, which may run while a plan executes. */
+static void plans_sweep(void) {
+  HASH_SEQ_STATUS st;
+  PlanEntry *e;
+  if (!plans_stale || plans == NULL) return;
+  plans_stale = false;
+  hash_seq_init(&st, plans);
+  while ((e = hash_seq_search(&st)) != NULL) {
+    if (!e->stale) continue;
+    if (SearchSysCacheExists1(RELOID, ObjectIdGetDatum(e->key.relid)) &&
+        (!OidIsValid(e->key.other) || SearchSysCacheExists1(RELOID, ObjectIdGetDatum(e->key.other))))
+      continue;
+    if (e->plan) SPI_freeplan(e->plan);
+    (void)hash_search(plans, &e->key, HASH_REMOVE, NULL);
+  }
 }
 
 static void fn_inval(Datum arg, int cacheid, uint32 hashvalue) {
@@ -398,6 +421,7 @@ static SPIPlanPtr lookup_plan(const PpcMap *m, int kind) {
   key.kind = kind;
   key.relid = kind == LOOKUP_LOCATE ? m->table[PPC_FACES] : m->table[PPC_REGIONS];
   key.other = kind == LOOKUP_LOCATE ? m->table[PPC_REGIONS] : InvalidOid;
+  plans_sweep();
   e = hash_search(plans, &key, HASH_ENTER, &found);
   if (found && !e->stale && e->plan) return e->plan;
   if (found && e->plan) {

@@ -2,7 +2,7 @@
 -- change another's maps or answers, degenerate builds keep the old map,
 -- arguments at their extremes get clear errors before any work.
 BEGIN;
-SELECT plan(62);
+SELECT plan(67);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 CREATE SCHEMA t_h;
@@ -123,6 +123,22 @@ SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 't_h
                  'every parcel outside the faces: an ERROR');
 SELECT is(ppc_postcode((SELECT p FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'alice'),
           (SELECT postcode FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'and the old map still answers');
+RESET ROLE;
+
+-- ---- a rebuild makes new tables and keeps their GRANTs ----
+CREATE TEMP TABLE old_tables AS SELECT face_table, region_table FROM ppc.map WHERE name = 'alice';
+SET LOCAL ROLE regress_ppc_alice;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('public.small_edges', 'public.small_parcels', 'alice')$$,
+                'alice rebuilds her map');
+RESET ROLE;
+SELECT ok((SELECT m.region_table <> o.region_table AND m.face_table <> o.face_table FROM ppc.map m, old_tables o
+           WHERE m.name = 'alice'), 'into new tables');
+SELECT is((SELECT count(*) FROM ppc.retired r, old_tables o WHERE r.relid IN (o.face_table, o.region_table)), 2::bigint,
+          'the old ones are retired (dropped once no snapshot sees them)');
+SET LOCAL ROLE regress_ppc_bob;
+SELECT is(ppc_postcode((SELECT p FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'alice'),
+          (SELECT postcode FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'bob still reads it: the GRANT went along');
+SELECT is((SELECT count(*) FROM ppc.maps WHERE name = 'alice'), 1::bigint, 'and sees it in ppc.maps');
 RESET ROLE;
 
 -- ---- another role cannot touch alice's map ----
