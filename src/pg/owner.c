@@ -718,6 +718,24 @@ int ppc_vacuum_retired(int limit) {
              "WHERE EXISTS (SELECT 1 FROM pg_catalog.pg_class c WHERE c.oid OPERATOR(pg_catalog.=) t.relid::pg_catalog.oid) "
              "ON CONFLICT (relid) DO NOTHING",
              0, NULL, NULL, NULL, SPI_OK_INSERT);
+    /* tables of ppc's (they depend on the extension) that no catalog row
+     * names: their map's row was deleted or truncated by hand */
+    {
+      Oid t[1] = {OIDOID};
+      Datum v[1];
+      v[0] = ObjectIdGetDatum(get_extension_oid("ppc", false));
+      exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) "
+               "SELECT d.objid::pg_catalog.regclass, 0, c.relname, pg_catalog.pg_current_xact_id() "
+               "FROM pg_catalog.pg_depend d JOIN pg_catalog.pg_class c ON c.oid OPERATOR(pg_catalog.=) d.objid "
+               "WHERE d.classid OPERATOR(pg_catalog.=) 'pg_catalog.pg_class'::pg_catalog.regclass "
+               "AND d.refclassid OPERATOR(pg_catalog.=) 'pg_catalog.pg_extension'::pg_catalog.regclass "
+               "AND d.refobjid OPERATOR(pg_catalog.=) $1 AND d.deptype OPERATOR(pg_catalog.=) 'n' "
+               "AND NOT EXISTS (SELECT 1 FROM ppc.map m WHERE d.objid OPERATOR(pg_catalog.=) ANY (ARRAY[m.face_table, "
+               "m.edge_table, m.region_table, m.anomaly_table]::pg_catalog.oid[])) "
+               "AND NOT EXISTS (SELECT 1 FROM ppc.retired r WHERE r.relid::pg_catalog.oid OPERATOR(pg_catalog.=) d.objid) "
+               "ON CONFLICT (relid) DO NOTHING",
+               1, t, v, NULL, SPI_OK_INSERT);
+    }
     exec_own(psprintf("SELECT r.relid::pg_catalog.oid, r.retired_xid::pg_catalog.text FROM ppc.retired r "
                       "ORDER BY r.retired_at, r.relid::pg_catalog.oid LIMIT %d",
                       limit),

@@ -3,7 +3,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(24);
+SELECT plan(29);
 
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'town')$$, 'ppc_build_map runs');
 SELECT is((SELECT count(*) FROM ppc.map WHERE name = 'town'), 1::bigint, 'the map is stored');
@@ -62,13 +62,23 @@ DELETE FROM ppc.map WHERE name = 'town_renamed';
 SELECT is((SELECT count(*) FROM ppc.map_face WHERE map = 'town_renamed') + (SELECT count(*) FROM ppc.map_edge WHERE map = 'town_renamed')
           + (SELECT count(*) FROM ppc.map_region WHERE map = 'town_renamed') + (SELECT count(*) FROM ppc.map_anomaly WHERE map = 'town_renamed'),
           0::bigint, 'deleting the ppc.map row deletes the map''s rows');
+SELECT ok(ppc_vacuum_maps() >= 0, 'vacuum after a catalog row was deleted by hand');
+SELECT is((SELECT count(*) FROM ppc.retired WHERE map_name LIKE 'town\_2phase\_ppc%'), 4::bigint,
+          'its four tables, named by no catalog row, are retired (to be dropped once nobody sees them)');
 SELECT is((SELECT count(*) FROM ppc.map_region WHERE map = 'town'), (SELECT count(*) FROM ppc.map_region WHERE map = 'town_shuffled'),
           'other maps keep their rows');
-SELECT ok(NOT EXISTS (SELECT 1 FROM pg_catalog.pg_constraint WHERE contype = 'f' AND conrelid = 'ppc.map_edge'::regclass),
+SELECT ok(NOT EXISTS (SELECT 1 FROM pg_catalog.pg_constraint WHERE contype = 'f' AND conrelid = ppc_map_table('town', 'edges')),
           'no per-row foreign key checks on the map tables');
+CREATE TEMP TABLE n_maps AS SELECT count(*) * 4 AS n FROM ppc.map;
 TRUNCATE ppc.map;
 SELECT is((SELECT count(*) FROM ppc.map_face) + (SELECT count(*) FROM ppc.map_edge) + (SELECT count(*) FROM ppc.map_region),
-          0::bigint, 'truncating ppc.map empties the map tables');
+          0::bigint, 'truncating ppc.map empties the views of all maps');
+SELECT ok(ppc_vacuum_maps() >= 0, 'vacuum after truncating the catalog by hand');
+SELECT ok((SELECT count(*) FROM ppc.retired) >= (SELECT n FROM n_maps), 'every map''s tables are retired');
+SELECT is((SELECT count(*) FROM pg_catalog.pg_depend d WHERE d.refobjid = (SELECT oid FROM pg_extension WHERE extname = 'ppc')
+             AND d.classid = 'pg_class'::regclass AND d.deptype = 'n'
+             AND NOT EXISTS (SELECT 1 FROM ppc.retired r WHERE r.relid::oid = d.objid)), 0::bigint,
+          'no table of ppc''s is left that neither a map nor ppc.retired names');
 
 SELECT * FROM finish();
 ROLLBACK;
