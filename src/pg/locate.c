@@ -36,6 +36,19 @@
 #include "utils/inval.h"
 #include "utils/lsyscache.h"
 #include "utils/syscache.h"
+#include "access/genam.h"
+#include "access/gist.h"
+#include "access/relscan.h"
+#include "access/stratnum.h"
+#include "access/table.h"
+#include "access/tableam.h"
+#include "catalog/pg_am.h"
+#include "catalog/pg_index.h"
+#include "executor/tuptable.h"
+#include "utils/acl.h"
+#include "utils/rel.h"
+#include "utils/rls.h"
+#include "utils/snapmgr.h"
 #include "funcapi.h"
 #include "miscadmin.h"
 #include "utils/array.h"
@@ -341,13 +354,18 @@ typedef struct PlanEntry {
   PlanKey key;
   SPIPlanPtr plan;
   bool stale;
+  /* LOOKUP_POSTCODE: the regions table's GiST index and columns, for the
+   * direct index scan (checked once per table version) */
+  bool direct_checked, direct_ok;
+  Oid index, overlap_proc;
+  AttrNumber a_id, a_pc, a_geom;
 } PlanEntry;
 static HTAB *plans = NULL;
 static bool plans_stale = false; /* some entry was invalidated: sweep those whose table is gone */
 static bool callbacks_registered = false;
 /* PostGIS's st_srid and geometrytype, for the point's checks */
 static bool fn_valid = false;
-static FmgrInfo fn_srid, fn_type;
+static FmgrInfo fn_srid, fn_type, fn_intersects;
 
 static void plans_inval(Datum arg, Oid relid) {
   HASH_SEQ_STATUS st;
@@ -406,8 +424,11 @@ static void lookup_init(void) {
     char *schema = get_namespace_name(ppc_postgis_namespace());
     Oid f1 = LookupFuncName(list_make2(makeString(schema), makeString("st_srid")), 1, &geom, false);
     Oid f2 = LookupFuncName(list_make2(makeString(schema), makeString("geometrytype")), 1, &geom, false);
+    Oid two[2] = {geom, geom};
+    Oid f3 = LookupFuncName(list_make2(makeString(schema), makeString("st_intersects")), 2, two, false);
     fmgr_info_cxt(f1, &fn_srid, TopMemoryContext);
     fmgr_info_cxt(f2, &fn_type, TopMemoryContext);
+    fmgr_info_cxt(f3, &fn_intersects, TopMemoryContext);
     fn_valid = true;
   }
 }
@@ -428,6 +449,7 @@ static SPIPlanPtr lookup_plan(const PpcMap *m, int kind) {
     SPI_freeplan(e->plan);
     e->plan = NULL;
   }
+  e->direct_checked = false;
   {
     const char *pgis = ppc_postgis_schema();
     char *sql;
@@ -469,11 +491,17 @@ static SPIPlanPtr lookup_plan(const PpcMap *m, int kind) {
   }
 }
 
-/* The point in the map's SRID (transformed if needed), or an ERROR. */
-static Datum map_point(Datum point, const PpcMap *m, const char *given) {
+/* Whether the point is a point in the map's SRID already. */
+static bool point_is_ready(Datum point, const PpcMap *m) {
   int32 srid = DatumGetInt32(FunctionCall1(&fn_srid, point));
   text *type = DatumGetTextPP(FunctionCall1(&fn_type, point));
-  if (srid == m->srid && VARSIZE_ANY_EXHDR(type) == 5 && memcmp(VARDATA_ANY(type), "POINT", 5) == 0) return point;
+  return srid == m->srid && VARSIZE_ANY_EXHDR(type) == 5 && memcmp(VARDATA_ANY(type), "POINT", 5) == 0;
+}
+
+/* The point in the map's SRID (transformed if needed), or an ERROR. Runs
+ * in SPI. */
+static Datum map_point(Datum point, const PpcMap *m, const char *given) {
+  if (point_is_ready(point, m)) return point;
   {
     Oid types[3] = {ppc_geometry_type(), INT4OID, TEXTOID};
     Datum v[3];
@@ -496,6 +524,119 @@ static void require_type(TupleDesc td, int att, Oid want) {
                     errhint("The map's tables were altered by hand; rebuild it with ppc_build_map().")));
 }
 
+/* The entry of the regions table's direct lookup, checked: a plain table
+ * the caller may read whole without row-level security, with a GiST index
+ * on geom alone and columns region_id int4, postcode text, geom geometry.
+ * NULL: use the SPI plan (which applies every rule PostgreSQL has). */
+static PlanEntry *direct_entry(const PpcMap *m) {
+  PlanKey key;
+  PlanEntry *e;
+  bool found;
+  Oid relid = m->table[PPC_REGIONS], user = GetUserId();
+  memset(&key, 0, sizeof key);
+  key.kind = LOOKUP_POSTCODE;
+  key.relid = relid;
+  plans_sweep();
+  e = hash_search(plans, &key, HASH_ENTER, &found);
+  if (!found) {
+    e->plan = NULL;
+    e->stale = false;
+    e->direct_checked = false;
+  }
+  if (e->stale) {
+    if (e->plan) SPI_freeplan(e->plan);
+    e->plan = NULL;
+    e->stale = false;
+    e->direct_checked = false;
+  }
+  /* privileges and row security are the caller's: checked on every call */
+  if (pg_class_aclcheck(relid, user, ACL_SELECT) != ACLCHECK_OK ||
+      pg_namespace_aclcheck(m->nsp, user, ACL_USAGE) != ACLCHECK_OK ||
+      check_enable_rls(relid, InvalidOid, true) != RLS_NONE)
+    return NULL;
+  if (!e->direct_checked) {
+    Relation heap = table_open(relid, AccessShareLock);
+    TupleDesc td = RelationGetDescr(heap);
+    Oid geom = ppc_geometry_type();
+    List *indexes;
+    ListCell *lc;
+    int k;
+    e->direct_ok = false;
+    e->a_id = e->a_pc = e->a_geom = InvalidAttrNumber;
+    for (k = 0; k < td->natts; ++k) {
+      Form_pg_attribute a = TupleDescAttr(td, k);
+      if (a->attisdropped) continue;
+      if (strcmp(NameStr(a->attname), "region_id") == 0 && a->atttypid == INT4OID) e->a_id = a->attnum;
+      if (strcmp(NameStr(a->attname), "postcode") == 0 && a->atttypid == TEXTOID) e->a_pc = a->attnum;
+      if (strcmp(NameStr(a->attname), "geom") == 0 && a->atttypid == geom) e->a_geom = a->attnum;
+    }
+    if (heap->rd_rel->relkind == RELKIND_RELATION && e->a_id && e->a_pc && e->a_geom) {
+      indexes = RelationGetIndexList(heap);
+      foreach (lc, indexes) {
+        Relation ir = index_open(lfirst_oid(lc), AccessShareLock);
+        Form_pg_index ix = ir->rd_index;
+        if (ir->rd_rel->relam == GIST_AM_OID && ix->indnatts == 1 && ix->indkey.values[0] == e->a_geom &&
+            ix->indisvalid && ix->indisready && heap_attisnull(ir->rd_indextuple, Anum_pg_index_indpred, NULL) &&
+            heap_attisnull(ir->rd_indextuple, Anum_pg_index_indexprs, NULL)) {
+          Oid op = get_opfamily_member(ir->rd_opfamily[0], geom, geom, RTOverlapStrategyNumber);
+          if (OidIsValid(op)) {
+            e->index = RelationGetRelid(ir);
+            e->overlap_proc = get_opcode(op);
+            e->direct_ok = OidIsValid(e->overlap_proc);
+          }
+        }
+        index_close(ir, AccessShareLock);
+        if (e->direct_ok) break;
+      }
+      list_free(indexes);
+    }
+    table_close(heap, NoLock);
+    e->direct_checked = true;
+  }
+  return e->direct_ok ? e : NULL;
+}
+
+/* The lowest region_id's postcode among the regions that intersect the
+ * point, by a scan of the GiST index (the plan the SPI query would run,
+ * without the executor). */
+static void direct_postcode(PlanEntry *e, Datum point, MemoryContext caller, Datum *result, bool *isnull) {
+  Relation heap = table_open(e->key.relid, AccessShareLock);
+  Relation idx = index_open(e->index, AccessShareLock);
+  ScanKeyData key;
+  IndexScanDesc scan;
+  TupleTableSlot *slot = table_slot_create(heap, NULL);
+  int32 best = 0;
+  bool have = false;
+  uint64 n = 0;
+  ScanKeyEntryInitialize(&key, 0, 1, RTOverlapStrategyNumber, ppc_geometry_type(), InvalidOid, e->overlap_proc,
+                         point);
+  scan = index_beginscan(heap, idx, GetActiveSnapshot(), 1, 0);
+  index_rescan(scan, &key, 1, NULL, 0);
+  *isnull = true;
+  while (index_getnext_slot(scan, ForwardScanDirection, slot)) {
+    bool n_id, n_geom, n_pc;
+    Datum id = slot_getattr(slot, e->a_id, &n_id);
+    Datum g = slot_getattr(slot, e->a_geom, &n_geom);
+    if ((++n & 1023) == 0) CHECK_FOR_INTERRUPTS();
+    if (n_id || n_geom || (have && DatumGetInt32(id) >= best)) continue;
+    if (!DatumGetBool(FunctionCall2Coll(&fn_intersects, InvalidOid, g, point))) continue;
+    best = DatumGetInt32(id);
+    have = true;
+    {
+      Datum pc = slot_getattr(slot, e->a_pc, &n_pc);
+      MemoryContext old = MemoryContextSwitchTo(caller);
+      if (!*isnull) pfree(DatumGetPointer(*result));
+      *isnull = n_pc;
+      if (!n_pc) *result = datumCopy(pc, false, -1);
+      MemoryContextSwitchTo(old);
+    }
+  }
+  index_endscan(scan);
+  ExecDropSingleTupleTableSlot(slot);
+  index_close(idx, NoLock);
+  table_close(heap, NoLock);
+}
+
 /* ppc_postcode(point, map_name): the postcode(s) at a point. */
 Datum ppc_postcode(PG_FUNCTION_ARGS) {
   MemoryContext caller = CurrentMemoryContext;
@@ -506,12 +647,21 @@ Datum ppc_postcode(PG_FUNCTION_ARGS) {
   if (PG_ARGISNULL(1))
     ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: map_name must not be NULL")));
   given = text_to_cstring(PG_GETARG_TEXT_PP(1));
-  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
   ppc_map_find_or_error(given, &m);
+  if (!PG_ARGISNULL(0)) {
+    Datum point = PG_GETARG_DATUM(0);
+    PlanEntry *e;
+    lookup_init();
+    if (point_is_ready(point, &m) && (e = direct_entry(&m)) != NULL) {
+      direct_postcode(e, point, caller, &result, &isnull);
+      if (isnull) PG_RETURN_NULL();
+      PG_RETURN_DATUM(result);
+    }
+  }
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
   if (!PG_ARGISNULL(0)) {
     Datum point;
     int rc;
-    lookup_init();
     point = map_point(PG_GETARG_DATUM(0), &m, given);
     rc = SPI_execute_plan(lookup_plan(&m, LOOKUP_POSTCODE), &point, NULL, true, 1);
     if (rc != SPI_OK_SELECT) elog(ERROR, "ppc: the lookup failed: %s", SPI_result_code_string(rc));

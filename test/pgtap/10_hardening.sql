@@ -2,7 +2,7 @@
 -- change another's maps or answers, degenerate builds keep the old map,
 -- arguments at their extremes get clear errors before any work.
 BEGIN;
-SELECT plan(67);
+SELECT plan(71);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 CREATE SCHEMA t_h;
@@ -139,6 +139,42 @@ SET LOCAL ROLE regress_ppc_bob;
 SELECT is(ppc_postcode((SELECT p FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'alice'),
           (SELECT postcode FROM t_h.probe ORDER BY region_id DESC LIMIT 1), 'bob still reads it: the GRANT went along');
 SELECT is((SELECT count(*) FROM ppc.maps WHERE name = 'alice'), 1::bigint, 'and sees it in ppc.maps');
+RESET ROLE;
+
+-- ---- the lookups apply every rule of the tables: row security, column
+-- privileges; and answer without the GiST index too ----
+CREATE TEMP TABLE rls_probe AS SELECT region_id, postcode, p FROM t_h.probe ORDER BY region_id DESC LIMIT 1;
+GRANT SELECT ON rls_probe TO regress_ppc_bob, regress_ppc_alice;
+SET LOCAL ROLE regress_ppc_alice;
+SELECT t_h.run(format('ALTER TABLE %s ENABLE ROW LEVEL SECURITY', t_h.rt('alice')));
+SELECT t_h.run(format('CREATE POLICY hide_one ON %s FOR SELECT USING (region_id <> %s)', t_h.rt('alice'),
+                      (SELECT region_id FROM rls_probe)));
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_bob;
+SELECT is(ppc_postcode((SELECT p FROM rls_probe), 'alice'), NULL, 'a row alice''s policy hides from bob is not answered');
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_alice;
+SELECT is(ppc_postcode((SELECT p FROM rls_probe), 'alice'), (SELECT postcode FROM rls_probe), 'but to alice');
+SELECT t_h.run(format('ALTER TABLE %s DISABLE ROW LEVEL SECURITY', t_h.rt('alice')));
+SELECT t_h.run(format('REVOKE SELECT ON %s FROM regress_ppc_bob', t_h.rt('alice')));
+SELECT t_h.run(format('GRANT SELECT (region_id, postcode, geom) ON %s TO regress_ppc_bob', t_h.rt('alice')));
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_bob;
+SELECT is(ppc_postcode((SELECT p FROM rls_probe), 'alice'), (SELECT postcode FROM rls_probe),
+          'column privileges on the columns a lookup reads are enough');
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_alice;
+SELECT t_h.run(format('GRANT SELECT ON %s TO regress_ppc_bob', t_h.rt('alice')));
+SELECT t_h.run(format('DROP INDEX %s', (SELECT i.indexrelid::regclass FROM pg_index i JOIN pg_class c ON c.oid = i.indexrelid
+                                         JOIN pg_am a ON a.oid = c.relam
+                                         WHERE i.indrelid = ppc_map_table('alice', 'regions') AND a.amname = 'gist')));
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_bob;
+SELECT is(ppc_postcode((SELECT p FROM rls_probe), 'alice'), (SELECT postcode FROM rls_probe),
+          'without its GiST index the map still answers (slower)');
+RESET ROLE;
+SET LOCAL ROLE regress_ppc_alice;
+SELECT t_h.run(format('CREATE INDEX ON %s USING gist (geom)', t_h.rt('alice')));
 RESET ROLE;
 
 -- ---- another role cannot touch alice's map ----
