@@ -104,10 +104,27 @@ if(PPC_MODULE)
     COMMAND ${CMAKE_COMMAND} -DOUT=${PPC_SQL} "-DPARTS=${PPC_SQL_PARTS_ARG}" -P ${CMAKE_SOURCE_DIR}/sql/concat.cmake
     DEPENDS ${PPC_SQL_PARTS} ${CMAKE_SOURCE_DIR}/sql/concat.cmake
     COMMENT "Generating ppc--${PROJECT_VERSION}.sql" VERBATIM)
-  add_custom_target(ppc_sql ALL DEPENDS ${PPC_SQL})
+  # Update scripts: a written ppc--A--B.sql as it is; for A--B-pre.sql (B
+  # this version) ppc--A--B.sql is generated: that prologue, this version's
+  # install parts and A--B-post.sql (sql/updates/README.md).
+  file(GLOB PPC_SQL_UPDATES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sql/updates/ppc--*--*.sql)
+  file(GLOB PPC_SQL_UPDATE_PRES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sql/updates/*--${PROJECT_VERSION}-pre.sql)
+  foreach(pre IN LISTS PPC_SQL_UPDATE_PRES)
+    get_filename_component(step ${pre} NAME)
+    string(REGEX REPLACE "--${PROJECT_VERSION}-pre\\.sql$" "" from "${step}")
+    set(post ${CMAKE_SOURCE_DIR}/sql/updates/${from}--${PROJECT_VERSION}-post.sql)
+    set(out ${CMAKE_BINARY_DIR}/ppc--${from}--${PROJECT_VERSION}.sql)
+    add_custom_command(
+      OUTPUT ${out}
+      COMMAND ${CMAKE_COMMAND} -DOUT=${out} -DFROM=${from} -DTO=${PROJECT_VERSION} -DPRE=${pre} -DPOST=${post}
+              "-DPARTS=${PPC_SQL_PARTS_ARG}" -P ${CMAKE_SOURCE_DIR}/sql/updates/generate.cmake
+      DEPENDS ${pre} ${post} ${PPC_SQL_PARTS} ${CMAKE_SOURCE_DIR}/sql/updates/generate.cmake
+      COMMENT "Generating ppc--${from}--${PROJECT_VERSION}.sql" VERBATIM)
+    list(APPEND PPC_SQL_UPDATES ${out})
+  endforeach()
+  add_custom_target(ppc_sql ALL DEPENDS ${PPC_SQL} ${PPC_SQL_UPDATES})
 
   install(TARGETS ppc LIBRARY DESTINATION ${PG_PKGLIBDIR})
-  file(GLOB PPC_SQL_UPDATES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sql/updates/*.sql)
   install(FILES ${CMAKE_SOURCE_DIR}/ppc.control ${PPC_SQL} ${PPC_SQL_UPDATES}
           DESTINATION ${PG_SHAREDIR}/extension)
 endif()
