@@ -25,3 +25,19 @@ INSERT INTO ppc.culture_code(code, kind, description) VALUES
     ('92', 'other', 'BOUWTERREIN VOOR BEDRIJVIGHEID'),
     ('93', 'other', 'BOUWTERREIN VOOR OVERIGE BESTEMMINGEN'),
     ('99', 'other', 'DIVERSEN EN OVERIGE GRONDEN');
+
+-- pg_restore runs CREATE EXTENSION (which seeds the table) and then copies
+-- the dumped rows back: a row whose code is there already replaces it, so
+-- the user's edits survive a dump and restore (a seed row the user deleted
+-- comes back). The same holds for an INSERT of an existing code.
+CREATE FUNCTION ppc._ppc_culture_code_upsert() RETURNS trigger
+LANGUAGE plpgsql SET search_path = pg_catalog, pg_temp AS $$
+BEGIN
+  UPDATE ppc.culture_code c SET kind = NEW.kind, description = NEW.description
+  WHERE c.code OPERATOR(pg_catalog.=) NEW.code;
+  IF FOUND THEN RETURN NULL; END IF;
+  RETURN NEW;
+END
+$$;
+CREATE TRIGGER culture_code_upsert BEFORE INSERT ON ppc.culture_code
+  FOR EACH ROW EXECUTE FUNCTION ppc._ppc_culture_code_upsert();
