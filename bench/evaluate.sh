@@ -123,12 +123,14 @@ DECLARE
   t1 timestamptz;
   dt float8;
   r eval.result;
+  rt regclass;  -- the map's regions table (read directly: its GiST index)
 BEGIN
   SELECT * INTO d FROM eval.dataset WHERE ds = p_ds;
   EXECUTE 'SELECT count(*) FROM ' || p_call USING p_map;
   dt := extract(epoch FROM clock_timestamp() - t0);
   r.ds := p_ds; r.mord := p_mord; r.method := p_method; r.map := p_map; r.seconds := dt;
-  SELECT count(*) INTO r.regions FROM ppc.map_region g WHERE g.map = p_map;
+  rt := ppc_map_table(p_map, 'regions');
+  EXECUTE format('SELECT count(*) FROM %s g', rt) INTO r.regions;
   -- the measurements without JIT: ppc_validate's big statement is costed
   -- high enough (PostGIS functions cost 10000) for LLVM to compile it,
   -- which took 95 % of its time on small maps (9 s of 9.3 s on a
@@ -149,8 +151,8 @@ BEGIN
   DROP TABLE v;
   -- the share of the extent the regions cover (the region of the faces
   -- without postcode too: that area is in no_postcode)
-  SELECT coalesce(ST_Area(ST_Intersection(ST_UnaryUnion(ST_Collect(g.geom)), d.extent)), 0) / d.extent_area
-  INTO r.covered FROM ppc.map_region g WHERE g.map = p_map;
+  EXECUTE format('SELECT coalesce(ST_Area(ST_Intersection(ST_UnaryUnion(ST_Collect(g.geom)), $1)), 0) / $2 FROM %s g', rt)
+  INTO r.covered USING d.extent, d.extent_area;
   -- random points of the extent without an answer (outside every region,
   -- or in the region without postcode)
   SELECT count(*), count(*) FILTER (WHERE ppc_postcode(p.geom, p_map) IS NULL) INTO r.n_points, r.null_points
@@ -161,24 +163,23 @@ BEGIN
   -- addressed parcels not (up to 5 cm) inside a region of their own
   -- postcode(s); driven by region so that each region is prepared once
   EXECUTE format($q$
-    SELECT count(*), count(*) - (SELECT count(DISTINCT x.parcel_id) FROM ppc.map_region g
+    SELECT count(*), count(*) - (SELECT count(DISTINCT x.parcel_id) FROM %2$s g
                                  CROSS JOIN LATERAL (SELECT a.parcel_id FROM eval.%1$I a
                                                      WHERE a.postcode = g.postcode AND a.s && g.geom
-                                                       AND ST_Covers(g.geom, a.s) OFFSET 0) x
-                                 WHERE g.map = $1)
-    FROM eval.%1$I WHERE NOT ST_IsEmpty(s)$q$, 'addr_' || p_ds)
-  INTO r.n_addressed, r.addressed_cut USING p_map;
+                                                       AND ST_Covers(g.geom, a.s) OFFSET 0) x)
+    FROM eval.%1$I WHERE NOT ST_IsEmpty(s)$q$, 'addr_' || p_ds, rt)
+  INTO r.n_addressed, r.addressed_cut;
   IF d.truth IS NOT NULL THEN
     EXECUTE format($q$
       SELECT coalesce(sum(ST_Area(ST_Intersection(t.geom, g.geom))), 0) / (SELECT sum(ST_Area(geom)) FROM %1$s)
-      FROM %1$s t JOIN ppc.map_region g ON g.map = $1 AND g.postcode = t.postcode AND g.geom && t.geom$q$, d.truth)
-    INTO r.agreement USING p_map;
+      FROM %1$s t JOIN %2$s g ON g.postcode = t.postcode AND g.geom && t.geom$q$, d.truth, rt)
+    INTO r.agreement;
     EXECUTE format($q$
       INSERT INTO eval.confusion
-      SELECT $2, $3, t.postcode, coalesce(g.postcode, '(none)'), sum(ST_Area(ST_Intersection(t.geom, g.geom)))
-      FROM %1$s t JOIN ppc.map_region g ON g.map = $1 AND g.geom && t.geom AND ST_Intersects(g.geom, t.geom)
+      SELECT $1, $2, t.postcode, coalesce(g.postcode, '(none)'), sum(ST_Area(ST_Intersection(t.geom, g.geom)))
+      FROM %1$s t JOIN %2$s g ON g.geom && t.geom AND ST_Intersects(g.geom, t.geom)
       WHERE g.postcode IS DISTINCT FROM t.postcode
-      GROUP BY 3, 4$q$, d.truth) USING p_map, p_ds, p_mord;
+      GROUP BY 3, 4$q$, d.truth, rt) USING p_ds, p_mord;
   END IF;
   INSERT INTO eval.result SELECT r.*;
 END $$;
@@ -188,7 +189,7 @@ SQL
 run() {
   local t; t=$(date +%s.%N)
   echo "SELECT eval.run(:'ds', :'mord', :'method', :'map', :'call');" \
-    | "${PSQL[@]}" -v ds="$1" -v mord="$2" -v method="$3" -v map="$1: $4" -v call="$5" >/dev/null
+    | "${PSQL[@]}" -v ds="$1" -v mord="$2" -v method="$3" -v map="${1}_$4" -v call="$5" >/dev/null
   log "  $1: $3 ($(secs "$t") s with the measurements; $(q "SELECT round(seconds::numeric, 1) || ' s build, ' || round(validate_seconds::numeric, 1) || ' s ppc_validate' FROM eval.result WHERE ds = '$1' AND mord = $2"))"
 }
 
