@@ -80,7 +80,8 @@ if ! grep -q "duplicate key" "$tmp/s1.err" "$tmp/s2.err" && [ "$(q -c "SELECT co
               AND c.relowner = 'regress_ppc_cc_alice'::regrole")" = 1 ]; then
   ok "one map of that name, the second build's (alice's tables), and no duplicate-key error"
 else
-  notok "after two builds of one name"; cat "$tmp/s1.err" "$tmp/s2.err"
+  notok "after two builds of one name: catalog rows (id, regions table): $(q -c "SELECT string_agg(id || ' ' || region_table::text, ', ' ORDER BY id) FROM ppc.map WHERE name = 'cc_one'")"
+  cat "$tmp/s1.err" "$tmp/s2.err"
 fi
 if less 1.0 "$t2"; then ok "the second build waited for the first transaction (${t2} s)"; else notok "the second build did not wait (${t2} s)"; fi
 
