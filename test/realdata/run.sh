@@ -110,7 +110,7 @@ faces() {  # faces <schema suffix>
 pipeline() {
   local s=${P}$1 t; t=$(now)
   if [ -z "$PPC_SCHEMA" ]; then echo "  skip ppc_build_map on $1 (ppc extension not installed)"; return; fi
-  local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata $1"
+  local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata_$1"
   local out pc="$s.parcels"
   # A dataset without any postcode (the BGT) makes no postal code map (a
   # build without one is an ERROR): its parcels other than road, rail and
@@ -169,22 +169,22 @@ pipeline() {
                        UNION ALL SELECT (ST_DumpPoints(geom)).geom FROM ppc.map_region WHERE map = '$map') x),
           got AS (SELECT * FROM ppc_locate_many((SELECT array_agg(g ORDER BY i) FROM pts), '$map'))
        SELECT count(*) = 0 FROM pts JOIN got ON got.ord = pts.i WHERE got.postcode IS DISTINCT FROM ppc_postcode(pts.g, '$map')"
-  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$pc', '$map split', split_multi => true)" 2>&1); then
+  if ! out=$(q "$X SELECT count(*) FROM ppc_build_map('$s.edges', '$pc', '${map}_split', split_multi => true)" 2>&1); then
     bad "$1: ppc_build_map(split_multi => true) runs without error" "$out"
   else
     fact "$1: split_multi: faces with several postcodes split / parts / failed" \
-      "SELECT concat_ws(' / ', stats->>'split_faces', stats->>'split_parts', stats->>'split_failed') FROM ppc.map WHERE name = '$map split'"
+      "SELECT concat_ws(' / ', stats->>'split_faces', stats->>'split_parts', stats->>'split_failed') FROM ppc.map WHERE name = '${map}_split'"
     check "$1: split_multi: no region with several postcodes, a valid planar partition" \
       "SELECT count(*) FILTER (WHERE cardinality(postcodes) > 1) = 0 AND bool_and(ST_IsValid(geom))
-         AND abs(sum(area) - ST_Area(ST_Union(geom))) < 1e-6 * sum(area) FROM ppc.map_region WHERE map = '$map split'"
+         AND abs(sum(area) - ST_Area(ST_Union(geom))) < 1e-6 * sum(area) FROM ppc.map_region WHERE map = '${map}_split'"
   fi
   if [ "${2:-}" = shuffle ]; then
     q "CREATE TABLE $s.edges_shuffled AS SELECT * FROM $s.edges ORDER BY md5(edge_id::text);
        CREATE TABLE $s.parcels_shuffled AS SELECT * FROM $pc ORDER BY md5(parcel_id)" >/dev/null
-    q "$X SELECT count(*) FROM ppc_build_map('$s.edges_shuffled', '$s.parcels_shuffled', '$map shuffled')" >/dev/null
+    q "$X SELECT count(*) FROM ppc_build_map('$s.edges_shuffled', '$s.parcels_shuffled', '${map}_shuffled')" >/dev/null
     check "$1: shuffled input rows give byte-identical regions" \
       "SELECT (SELECT md5(string_agg(coalesce(postcode, '') || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = '$map')
-            = (SELECT md5(string_agg(coalesce(postcode, '') || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = '$map shuffled')"
+            = (SELECT md5(string_agg(coalesce(postcode, '') || ST_AsEWKB(geom)::text, '|' ORDER BY region_id)) FROM ppc.map_region WHERE map = '${map}_shuffled')"
   fi
   echo "   $1 pipeline checks: $(secs "$t") s"
 }
@@ -195,7 +195,7 @@ pipeline() {
 territory() {
   local s=${P}$1 t; t=$(now)
   if [ -z "$PPC_SCHEMA" ]; then return; fi
-  local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata $1 extent"
+  local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata_${1}_extent"
   local srid; srid=$(q "SELECT ST_SRID(geom) FROM $s.edges LIMIT 1")
   python3 - "$2" "$s" "$srid" >"$TMPDIR_RD/boundary.sql" <<'PY' || { bad "$1: reading the boundary $2"; return; }
 import json, sys
