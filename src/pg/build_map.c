@@ -20,7 +20,11 @@
 
 #include <math.h>
 
+#include "access/heapam.h"
 #include "access/htup_details.h"
+#include "access/tableam.h"
+#include "executor/tuptable.h"
+#include "pgstat.h"
 #include "access/xact.h"
 #include "catalog/pg_type.h"
 #include "executor/spi.h"
@@ -328,6 +332,147 @@ static char *stats_json(const ppc_ctx *ctx, double seconds_build) {
   return b.data;
 }
 
+/* ---- writing the rows straight into the map's new tables ---- */
+
+#define STORE_BATCH 1000
+
+/* The SRID of an EWKB (0: none). */
+static int32 ewkb_srid(const uint8_t *p, size_t len) {
+  uint32 type, s;
+  bool le;
+  if (len < 9) return 0;
+  le = p[0] == 1;
+  type = le ? (uint32)p[1] | (uint32)p[2] << 8 | (uint32)p[3] << 16 | (uint32)p[4] << 24
+            : (uint32)p[4] | (uint32)p[3] << 8 | (uint32)p[2] << 16 | (uint32)p[1] << 24;
+  if (!(type & 0x20000000)) return 0;
+  s = le ? (uint32)p[5] | (uint32)p[6] << 8 | (uint32)p[7] << 16 | (uint32)p[8] << 24
+         : (uint32)p[8] | (uint32)p[7] << 8 | (uint32)p[6] << 16 | (uint32)p[5] << 24;
+  return (int32)s;
+}
+
+static Datum store_geom(PpcGeomOut *g, const uint8_t *wkb, size_t len, int32 srid, const char *what, size_t i) {
+  if (ewkb_srid(wkb, len) != srid)
+    elog(ERROR, "ppc: %s row %zu is in SRID %d, the map in SRID %d", what, i, ewkb_srid(wkb, len), srid);
+  return ppc_geom_from_wkb(g, wkb, len);
+}
+
+static bool one_of(const char *s, const char *const *set) {
+  for (; *set; ++set)
+    if (strcmp(s, *set) == 0) return true;
+  return false;
+}
+
+/* The pending build's rows of one kind into the bare table rel, in
+ * batches of STORE_BATCH with table_multi_insert (as COPY does): no
+ * executor, no per-row WAL record. The table has no index, trigger or
+ * rule yet; what its constraints say (NOT NULL, the origin and kind
+ * values, the geometry's SRID) is checked here. */
+static uint64 store_direct(Relation rel, int kind, int32 srid) {
+  static const int natts[4] = {10, 5, 10, 5};
+  static const char *const origins[] = {"addressed", "unaddressed", "infrastructure", "no_parcel", NULL};
+  static const char *const kinds[] = {"boundary", "skeleton", "split", NULL};
+  const ppc_ctx *ctx = pending_or_error();
+  size_t n = kind == PPC_FACES ? ppc_face_count(ctx)
+             : kind == PPC_EDGES ? ppc_edge_count(ctx)
+             : kind == PPC_REGIONS ? ppc_region_count(ctx) : ppc_anomaly_count(ctx);
+  size_t i;
+  int used = 0, k;
+  TupleTableSlot *slots[STORE_BATCH];
+  MemoryContext batch, old;
+  BulkInsertState bis;
+  CommandId cid = GetCurrentCommandId(true);
+  PpcGeomOut g;
+  uint64 generation = pending_generation;
+  if (RelationGetDescr(rel)->natts != natts[kind])
+    elog(ERROR, "ppc: the new table %s has %d columns, not %d", RelationGetRelationName(rel),
+         RelationGetDescr(rel)->natts, natts[kind]);
+  ppc_geom_out_init(&g);
+  batch = AllocSetContextCreate(CurrentMemoryContext, "ppc store batch", ALLOCSET_DEFAULT_SIZES);
+  bis = GetBulkInsertState();
+  for (k = 0; k < STORE_BATCH; ++k) slots[k] = table_slot_create(rel, NULL);
+  old = MemoryContextSwitchTo(batch);
+  for (i = 0; i < n; ++i) {
+    TupleTableSlot *s = slots[used];
+    Datum *v = s->tts_values;
+    bool *nl = s->tts_isnull;
+    ExecClearTuple(s);
+    memset(nl, 0, sizeof(bool) * natts[kind]);
+    if (generation != pending_generation || pending == NULL)
+      elog(ERROR, "ppc: the pending map build was replaced or freed while its rows were being stored");
+    if (kind == PPC_FACES) {
+      ppc_face_row r;
+      ppc_face_get(ctx, i, &r);
+      if (!one_of(r.origin, origins)) elog(ERROR, "ppc: face %d has origin \"%s\"", r.face_id, r.origin);
+      v[0] = Int32GetDatum(r.face_id);
+      if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id); else nl[1] = true;
+      v[2] = Int32GetDatum(r.source_face_id);
+      v[3] = CStringGetTextDatum(r.origin);
+      if (r.n_postcodes > 0) v[4] = ppc_text_array(r.postcodes, r.n_postcodes); else nl[4] = true;
+      if (r.iteration >= 0) v[5] = Int32GetDatum(r.iteration); else nl[5] = true;
+      v[6] = Float8GetDatum(r.q);
+      v[7] = Float8GetDatum(r.area);
+      if (r.region_id > 0) v[8] = Int32GetDatum(r.region_id); else nl[8] = true;
+      v[9] = store_geom(&g, r.wkb, r.wkb_len, srid, "face", i);
+    } else if (kind == PPC_EDGES) {
+      ppc_edge_row r;
+      ppc_edge_get(ctx, i, &r);
+      if (!one_of(r.kind, kinds)) elog(ERROR, "ppc: edge %zu has kind \"%s\"", i + 1, r.kind);
+      v[0] = Int32GetDatum((int32)(i + 1));
+      v[1] = Int32GetDatum(r.left_face);
+      v[2] = Int32GetDatum(r.right_face);
+      v[3] = CStringGetTextDatum(r.kind);
+      v[4] = store_geom(&g, r.wkb, r.wkb_len, srid, "edge", i);
+    } else if (kind == PPC_REGIONS) {
+      ppc_region_row r;
+      ppc_region_get(ctx, i, &r);
+      v[0] = Int32GetDatum(r.region_id);
+      if (r.n_postcodes > 0) {
+        StringInfoData b;
+        int j;
+        initStringInfo(&b);
+        for (j = 0; j < r.n_postcodes; ++j) {
+          if (j > 0) appendStringInfoChar(&b, ',');
+          appendStringInfoString(&b, r.postcodes[j]);
+        }
+        v[1] = CStringGetTextDatum(b.data);
+        v[2] = ppc_text_array(r.postcodes, r.n_postcodes);
+      } else
+        nl[1] = nl[2] = true;
+      v[3] = Int32GetDatum(r.n_faces);
+      v[4] = Int32GetDatum(r.n_addressed);
+      v[5] = Int32GetDatum(r.n_assigned);
+      v[6] = Int32GetDatum(r.n_parts);
+      v[7] = Float8GetDatum(r.q);
+      v[8] = Float8GetDatum(r.area);
+      v[9] = store_geom(&g, r.wkb, r.wkb_len, srid, "region", i);
+    } else {
+      ppc_anomaly_row r;
+      ppc_anomaly_get(ctx, i, &r);
+      v[0] = CStringGetTextDatum(r.kind);
+      if (r.parcel_id) v[1] = CStringGetTextDatum(r.parcel_id); else nl[1] = true;
+      if (r.face_id > 0) v[2] = Int32GetDatum(r.face_id); else nl[2] = true;
+      if (r.detail && r.detail[0]) v[3] = CStringGetTextDatum(r.detail); else nl[3] = true;
+      if (r.wkb) v[4] = ppc_geom_from_wkb(&g, r.wkb, r.wkb_len); else nl[4] = true;
+    }
+    ExecStoreVirtualTuple(s);
+    if (++used == STORE_BATCH || i + 1 == n) {
+      MemoryContextSwitchTo(old);
+      table_multi_insert(rel, slots, used, cid, 0, bis);
+      for (k = 0; k < used; ++k) ExecClearTuple(slots[k]);
+      used = 0;
+      MemoryContextReset(batch);
+      CHECK_FOR_INTERRUPTS();
+      MemoryContextSwitchTo(batch);
+    }
+  }
+  MemoryContextSwitchTo(old);
+  FreeBulkInsertState(bis);
+  table_finish_bulk_insert(rel, 0);
+  for (k = 0; k < STORE_BATCH; ++k) ExecDropSingleTupleTableSlot(slots[k]);
+  MemoryContextDelete(batch);
+  return (uint64)n;
+}
+
 /* Stores the pending build as map `name` in schema nsp, replacing old (if
  * given). Runs in SPI. */
 static void store_pending(FunctionCallInfo fcinfo, Oid nsp, const char *name, const PpcMap *old,
@@ -366,6 +511,7 @@ static void store_pending(FunctionCallInfo fcinfo, Oid nsp, const char *name, co
     src[k].argtype = InvalidOid;
     src[k].arg = (Datum)0;
     src[k].isnull = false;
+    src[k].direct = store_direct;
   }
   ppc_map_store(nsp, name, old, &meta, src, counts, out);
 }
@@ -482,7 +628,10 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
                           " region%s, " UINT64_FORMAT " anomal%s%s",
                           map_name, counts[0], counts[0] == 1 ? "" : "s", counts[1], counts[1] == 1 ? "" : "s",
                           counts[2], counts[2] == 1 ? "" : "s", counts[3], counts[3] == 1 ? "y" : "ies",
-                          ppc_report_timings ? psprintf(" (%.2f s)", seconds_store) : "")));
+                          ppc_report_timings ? psprintf(" (%.2f s: rows %.2f, indexes %.2f, ANALYZE %.2f)", seconds_store,
+                                                        stored.store_seconds[0], stored.store_seconds[1],
+                                                        stored.store_seconds[2])
+                                             : "")));
   return_regions(rsinfo, &stored);
   SPI_finish();
   ppc_fixed_search_path_end(path_level);

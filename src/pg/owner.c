@@ -52,6 +52,8 @@
 #include "utils/fmgroids.h"
 #include "utils/guc.h"
 #include "utils/lsyscache.h"
+#include "portability/instr_time.h"
+#include "utils/inval.h"
 #include "utils/memutils.h"
 #include "utils/rel.h"
 #include "utils/snapmgr.h"
@@ -376,7 +378,9 @@ bool ppc_map_claim(Oid nsp, const char *name, const char *given, PpcMap *existin
     ereport(NOTICE, (errmsg("ppc: waiting for another session's build or drop of map \"%s\" to finish", given)));
     (void)LockAcquire(&tag, ExclusiveLock, false, false);
   }
-  /* What the other session did is committed (or undone) now. */
+  /* What the other session did is committed (or undone) now: see it,
+   * also in the catalog caches (its new tables' pg_class rows). */
+  AcceptInvalidationMessages();
   CommandCounterIncrement();
   if (!map_find_in(nsp, name, true, existing)) return false;
   require_own(given, existing);
@@ -482,10 +486,12 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
   int k, level;
   int64 id;
   PpcAsOwner s = {0};
+  instr_time t0, t1, t2, t3;
 
   id = next_map_id();
 
   /* the tables, as the caller, with ppc's own statements only */
+  INSTR_TIME_SET_CURRENT(t0);
   strlcpy(base, name, pg_mbcliplen(name, (int)strlen(name), 28) + 1);
   level = ppc_fixed_search_path_begin("pg_catalog, pg_temp");
   for (k = 0; k < 4; ++k) {
@@ -498,7 +504,12 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
                               "again (the next build gets another number).")));
     exec_own(psprintf("CREATE TABLE %s (%s)", qualified[k], table_columns(k, pgis, meta->srid)), 0, NULL, NULL,
              NULL, SPI_OK_UTILITY);
-    {
+    if (src[k].direct) {
+      Relation r = table_open(get_relname_relid(rel, nsp), RowExclusiveLock);
+      counts[k] = src[k].direct(r, k, meta->srid);
+      table_close(r, NoLock);
+      CommandCounterIncrement();
+    } else {
       Oid t[1] = {src[k].argtype};
       Datum v[1] = {src[k].arg};
       counts[k] = exec_own(psprintf("INSERT INTO %s %s", qualified[k], src[k].sql), src[k].nargs, t, v,
@@ -507,14 +518,15 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
     rels[k] = rel;
     CHECK_FOR_INTERRUPTS();
   }
-  /* indexes in bulk, after the rows (PostGIS sorts a GiST build) */
+  INSTR_TIME_SET_CURRENT(t1);
+  /* indexes in bulk, after the rows (PostGIS sorts a GiST build). The
+   * edges get no GiST index: no lookup searches them by location, and at
+   * 1M parcels (4.9M edges) it would cost about 13 s of the storing */
   exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (face_id)", qualified[PPC_FACES]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
   exec_own(psprintf("CREATE INDEX ON %s USING gist (geom)", qualified[PPC_FACES]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
   exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (edge_id)", qualified[PPC_EDGES]), 0, NULL, NULL, NULL,
-           SPI_OK_UTILITY);
-  exec_own(psprintf("CREATE INDEX ON %s USING gist (geom)", qualified[PPC_EDGES]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
   exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (region_id)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
@@ -522,8 +534,14 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
            SPI_OK_UTILITY);
   exec_own(psprintf("CREATE INDEX ON %s USING gin (postcodes)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
-  exec_own(psprintf("ANALYZE %s, %s, %s, %s", qualified[0], qualified[1], qualified[2], qualified[3]), 0, NULL, NULL,
-           NULL, SPI_OK_UTILITY);
+  INSTR_TIME_SET_CURRENT(t2);
+  /* the tables lookups read; autovacuum analyzes the others soon */
+  exec_own(psprintf("ANALYZE %s, %s", qualified[PPC_FACES], qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
+           SPI_OK_UTILITY);
+  INSTR_TIME_SET_CURRENT(t3);
+  out->store_seconds[0] = INSTR_TIME_GET_DOUBLE(t1) - INSTR_TIME_GET_DOUBLE(t0);
+  out->store_seconds[1] = INSTR_TIME_GET_DOUBLE(t2) - INSTR_TIME_GET_DOUBLE(t1);
+  out->store_seconds[2] = INSTR_TIME_GET_DOUBLE(t3) - INSTR_TIME_GET_DOUBLE(t2);
   exec_own(psprintf("CREATE TRIGGER ppc_rows_changed AFTER INSERT OR UPDATE OR DELETE OR TRUNCATE ON %s "
                     "FOR EACH STATEMENT EXECUTE FUNCTION %s._ppc_region_rows_changed()",
                     qualified[PPC_REGIONS], ext),
@@ -843,6 +861,23 @@ Datum ppc_drop_map(PG_FUNCTION_ARGS) {
     require_own(given, &m);
     existed = ppc_map_claim(nsp, name, given, &m);
     if (existed) ppc_map_retire(&m);
+  } else {
+    /* Not there yet for this statement; it may be being built: a role
+     * that may create maps where it would be waits for that build (as for
+     * the name's lock) and then drops what it made. */
+    PpcMapName n;
+    Oid nsp;
+    ppc_parse_map_name(given, &n);
+    if (n.schema)
+      nsp = get_namespace_oid(n.schema, true);
+    else {
+      List *path = fetch_search_path(false);
+      nsp = path != NIL ? linitial_oid(path) : InvalidOid;
+    }
+    if (OidIsValid(nsp) && pg_namespace_aclcheck(nsp, GetUserId(), ACL_CREATE) == ACLCHECK_OK) {
+      existed = ppc_map_claim(nsp, n.name, given, &m);
+      if (existed) ppc_map_retire(&m);
+    }
   }
   SPI_finish();
   if (!existed && !if_exists)
@@ -904,6 +939,7 @@ Datum ppc_store_map(PG_FUNCTION_ARGS) {
     src[i].argtype = get_fn_expr_argtype(fcinfo->flinfo, 7 + i);
     src[i].arg = PG_ARGISNULL(7 + i) ? (Datum)0 : PG_GETARG_DATUM(7 + i);
     src[i].isnull = PG_ARGISNULL(7 + i);
+    src[i].direct = NULL;
   }
   ppc_storing = true;
   PG_TRY();

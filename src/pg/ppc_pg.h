@@ -8,6 +8,7 @@
 #include "postgres.h"
 
 #include "fmgr.h"
+#include "utils/relcache.h"
 #include "ppc_core.h"
 
 /* fmgr entry points: PG_FUNCTION_INFO_V1 does not mark the function itself
@@ -162,6 +163,7 @@ typedef struct PpcMap {
   Oid table[4]; /* PPC_FACES .. PPC_ANOMALIES */
   int32 srid;
   int64 rows_changed;
+  double store_seconds[3]; /* set by ppc_map_store: rows, indexes, ANALYZE */
 } PpcMap;
 
 /* In SPI: the map a name means for the caller (schema.name, or the first
@@ -198,6 +200,9 @@ typedef struct PpcRowSource {
   Oid argtype;
   Datum arg;
   bool isnull;
+  /* or, when set: writes the rows into the new, bare table itself (in
+   * batches, without the executor); returns how many */
+  uint64 (*direct)(Relation rel, int kind, int32 srid);
 } PpcRowSource;
 /* In SPI: new tables in nsp filled from src (as the caller), indexed and
  * analyzed, and the catalog row pointed at them (as the extension's
