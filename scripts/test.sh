@@ -5,7 +5,8 @@
 #   3. pgTAP (test/pgtap/*.sql with pg_prove): scripts/installcheck.sh
 #   4. reliability (test/reliability: memory flatness over 1,000 calls,
 #      cancel / statement_timeout latency and atomicity on a large town,
-#      two sessions building, dropping and looking up one map name)
+#      two sessions building, dropping and looking up one map name,
+#      lookups under pgbench while maps are rebuilt and dropped)
 #   5. fuzzing (scripts/fuzz.sh, PPC_FUZZ_SECONDS per target, default 30)
 # 2 to 4 run against a throwaway cluster (scripts/pgtmp.sh) created in a
 # temporary directory and removed afterwards. Ends with "N passed, N failed".
@@ -69,6 +70,7 @@ psql -qX -c "CREATE DATABASE ppc_rel TEMPLATE ppc_fixture" >/dev/null
 reliability "memory (1,000 calls)" test/reliability/memory.sh ppc_rel
 reliability "cancel and statement_timeout" test/reliability/cancel.sh ppc_rel
 reliability "two sessions on one map name" test/reliability/concurrent.sh ppc_rel
+reliability "lookups during rebuilds and drops" test/reliability/storage.sh ppc_rel
 
 # ---- 5. fuzzing (libFuzzer, bounded time) ----
 echo "== fuzz (${PPC_FUZZ_SECONDS:-30} s per target; building build-fuzz/ with clang first: a few minutes on a clean clone)"
