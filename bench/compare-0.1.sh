@@ -31,6 +31,7 @@ reps=${PPC_BENCH_REPS:-3}
 NEWBIN=$(${PG_CONFIG:-pg_config} --bindir)
 OLDBIN=$(${OLD_PG_CONFIG:?OLD_PG_CONFIG names the pg_config of a PostgreSQL with ppc 0.1} --bindir)
 W=$(mktemp -d /tmp/ppc-compare.XXXXXX)
+chmod 755 "$W" # the clusters inside run as postgres when we are root
 PG_CONFIG=$NEWBIN/pg_config PGTMP_PORT=${PGTMP_PORT:-5483} "$top/scripts/pgtmp.sh" start "$W/new" >/dev/null
 PG_CONFIG=$OLDBIN/pg_config PGTMP_PORT=$((${PGTMP_PORT:-5483} + 1)) "$top/scripts/pgtmp.sh" start "$W/old" >/dev/null
 trap '"$top/scripts/pgtmp.sh" stop "$W/new"; "$top/scripts/pgtmp.sh" stop "$W/old"; rm -rf "$W"' EXIT
