@@ -251,11 +251,11 @@ for k in $(seq 1 "$attempts"); do
     failed=$(grep -oE 'number of failed transactions: [0-9]+' "$tmp/$label.pgbench" | grep -oE '[0-9]+$' || echo "?")
     done_=$(grep -oE 'number of transactions actually processed: [0-9]+' "$tmp/$label.pgbench" | grep -oE '[0-9]+$' || echo 0)
     if [ "$rc" = 0 ] && [ "$failed" = 0 ] && ! grep -qiE 'abort|error' "$tmp/$label.pgbench" && [ "$done_" -gt 0 ]; then
-      ok "${label%[0-9]} run$(at): $done_ lookups, 0 failed (pgbench exit 0)"
+      ok "$(at)${label%[0-9]} run: $done_ lookups, 0 failed (pgbench exit 0)"
     else
-      notok "${label%[0-9]} run$(at): pgbench exit $rc, failed '$failed', processed $done_"; tail -5 "$tmp/$label.pgbench"
+      notok "$(at)${label%[0-9]} run: pgbench exit $rc, failed '$failed', processed $done_"; tail -5 "$tmp/$label.pgbench"
     fi
-    if [ "$(cat "$tmp/$label.work.rc")" != 0 ]; then notok "${label%[0-9]} run$(at): the other session failed"; cat "$tmp/$label.work.err"; fi
+    if [ "$(cat "$tmp/$label.work.rc")" != 0 ]; then notok "$(at)${label%[0-9]} run: the other session failed"; cat "$tmp/$label.work.err"; fi
   done
 
   # ---- 2. lookups during each rebuild and during the drop's transaction
