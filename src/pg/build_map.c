@@ -540,7 +540,7 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   char *map_name;
   PpcHandle *h;
   instr_time t0, t_now;
-  double seconds_build, seconds_store;
+  double seconds_build, seconds_store, seconds_free;
   uint64 counts[4] = {0, 0, 0, 0};
   char *name;
   Oid nsp;
@@ -616,6 +616,9 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
     build_active = false;
   }
   PG_END_TRY();
+  INSTR_TIME_SET_CURRENT(t_now);
+  INSTR_TIME_SUBTRACT(t_now, t0);
+  seconds_store = INSTR_TIME_GET_DOUBLE(t_now) - seconds_build;
   if (pending) {
     ppc_ctx_free(pending);
     pending = NULL;
@@ -623,15 +626,16 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   ++pending_generation;
   INSTR_TIME_SET_CURRENT(t_now);
   INSTR_TIME_SUBTRACT(t_now, t0);
-  seconds_store = INSTR_TIME_GET_DOUBLE(t_now) - seconds_build;
+  seconds_free = INSTR_TIME_GET_DOUBLE(t_now) - seconds_build - seconds_store;
   ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " face%s, " UINT64_FORMAT " edge%s, " UINT64_FORMAT
                           " region%s, " UINT64_FORMAT " anomal%s%s",
                           map_name, counts[0], counts[0] == 1 ? "" : "s", counts[1], counts[1] == 1 ? "" : "s",
                           counts[2], counts[2] == 1 ? "" : "s", counts[3], counts[3] == 1 ? "y" : "ies",
-                          ppc_report_timings ? psprintf(" (%.2f s: rows %.2f, indexes %.2f, ANALYZE %.2f)", seconds_store,
-                                                        stored.store_seconds[0], stored.store_seconds[1],
-                                                        stored.store_seconds[2])
-                                             : "")));
+                          ppc_report_timings
+                              ? psprintf(" (%.2f s: rows %.2f, indexes %.2f, ANALYZE %.2f; the build freed in %.2f s)",
+                                         seconds_store, stored.store_seconds[0], stored.store_seconds[1],
+                                         stored.store_seconds[2], seconds_free)
+                              : "")));
   return_regions(rsinfo, &stored);
   SPI_finish();
   ppc_fixed_search_path_end(path_level);
