@@ -6,9 +6,7 @@
 #      Storing the map (issue 21): the time ppc_build_map reports for it
 #      (NOTICE "map ... stored: ... (N s)") next to 0.1's (stored in tables
 #      shared by all maps, from bench/results.md of 2026-12-15), split into
-#      heap inserts, index builds, ANALYZE and the rest (DDL, catalog) from
-#      pg_stat_statements (loaded for the run, tracking nested statements
-#      in the build's session only).
+#      rows, index builds and ANALYZE as the NOTICE reports them.
 #   2. ppc_postcode / ppc_locate under pgbench (2 clients, 2 threads)
 #      against a bare GiST ST_Intersects query on the map's own regions
 #      table, with the maps of the run present and again with 500 maps
@@ -33,20 +31,9 @@ dir=$(mktemp -d /tmp/ppc-bench.XXXXXX)
 trap 'scripts/pgtmp.sh stop "$dir"' EXIT
 . "$(PGTMP_PORT=${PGTMP_PORT:-5495} scripts/pgtmp.sh start "$dir")"
 reps=${PPC_BENCH_REPS:-3}
-# pg_stat_statements, for the split of the storing time: loaded, but
-# tracking only where a session asks for it (pg_stat_statements.track = all
-# in the build's PGOPTIONS), so the lookups run as without it
 pgbin=$(${PG_CONFIG:-pg_config} --bindir 2>/dev/null || echo /usr/lib/postgresql/15/bin)
-pgss=
-if [ -f "$(${PG_CONFIG:-pg_config} --pkglibdir)/pg_stat_statements.so" ]; then
-  printf "shared_preload_libraries = 'pg_stat_statements'\npg_stat_statements.track = none\npg_stat_statements.max = 10000\n" >>"$dir/data/postgresql.conf"
-  restart="'$pgbin/pg_ctl' -D '$dir/data' -l '$dir/server.log' -w -t 60 restart >/dev/null"
-  if [ "$(id -u)" -eq 0 ]; then su postgres -s /bin/sh -c "$restart"; else sh -c "$restart"; fi
-  pgss=1
-fi
 psql -qX -c "CREATE DATABASE bench" && export PGDATABASE=bench
 psql -qX -c "CREATE EXTENSION ppc CASCADE" 2>/dev/null
-[ -z "$pgss" ] || psql -qX -c "CREATE EXTENSION pg_stat_statements"
 out=bench/results.md
 {
   echo "Measured $(date -u +%Y-%m-%d) on $(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB, $(psql -XAt -c 'SELECT version()' | cut -d, -f1)."
@@ -87,35 +74,27 @@ for n in $sizes; do
   read -r dt hwm < <(measure "SELECT count(*) FROM ppc_faces('b${n}_edges', 'b${n}_parcels');")
   t_m1[$n]=$dt
   printf '| %s | M1 ppc_faces | %.2f | %.0f | %s |\n' "$actual" "$dt" "$(echo "$actual / $dt" | awk '{printf "%f", $1/$3}')" "$hwm" >>"$out"
-  [ -z "$pgss" ] || psql -qXAt -c "SELECT pg_stat_statements_reset()" >/dev/null
   read -r dt hwm < <(measure "SELECT count(*) FROM ppc_build_map('b${n}_edges', 'b${n}_parcels', 'b$n');" \
-    "-c client_min_messages=notice -c ppc.report_timings=on $([ -z "$pgss" ] || echo "-c pg_stat_statements.track=all")" "$dir/build$n.err")
+    "-c client_min_messages=notice -c ppc.report_timings=on" "$dir/build$n.err")
   t_all[$n]=$dt
   printf '| %s | M1-M4 ppc_build_map (stored) | %.2f | %.0f | %s |\n' "$actual" "$dt" "$(echo "$actual / $dt" | awk '{printf "%f", $1/$3}')" "$hwm" >>"$out"
   core=$(psql -XAt -c "SELECT round(((stats->>'seconds_L1')::numeric + (stats->>'seconds_L2')::numeric + coalesce((stats->>'seconds_S2')::numeric, 0) + coalesce((stats->>'seconds_S25')::numeric, 0) + (stats->>'seconds_M3')::numeric + (stats->>'seconds_M4')::numeric), 2) || ' s (L1 ' || round((stats->>'seconds_L1')::numeric, 2) || ', L2 ' || round((stats->>'seconds_L2')::numeric, 2) || ', S2 ' || round((stats->>'seconds_S2')::numeric, 2) || ', S2.5 ' || round((stats->>'seconds_S25')::numeric, 2) || ', M3 ' || round((stats->>'seconds_M3')::numeric, 2) || ', M4 ' || round((stats->>'seconds_M4')::numeric, 2) || ')' FROM ppc.map WHERE name = 'b$n'")
   echo "| $actual | of which in the core | $core | | |" >>"$out"
   built=$(psql -XAt -c "SELECT round((stats->>'seconds_build')::numeric, 2) FROM ppc.map WHERE name = 'b$n'")
   echo "| $actual | of which before storing (read, M1-M4) | $built | | |" >>"$out"
-  # storing: the build's own NOTICE; its statements from pg_stat_statements
+  # storing: the build's own NOTICE, which splits it: "(S s: rows R, indexes I,
+  # ANALYZE A; the build freed in F s)"
   stored=$(grep -oE 'map "b'"$n"'" stored: .*' "$dir/build$n.err" | tail -1)
-  s_store=$(echo "$stored" | grep -oE '\(([0-9.]+) s\)$' | tr -d '( s)')
-  rows=$(echo "$stored" | sed -E 's/^map "[^"]*" stored: //; s/ \([0-9.]+ s\)$//')
-  split="| | | |"
-  if [ -n "$pgss" ]; then
-    split=$(psql -XAt -F' | ' -c "SELECT round(coalesce(sum(total_exec_time) FILTER (WHERE query ~ '^INSERT INTO '), 0)::numeric / 1000, 2),
-        round(coalesce(sum(total_exec_time) FILTER (WHERE query ~ '^(CREATE INDEX|ALTER TABLE .* ADD PRIMARY KEY)'), 0)::numeric / 1000, 2),
-        round(coalesce(sum(total_exec_time) FILTER (WHERE query ~ '^ANALYZE '), 0)::numeric / 1000, 2),
-        round(coalesce(sum(total_exec_time) FILTER (WHERE query ~ '^(CREATE TABLE|CREATE TRIGGER|COMMENT ON|GRANT)'), 0)::numeric / 1000, 2)
-      FROM pg_stat_statements WHERE query ~ '_ppc[0-9]+_(faces|edges|regions|anomalies)'")
-    split="| $split |"
-  fi
+  s_store=$(echo "$stored" | grep -oE '\(([0-9.]+) s' | tr -d '( s')
+  rows=$(echo "$stored" | sed -E 's/^map "[^"]*" stored: //; s/ \(.*$//')
+  split="| $(echo "$stored" | grep -oE 'rows [0-9.]+' | cut -d' ' -f2) | $(echo "$stored" | grep -oE 'indexes [0-9.]+' | cut -d' ' -f2) | $(echo "$stored" | grep -oE 'ANALYZE [0-9.]+' | cut -d' ' -f2) | $(echo "$stored" | grep -oE 'freed in [0-9.]+' | cut -d' ' -f3) |"
   store_line[$n]="| $actual | $rows | $s_store | ${old_store[$n]:-} | $(printf '%.2f' "$dt") | ${old_total[$n]:-} $split"
 done
 {
   echo
-  echo "Storing the map (issue 21): each map in four tables of its own, filled bare, then indexed in bulk and analyzed; old = 0.1 (tables shared by all maps, indexes maintained row by row; 2026-12-15, same machine type, but another day: bench/compare-0.1.sh compares side by side). Storing is what ppc_build_map reports for it (NOTICE \"stored ... (N s)\": everything after seconds_build, including making the rows from the core); the split is pg_stat_statements' execution time of the build's statements on the new tables (INSERT ... SELECT; primary keys, GiST and GIN indexes; ANALYZE; CREATE TABLE, trigger, comments)."
+  echo "Storing the map (issue 21): each map in four tables of its own, filled bare, then indexed in bulk and analyzed; old = 0.1 (tables shared by all maps, indexes maintained row by row; 2026-12-15, same machine type, but another day: bench/compare-0.1.sh compares side by side). Storing is what ppc_build_map reports for it (NOTICE \"stored ... (N s)\": everything after seconds_build, including making the rows from the core); the split is the NOTICE's own: rows (creating the tables and writing the rows in batches, as COPY does), indexes (primary keys, GiST on faces and regions, GIN on the postcodes), ANALYZE (faces and regions); freeing the build's core structures comes after and is not storing."
   echo
-  echo "| parcels | rows | storing s | old storing s | whole ppc_build_map s | old whole s | heap inserts s | indexes s | ANALYZE s | DDL s |"
+  echo "| parcels | rows | storing s | old storing s | whole ppc_build_map s | old whole s | rows s | indexes s | ANALYZE s | freeing the build s |"
   echo "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"
   for n in $sizes; do echo "${store_line[$n]}"; done
 } >>"$out"
