@@ -31,7 +31,6 @@ dir=$(mktemp -d /tmp/ppc-bench.XXXXXX)
 trap 'scripts/pgtmp.sh stop "$dir"' EXIT
 . "$(PGTMP_PORT=${PGTMP_PORT:-5495} scripts/pgtmp.sh start "$dir")"
 reps=${PPC_BENCH_REPS:-3}
-pgbin=$(${PG_CONFIG:-pg_config} --bindir 2>/dev/null || echo /usr/lib/postgresql/15/bin)
 psql -qX -c "CREATE DATABASE bench" && export PGDATABASE=bench
 psql -qX -c "CREATE EXTENSION ppc CASCADE" 2>/dev/null
 out=bench/results.md
@@ -192,12 +191,13 @@ psql -qX -c "SELECT count(*) FROM ppc.map m, ppc_drop_map(m.name) WHERE m.name L
 [ "${PPC_BENCH_ISOLATION:-1}" = 0 ] || bench/isolation.sh "$out"
 
 # The floor of storing a map: the largest map's finished rows, copied to
-# plain tables first, inserted again (1) into tables with the map's indexes
-# (primary keys, GiST, GIN) maintained row by row, as 0.1 stored into
-# tables shared by all maps; (2) the same without the GiST indexes; (3) into
-# bare tables whose indexes are built afterwards, in bulk (sorted GiST
-# build), then ANALYZE, as ppc_build_map stores now: the split of (3) is
-# "heap indexes analyze total".
+# plain tables first, inserted again (1) into tables with 0.1's indexes
+# (primary keys, GiST also on the edges, GIN) maintained row by row, as 0.1
+# stored into tables shared by all maps; (2) the same without the GiST
+# indexes; (3) into bare tables whose indexes are built afterwards, in bulk
+# (sorted GiST build; no GiST on the edges), then ANALYZE of faces and
+# regions, as ppc_build_map stores now (but by INSERT ... SELECT, not in
+# batches): the split of (3) is "heap indexes analyze total".
 store_floor() { # variant -> seconds (bulk: "heap indexes analyze total")
   psql -qXAt -v ON_ERROR_STOP=1 <<SQL | tail -1
 SET client_min_messages = warning;
@@ -205,7 +205,8 @@ DROP TABLE IF EXISTS fl_face, fl_edge, fl_region;
 CREATE TABLE fl_face (LIKE $face INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
 CREATE TABLE fl_edge (LIKE $edge INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
 CREATE TABLE fl_region (LIKE $regions INCLUDING DEFAULTS INCLUDING CONSTRAINTS $([ "$1" = bulk ] || echo INCLUDING INDEXES));
-$([ "$1" = nogist ] && echo "DROP INDEX fl_face_geom_idx, fl_edge_geom_idx, fl_region_geom_idx;")
+$([ "$1" = row ] && echo "CREATE INDEX fl_edge_geom_idx ON fl_edge USING gist (geom);")
+$([ "$1" = nogist ] && echo "DROP INDEX IF EXISTS fl_face_geom_idx, fl_edge_geom_idx, fl_region_geom_idx;")
 CHECKPOINT;
 SELECT extract(epoch FROM clock_timestamp()) AS t0 \gset
 INSERT INTO fl_face SELECT * FROM src_face;
@@ -213,11 +214,11 @@ INSERT INTO fl_edge SELECT * FROM src_edge;
 INSERT INTO fl_region SELECT * FROM src_region;
 SELECT extract(epoch FROM clock_timestamp()) AS t1 \gset
 $([ "$1" = bulk ] && echo "ALTER TABLE fl_face ADD PRIMARY KEY (face_id); CREATE INDEX ON fl_face USING gist (geom);
-ALTER TABLE fl_edge ADD PRIMARY KEY (edge_id); CREATE INDEX ON fl_edge USING gist (geom);
+ALTER TABLE fl_edge ADD PRIMARY KEY (edge_id);
 ALTER TABLE fl_region ADD PRIMARY KEY (region_id); CREATE INDEX ON fl_region USING gist (geom);
 CREATE INDEX ON fl_region USING gin (postcodes);")
 SELECT extract(epoch FROM clock_timestamp()) AS t2 \gset
-$([ "$1" = bulk ] && echo "ANALYZE fl_face, fl_edge, fl_region;")
+$([ "$1" = bulk ] && echo "ANALYZE fl_face, fl_region;")
 SELECT extract(epoch FROM clock_timestamp()) AS t3 \gset
 SELECT $([ "$1" = bulk ] && echo "round((:t1 - :t0)::numeric, 2) || ' ' || round((:t2 - :t1)::numeric, 2) || ' ' || round((:t3 - :t2)::numeric, 2) || ' ' ||") round((:t3 - :t0)::numeric, 2);
 SQL
