@@ -610,7 +610,7 @@ static void direct_postcode(PlanEntry *e, Datum point, MemoryContext caller, Dat
   uint64 n = 0;
   ScanKeyEntryInitialize(&key, 0, 1, RTOverlapStrategyNumber, ppc_geometry_type(), InvalidOid, e->overlap_proc,
                          point);
-  scan = index_beginscan(heap, idx, GetActiveSnapshot(), 1, 0);
+  scan = index_beginscan(heap, idx, ActiveSnapshotSet() ? GetActiveSnapshot() : GetTransactionSnapshot(), 1, 0);
   index_rescan(scan, &key, 1, NULL, 0);
   *isnull = true;
   while (index_getnext_slot(scan, ForwardScanDirection, slot)) {
