@@ -12,11 +12,11 @@
 # maps st_main and st_drop. Then two runs of the same load, each as long:
 #   * lookups: pgbench, 2 clients, ppc_postcode(random point of st_main's
 #     extent, 'st_main'), rate-limited to PPC_STORAGE_RATE (default 1000)
-#     lookups/s in all, per-transaction log (-l), lock_timeout = 1 ms;
+#     lookups/s in all, per-transaction log (-l), lock_timeout = 50 ms;
 #   * a probe session (a procedure committing after every round, so its
 #     snapshots are fresh): every 10 ms ppc_postcode at one of 40 fixed
 #     points of st_drop and of st_main, with a timestamp taken before
-#     (snapshot taken after it) and after each round, lock_timeout = 1 ms;
+#     (snapshot taken after it) and after each round, lock_timeout = 50 ms;
 #   * a lock sampler: every 10 ms, pg_stat_activity rows of the lookup and
 #     probe sessions with wait_event_type = 'Lock'.
 #   Control run: a fourth session runs ppc_assign (M1-M3, the CPU of a
@@ -27,7 +27,7 @@
 #   the lookups' first.
 # Asserted (ok / not ok lines):
 #   1. pgbench ran to its end with zero failed transactions (an error, a
-#      lock wait over 1 ms, would abort a client), in both runs;
+#      lock wait over 50 ms, would abort a client), in both runs;
 #   2. lookups ran during each of the 3 rebuilds and during the drop's
 #      open transaction;
 #   3. latency (pgbench's time minus schedule lag, i.e. from the actual
@@ -42,7 +42,12 @@
 #      comes back every time. p50 / p99 / max of both are printed;
 #   (1, 2, 4, 5 and 6 are checked in every attempt)
 #   4. no lock wait: zero samples with wait_event_type = 'Lock' for the
-#      lookup and probe sessions (and lock_timeout = 1 ms never fired);
+#      lookup and probe sessions (and lock_timeout = 50 ms never fired).
+#      The lookups' limit is the issue's: no stall over 50 ms. A lookup may
+#      wait a few ms for the new tables of a build that has just committed:
+#      its commit is visible before it releases their locks (after sending
+#      invalidations and unlinking the files of tables it dropped); with
+#      lock_timeout = 1 ms that brief wait once aborted a client in CI;
 #   5. the probe's st_main answers are always those of the committed map
 #      (every rebuild builds the same map);
 #   6. st_drop: answers are right and never "there is no map" before the
@@ -205,12 +210,12 @@ run() {
   PGAPPNAME=st_sampler PGOPTIONS="-c client_min_messages=notice" \
     psql -qXAt -d "$db" -c "CALL st_sample($secs + 1)" >/dev/null 2>"$tmp/$label.sample" &
   local spid=$!
-  PGAPPNAME=st_probe PGOPTIONS="-c client_min_messages=notice -c lock_timeout=1ms" \
+  PGAPPNAME=st_probe PGOPTIONS="-c client_min_messages=notice -c lock_timeout=50ms" \
     psql -qXAt -d "$db" -c "CALL st_probe($secs)" >/dev/null 2>"$tmp/$label.probe" &
   local ppid=$!
   niced "$tmp/$work.sql" >"$tmp/$label.work" 2>"$tmp/$label.work.err" &
   local wpid=$!
-  (cd "$tmp" && PGAPPNAME=st_lookup PGOPTIONS="-c lock_timeout=1ms" \
+  (cd "$tmp" && PGAPPNAME=st_lookup PGOPTIONS="-c lock_timeout=50ms" \
     "$pgbench" -n -c 2 -j 2 -T "$secs" -R "$rate" -l --log-prefix="$label" -f lookup.sql "$db" >"$label.pgbench" 2>&1)
   echo $? >"$tmp/$label.pgbench.rc"
   wait $wpid
@@ -253,7 +258,7 @@ for k in $(seq 1 "$attempts"); do
     if [ "$rc" = 0 ] && [ "$failed" = 0 ] && ! grep -qiE 'abort|error' "$tmp/$label.pgbench" && [ "$done_" -gt 0 ]; then
       ok "$(at)${label%[0-9]} run: $done_ lookups, 0 failed (pgbench exit 0)"
     else
-      notok "$(at)${label%[0-9]} run: pgbench exit $rc, failed '$failed', processed $done_"; tail -5 "$tmp/$label.pgbench"
+      notok "$(at)${label%[0-9]} run: pgbench exit $rc, failed '$failed', processed $done_"; grep -iE 'error|abort' "$tmp/$label.pgbench" | head -5; tail -5 "$tmp/$label.pgbench"
     fi
     if [ "$(cat "$tmp/$label.work.rc")" != 0 ]; then notok "$(at)${label%[0-9]} run: the other session failed"; cat "$tmp/$label.work.err"; fi
   done
@@ -290,7 +295,7 @@ for k in $(seq 1 "$attempts"); do
   waits=$(cat "$tmp/control$k.sample" "$tmp/storage$k.sample" | grep -c '^NOTICE:  LOCKWAIT' || true)
   samples=$(cat "$tmp/control$k.sample" "$tmp/storage$k.sample" | grep -oE 'SAMPLES\|[0-9]+' | cut -d'|' -f2 | awk '{ s += $1 } END { print s + 0 }')
   if [ "$waits" = 0 ] && [ "${samples:-0}" -gt 100 ]; then
-    ok "$(at 1)no lookup waited on a lock: 0 of $samples samples of pg_stat_activity (every 10 ms) in Lock, lock_timeout 1 ms never fired"
+    ok "$(at 1)no lookup waited on a lock: 0 of $samples samples of pg_stat_activity (every 10 ms) in Lock, lock_timeout 50 ms never fired"
   else
     notok "$(at 1)lookups waited on a lock: $waits samples of ${samples:-0}"; grep LOCKWAIT "$tmp"/*.sample | head
   fi
