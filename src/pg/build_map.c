@@ -243,12 +243,6 @@ static void require_useful(PpcHandle *h) {
                           "as it was.")));
 }
 
-/* Runs one of ppc's own statements; an ERROR if it does not do what it must. */
-static uint64 exec_own(const char *sql, int nargs, Oid *types, Datum *values, const char *nulls, int expect) {
-  int rc = SPI_execute_with_args(sql, nargs, types, values, nulls, false, 0);
-  if (rc != expect) elog(ERROR, "ppc: storing the map failed (%s): %s", SPI_result_code_string(rc), sql);
-  return SPI_processed;
-}
 
 /* A JSON number (PostgreSQL's shortest float8 text), or a string for the
  * values JSON has no number for. */
@@ -519,7 +513,7 @@ static void store_pending(FunctionCallInfo fcinfo, Oid nsp, const char *name, co
 /* The stored regions of the map into the call's result. Runs in SPI. */
 static void return_regions(ReturnSetInfo *rsinfo, const PpcMap *m) {
   uint64 i;
-  exec_own(psprintf("SELECT g.region_id, g.postcode::pg_catalog.text, g.postcodes, g.n_faces, g.n_addressed, "
+  ppc_exec_own(psprintf("SELECT g.region_id, g.postcode::pg_catalog.text, g.postcodes, g.n_faces, g.n_addressed, "
                     "g.n_assigned, g.n_parts, g.q, g.area, g.geom FROM ONLY %s g ORDER BY g.region_id",
                     ppc_map_qualified(get_rel_namespace(m->table[PPC_REGIONS]), get_rel_name(m->table[PPC_REGIONS]))),
            0, NULL, NULL, NULL, SPI_OK_SELECT);

@@ -389,7 +389,7 @@ bool ppc_map_claim(Oid nsp, const char *name, const char *given, PpcMap *existin
 
 /* ---- statements ---- */
 
-static uint64 exec_own(const char *sql, int nargs, Oid *types, Datum *values, const char *nulls, int expect) {
+uint64 ppc_exec_own(const char *sql, int nargs, Oid *types, Datum *values, const char *nulls, int expect) {
   int rc = SPI_execute_with_args(sql, nargs, types, values, nulls, false, 0);
   if (rc != expect) elog(ERROR, "ppc: storing the map failed (%s): %s", SPI_result_code_string(rc), sql);
   return SPI_processed;
@@ -437,7 +437,7 @@ static void copy_grants(Oid from, const char *to) {
   uint64 i, n;
   SPITupleTable *tt;
   v[0] = ObjectIdGetDatum(from);
-  exec_own("SELECT a.grantee, a.privilege_type, a.is_grantable FROM pg_catalog.pg_class c, "
+  ppc_exec_own("SELECT a.grantee, a.privilege_type, a.is_grantable FROM pg_catalog.pg_class c, "
            "pg_catalog.aclexplode(c.relacl) a WHERE c.oid OPERATOR(pg_catalog.=) $1 "
            "AND a.grantee OPERATOR(pg_catalog.<>) c.relowner",
            1, t, v, NULL, SPI_OK_SELECT);
@@ -450,7 +450,7 @@ static void copy_grants(Oid from, const char *to) {
     bool grantable = DatumGetBool(SPI_getbinval(tt->vals[i], tt->tupdesc, 3, &isnull));
     const char *who = grantee == InvalidOid ? "PUBLIC" : GetUserNameFromId(grantee, true);
     if (who == NULL || priv == NULL || strspn(priv, "ABCDEFGHIJKLMNOPQRSTUVWXYZ ") != strlen(priv)) continue;
-    exec_own(psprintf("GRANT %s ON %s TO %s%s", priv, to, grantee == InvalidOid ? who : quote_identifier(who),
+    ppc_exec_own(psprintf("GRANT %s ON %s TO %s%s", priv, to, grantee == InvalidOid ? who : quote_identifier(who),
                       grantable ? " WITH GRANT OPTION" : ""),
              0, NULL, NULL, NULL, SPI_OK_UTILITY);
   }
@@ -464,7 +464,7 @@ static int64 next_map_id(void) {
   {
     bool isnull;
     ppc_as_owner_begin(&s);
-    exec_own("SELECT pg_catalog.nextval('ppc.map_id_seq')", 0, NULL, NULL, NULL, SPI_OK_SELECT);
+    ppc_exec_own("SELECT pg_catalog.nextval('ppc.map_id_seq')", 0, NULL, NULL, NULL, SPI_OK_SELECT);
     id = DatumGetInt64(SPI_getbinval(SPI_tuptable->vals[0], SPI_tuptable->tupdesc, 1, &isnull));
   }
   PG_CATCH();
@@ -502,7 +502,7 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
                       errmsg("ppc: cannot store map \"%s\": relation %s already exists", name, qualified[k]),
                       errhint("ppc names a map's tables <map>_ppc<build number>_<kind>; rename that relation or build "
                               "again (the next build gets another number).")));
-    exec_own(psprintf("CREATE TABLE %s (%s)", qualified[k], table_columns(k, pgis, meta->srid)), 0, NULL, NULL,
+    ppc_exec_own(psprintf("CREATE TABLE %s (%s)", qualified[k], table_columns(k, pgis, meta->srid)), 0, NULL, NULL,
              NULL, SPI_OK_UTILITY);
     if (src[k].direct) {
       Relation r = table_open(get_relname_relid(rel, nsp), RowExclusiveLock);
@@ -512,7 +512,7 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
     } else {
       Oid t[1] = {src[k].argtype};
       Datum v[1] = {src[k].arg};
-      counts[k] = exec_own(psprintf("INSERT INTO %s %s", qualified[k], src[k].sql), src[k].nargs, t, v,
+      counts[k] = ppc_exec_own(psprintf("INSERT INTO %s %s", qualified[k], src[k].sql), src[k].nargs, t, v,
                            src[k].isnull ? "n" : NULL, SPI_OK_INSERT);
     }
     rels[k] = rel;
@@ -522,34 +522,34 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
   /* indexes in bulk, after the rows (PostGIS sorts a GiST build). The
    * edges get no GiST index: no lookup searches them by location, and at
    * 1M parcels (4.9M edges) it would cost about 13 s of the storing */
-  exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (face_id)", qualified[PPC_FACES]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (face_id)", qualified[PPC_FACES]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
-  exec_own(psprintf("CREATE INDEX ON %s USING gist (geom)", qualified[PPC_FACES]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("CREATE INDEX ON %s USING gist (geom)", qualified[PPC_FACES]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
-  exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (edge_id)", qualified[PPC_EDGES]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (edge_id)", qualified[PPC_EDGES]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
-  exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (region_id)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("ALTER TABLE %s ADD PRIMARY KEY (region_id)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
-  exec_own(psprintf("CREATE INDEX ON %s USING gist (geom)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("CREATE INDEX ON %s USING gist (geom)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
-  exec_own(psprintf("CREATE INDEX ON %s USING gin (postcodes)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("CREATE INDEX ON %s USING gin (postcodes)", qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
   INSTR_TIME_SET_CURRENT(t2);
   /* the tables lookups read; autovacuum analyzes the others soon */
-  exec_own(psprintf("ANALYZE %s, %s", qualified[PPC_FACES], qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
+  ppc_exec_own(psprintf("ANALYZE %s, %s", qualified[PPC_FACES], qualified[PPC_REGIONS]), 0, NULL, NULL, NULL,
            SPI_OK_UTILITY);
   INSTR_TIME_SET_CURRENT(t3);
   out->store_seconds[0] = INSTR_TIME_GET_DOUBLE(t1) - INSTR_TIME_GET_DOUBLE(t0);
   out->store_seconds[1] = INSTR_TIME_GET_DOUBLE(t2) - INSTR_TIME_GET_DOUBLE(t1);
   out->store_seconds[2] = INSTR_TIME_GET_DOUBLE(t3) - INSTR_TIME_GET_DOUBLE(t2);
-  exec_own(psprintf("CREATE TRIGGER ppc_rows_changed AFTER INSERT OR UPDATE OR DELETE OR TRUNCATE ON %s "
+  ppc_exec_own(psprintf("CREATE TRIGGER ppc_rows_changed AFTER INSERT OR UPDATE OR DELETE OR TRUNCATE ON %s "
                     "FOR EACH STATEMENT EXECUTE FUNCTION %s._ppc_region_rows_changed()",
                     qualified[PPC_REGIONS], ext),
            0, NULL, NULL, NULL, SPI_OK_UTILITY);
   for (k = 0; k < 4; ++k) {
     char *what = psprintf("the %s of ppc map %s (build " INT64_FORMAT "); see ppc.maps", kind_names[k],
                           ppc_map_qualified(nsp, name), id);
-    exec_own(psprintf("COMMENT ON TABLE %s IS %s", qualified[k], quote_literal_cstr(what)), 0, NULL, NULL, NULL,
+    ppc_exec_own(psprintf("COMMENT ON TABLE %s IS %s", qualified[k], quote_literal_cstr(what)), 0, NULL, NULL, NULL,
              SPI_OK_UTILITY);
     if (old) copy_grants(old->table[k], qualified[k]);
     out->table[k] = get_relname_relid(rels[k], nsp);
@@ -580,7 +580,7 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
     values[13] = Float8GetDatum(meta->snap > 0 ? meta->snap : 0);
     values[14] = Int64GetDatum(old ? old->id : 0);
     if (old) {
-      uint64 n = exec_own(
+      uint64 n = ppc_exec_own(
           psprintf("UPDATE ppc.map m SET id = $1, name = $2, face_table = $3::pg_catalog.oid::pg_catalog.regclass, "
                    "edge_table = $4::pg_catalog.oid::pg_catalog.regclass, "
                    "region_table = $5::pg_catalog.oid::pg_catalog.regclass, "
@@ -601,13 +601,13 @@ void ppc_map_store(Oid nsp, const char *name, const PpcMap *old, const PpcMapMet
         rv[0] = ObjectIdGetDatum(old->table[k]);
         rv[1] = Int64GetDatum(old->id);
         rv[2] = CStringGetTextDatum(name);
-        exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) VALUES "
+        ppc_exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) VALUES "
                  "($1::pg_catalog.oid::pg_catalog.regclass, $2, $3, pg_catalog.pg_current_xact_id()) "
                  "ON CONFLICT (relid) DO NOTHING",
                  3, rt, rv, NULL, SPI_OK_INSERT);
       }
     } else
-      exec_own(psprintf("INSERT INTO ppc.map(id, name, face_table, edge_table, region_table, anomaly_table, srid, "
+      ppc_exec_own(psprintf("INSERT INTO ppc.map(id, name, face_table, edge_table, region_table, anomaly_table, srid, "
                         "edges_table, parcels_table, parameters, stats, q, extent) VALUES ($1, $2, "
                         "$3::pg_catalog.oid::pg_catalog.regclass, $4::pg_catalog.oid::pg_catalog.regclass, "
                         "$5::pg_catalog.oid::pg_catalog.regclass, $6::pg_catalog.oid::pg_catalog.regclass, $7, $8, $9, "
@@ -645,13 +645,13 @@ void ppc_map_retire(const PpcMap *m) {
       rv[0] = ObjectIdGetDatum(m->table[k]);
       rv[1] = Int64GetDatum(m->id);
       rv[2] = CStringGetTextDatum(m->name);
-      exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) VALUES "
+      ppc_exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) VALUES "
                "($1::pg_catalog.oid::pg_catalog.regclass, $2, $3, pg_catalog.pg_current_xact_id()) "
                "ON CONFLICT (relid) DO NOTHING",
                3, rt, rv, NULL, SPI_OK_INSERT);
     }
     v1[0] = Int64GetDatum(m->id);
-    exec_own("DELETE FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) $1", 1, t1, v1, NULL, SPI_OK_DELETE);
+    ppc_exec_own("DELETE FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) $1", 1, t1, v1, NULL, SPI_OK_DELETE);
   }
   PG_CATCH();
   {
@@ -691,7 +691,7 @@ static bool drop_retired(Oid relid, char **note) {
       char *rel = get_rel_name(relid);
       Oid nsp = get_rel_namespace(relid);
       if (rel && OidIsValid(nsp))
-        exec_own(psprintf("DROP TABLE %s", ppc_map_qualified(nsp, rel)), 0, NULL, NULL, NULL, SPI_OK_UTILITY);
+        ppc_exec_own(psprintf("DROP TABLE %s", ppc_map_qualified(nsp, rel)), 0, NULL, NULL, NULL, SPI_OK_UTILITY);
       dropped = true;
     } else
       *note = "in use";
@@ -727,7 +727,7 @@ int ppc_vacuum_retired(int limit) {
     SPITupleTable *tt;
     ppc_as_owner_begin(&s);
     /* maps whose tables were dropped by hand: their remaining tables go too */
-    exec_own("WITH gone AS (DELETE FROM ppc.map m WHERE 4 OPERATOR(pg_catalog.<>) (SELECT pg_catalog.count(*) "
+    ppc_exec_own("WITH gone AS (DELETE FROM ppc.map m WHERE 4 OPERATOR(pg_catalog.<>) (SELECT pg_catalog.count(*) "
              "FROM pg_catalog.pg_class c WHERE c.oid OPERATOR(pg_catalog.=) ANY (ARRAY[m.face_table, m.edge_table, "
              "m.region_table, m.anomaly_table]::pg_catalog.oid[])) RETURNING m.*) "
              "INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) "
@@ -742,7 +742,7 @@ int ppc_vacuum_retired(int limit) {
       Oid t[1] = {OIDOID};
       Datum v[1];
       v[0] = ObjectIdGetDatum(get_extension_oid("ppc", false));
-      exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) "
+      ppc_exec_own("INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) "
                "SELECT d.objid::pg_catalog.regclass, 0, c.relname, pg_catalog.pg_current_xact_id() "
                "FROM pg_catalog.pg_depend d JOIN pg_catalog.pg_class c ON c.oid OPERATOR(pg_catalog.=) d.objid "
                "WHERE d.classid OPERATOR(pg_catalog.=) 'pg_catalog.pg_class'::pg_catalog.regclass "
@@ -754,7 +754,7 @@ int ppc_vacuum_retired(int limit) {
                "ON CONFLICT (relid) DO NOTHING",
                1, t, v, NULL, SPI_OK_INSERT);
     }
-    exec_own(psprintf("SELECT r.relid::pg_catalog.oid, r.retired_xid::pg_catalog.text FROM ppc.retired r "
+    ppc_exec_own(psprintf("SELECT r.relid::pg_catalog.oid, r.retired_xid::pg_catalog.text FROM ppc.retired r "
                       "ORDER BY r.retired_at, r.relid::pg_catalog.oid LIMIT %d",
                       limit),
              0, NULL, NULL, NULL, SPI_OK_SELECT);
@@ -781,11 +781,11 @@ int ppc_vacuum_retired(int limit) {
       }
       v[0] = ObjectIdGetDatum(relid);
       if (gone)
-        exec_own("DELETE FROM ppc.retired r WHERE r.relid::pg_catalog.oid OPERATOR(pg_catalog.=) $1", 1, t, v, NULL,
+        ppc_exec_own("DELETE FROM ppc.retired r WHERE r.relid::pg_catalog.oid OPERATOR(pg_catalog.=) $1", 1, t, v, NULL,
                  SPI_OK_DELETE);
       else {
         v[1] = CStringGetTextDatum(note ? note : "");
-        exec_own("UPDATE ppc.retired r SET note = $2 WHERE r.relid::pg_catalog.oid OPERATOR(pg_catalog.=) $1", 2, t,
+        ppc_exec_own("UPDATE ppc.retired r SET note = $2 WHERE r.relid::pg_catalog.oid OPERATOR(pg_catalog.=) $1", 2, t,
                  v, NULL, SPI_OK_UPDATE);
       }
     }

@@ -215,6 +215,9 @@ void ppc_map_retire(const PpcMap *m);
  * and nobody has locked; returns how many. */
 int ppc_vacuum_retired(int limit);
 #define PPC_VACUUM_PER_CALL 64
+/* In SPI: runs one of ppc's own statements; an ERROR unless its result is
+ * `expect`. Returns SPI_processed. */
+uint64 ppc_exec_own(const char *sql, int nargs, Oid *types, Datum *values, const char *nulls, int expect);
 /* search_path set for ppc's own statements, until _end(level). */
 int ppc_fixed_search_path_begin(const char *path);
 void ppc_fixed_search_path_end(int level);
