@@ -129,19 +129,22 @@ std::vector<EdgeRow> edge_rows(const Model& m) {
       });
       std::rotate(chain.begin(), smallest, chain.end());
     }
-    // Direction: from the smaller end (a ring: towards the smaller
+    // Direction: from the smaller end (a closed chain: towards the smaller
     // neighbour of its start), so that the row does not depend on CGAL's
-    // choice of halfedge.
+    // choice of halfedge. A chain is closed when it is a ring of degree-2
+    // vertices or when it leaves a node and comes back to it (a face that
+    // touches the rest at one vertex): both ends are then the same point.
+    const bool closed = ring || chain.front()->source() == chain.back()->target();
     const Point& a = chain.front()->source()->point();
-    const Point& b = ring ? chain.front()->target()->point() : chain.back()->target()->point();
-    const Point& c = ring ? chain.back()->source()->point() : a;
-    bool flip = ring ? CGAL::compare_xy(b, c) == CGAL::LARGER : CGAL::compare_xy(a, b) == CGAL::LARGER;
+    const Point& b = closed ? chain.front()->target()->point() : chain.back()->target()->point();
+    const Point& c = closed ? chain.back()->source()->point() : a;
+    bool flip = closed ? CGAL::compare_xy(b, c) == CGAL::LARGER : CGAL::compare_xy(a, b) == CGAL::LARGER;
     LineString line;
     line.reserve(chain.size() + 1);
     if (!flip) {
       for (H g : chain) line.push_back(m.to_global(g->source()->point()));
       line.push_back(m.to_global(chain.back()->target()->point()));
-    } else if (ring) {
+    } else if (closed) {
       // the same ring from the same start, the other way round
       line.push_back(m.to_global(chain.front()->source()->point()));
       for (auto g = chain.rbegin(); g != chain.rend(); ++g) line.push_back(m.to_global((*g)->source()->point()));

@@ -256,8 +256,8 @@ inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolyg
 // fuzz_pipeline: fuzz bytes -> a small cadastral input.
 //
 // Header (4 bytes; missing bytes read as 0; b3 bit 2 (without cancel): run
-// again with a straight line from the first parcel's point to far below and
-// left of everything added, which only dangles, and demand the same faces,
+// again with a straight line from the lowest leftmost input point to far
+// below and left of it added, which only dangles, and demand the same faces,
 // edges and regions, byte for byte: issue 16, dangling edges leave no trace):
 //   b0  bits 0-1 mode: 0 ppc_build_map, 1 ppc_build_map two_phase,
 //                      2 ppc_skeletonize (M1, M2, faces),
@@ -736,6 +736,11 @@ inline Run run_case(const Case& c, bool reversed) {
       ppc_edge_row r;
       ppc_edge_get(ctx, i, &r);
       if (!(v = parse_out(r.wkb, r.wkb_len, srid, g)).empty()) return fail("edge: " + v, i);
+      if (verbose() && g.type == 2 && !g.lines.empty()) {
+        std::fprintf(stderr, "  edge %d|%d %s:", r.left_face, r.right_face, r.kind ? r.kind : "-");
+        for (const ppc::XY& q : g.lines[0]) std::fprintf(stderr, " (%g %g)", q.x, q.y);
+        std::fprintf(stderr, "\n");
+      }
       // a chain of segments: at least one, no repeated point in a row; a
       // closed chain (a ring) has at least three; an open one runs from
       // its lexicographically smaller end (by x, see below)
@@ -916,13 +921,21 @@ inline std::string check_pipeline(const uint8_t* data, size_t size) {
     }
   }
   if (c.probe_dangling && a.complete && a.dangling == 0 && !c.parcels.empty() && !c.edges.empty()) {
+    // From the lowest of the leftmost input points, down and to the left:
+    // every other point of the line lies left of all input, so it touches
+    // the input at that one point and can split no face. (A line from a
+    // parcel's point, as before, crossed other faces when the point lay
+    // outside its own: a real cut, not a dangling line.)
     Case p = c;
-    double minx = c.parcels[0].at.x, miny = c.parcels[0].at.y;
+    bool any = false;
+    ppc::XY from{0, 0};
     for (const EdgeIn& e : c.edges)
       for (const auto& part : e.parts)
-        for (const ppc::XY& q : part) minx = std::min(minx, q.x), miny = std::min(miny, q.y);
+        for (const ppc::XY& q : part)
+          if (!any || q.x < from.x || (q.x == from.x && q.y < from.y)) from = q, any = true;
+    if (!any) return {};
     EdgeIn probe;
-    probe.parts.push_back({c.parcels[0].at, {minx - 1000.37, miny - 713.71}});
+    probe.parts.push_back({from, {from.x - 1000.37, from.y - 713.71}});
     p.edges.push_back(probe);
     Run b = run_case(p, false);
     if (!b.violation.empty()) return "with a dangling line: " + b.violation;
