@@ -372,7 +372,7 @@ static uint64 store_direct(Relation rel, int kind, int32 srid) {
   size_t i;
   int used = 0, k;
   TupleTableSlot *slots[STORE_BATCH];
-  MemoryContext batch, old;
+  MemoryContext batch, slotcxt, old;
   BulkInsertState bis;
   CommandId cid = GetCurrentCommandId(true);
   PpcGeomOut g;
@@ -381,9 +381,18 @@ static uint64 store_direct(Relation rel, int kind, int32 srid) {
     elog(ERROR, "ppc: the new table %s has %d columns, not %d", RelationGetRelationName(rel),
          RelationGetDescr(rel)->natts, natts[kind]);
   ppc_geom_out_init(&g);
-  batch = AllocSetContextCreate(CurrentMemoryContext, "ppc store batch", ALLOCSET_DEFAULT_SIZES);
+  /* One 8 MB block, kept across resets (a batch of faces or edges needs
+   * 1-3 MB): the storing mallocs no block per batch. After a large build
+   * glibc's heap is full of the core's freed chunks and every malloc of a
+   * block searches it (21 % of storing the 1M map's rows). */
+  batch = AllocSetContextCreate(CurrentMemoryContext, "ppc store batch", 0, 8 * 1024 * 1024, 8 * 1024 * 1024);
   bis = GetBulkInsertState();
+  /* the slots, and the tuples they form, in a context of their own: a
+   * tuple is freed when its slot is cleared and its memory used again */
+  slotcxt = AllocSetContextCreate(CurrentMemoryContext, "ppc store slots", 0, 8 * 1024 * 1024, 8 * 1024 * 1024);
+  old = MemoryContextSwitchTo(slotcxt);
   for (k = 0; k < STORE_BATCH; ++k) slots[k] = table_slot_create(rel, NULL);
+  MemoryContextSwitchTo(old);
   old = MemoryContextSwitchTo(batch);
   for (i = 0; i < n; ++i) {
     TupleTableSlot *s = slots[used];
@@ -450,10 +459,11 @@ static uint64 store_direct(Relation rel, int kind, int32 srid) {
     }
     ExecStoreVirtualTuple(s);
     if (++used == STORE_BATCH || i + 1 == n) {
-      MemoryContextSwitchTo(old);
+      /* (in the batch context: what heap_multi_insert allocates goes with it) */
       table_multi_insert(rel, slots, used, cid, 0, bis);
       for (k = 0; k < used; ++k) ExecClearTuple(slots[k]);
       used = 0;
+      MemoryContextSwitchTo(old);
       MemoryContextReset(batch);
       CHECK_FOR_INTERRUPTS();
       MemoryContextSwitchTo(batch);
@@ -463,6 +473,7 @@ static uint64 store_direct(Relation rel, int kind, int32 srid) {
   FreeBulkInsertState(bis);
   table_finish_bulk_insert(rel, 0);
   for (k = 0; k < STORE_BATCH; ++k) ExecDropSingleTupleTableSlot(slots[k]);
+  MemoryContextDelete(slotcxt);
   MemoryContextDelete(batch);
   return (uint64)n;
 }

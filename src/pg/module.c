@@ -5,6 +5,11 @@
 #include "ppc_pg.h"
 
 #include <limits.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
+#include "access/xact.h"
 
 #include "catalog/pg_type.h"
 #include "nodes/value.h"
@@ -90,8 +95,58 @@ static void ppc_at_exit(int code, Datum arg) {
   ppc_ctx_reap();
 }
 
+/* glibc's fastbins and the core's frees. glibc keeps freed chunks of up to
+ * 128 bytes in "fastbins" and coalesces them only at the next large
+ * malloc; the core frees an arrangement of tens of millions of such chunks
+ * at the end of M4, and the first palloc block of the storing that follows
+ * paid for all of them: 9 s of a 39.7 s storing at 1M parcels
+ * (malloc_consolidate and unlink_chunk walking the heap in random order),
+ * and the fragmented heap slowed every later malloc of the storing. With
+ * fastbins off, a free coalesces at once, while its chunk is still in
+ * cache (tcache still takes the first 7 chunks of each size): storing the
+ * 1M map took 26.9 s instead of 39.7 s, the build's phases unchanged
+ * (docs/performance.md). Fastbins are off from the first core context of a
+ * transaction to its end (commit or abort), then back at glibc's default
+ * (a server started with GLIBC_TUNABLES=glibc.malloc.mxfast=N gets the
+ * default back, not N). */
+#ifdef __GLIBC__
+static bool fastbins_off = false;
+
+static void fastbins_at_xact_end(XactEvent event, void *arg) {
+  (void)arg;
+  switch (event) {
+    case XACT_EVENT_COMMIT:
+    case XACT_EVENT_PARALLEL_COMMIT:
+    case XACT_EVENT_ABORT:
+    case XACT_EVENT_PARALLEL_ABORT:
+    case XACT_EVENT_PREPARE:
+      if (fastbins_off) {
+        (void)mallopt(M_MXFAST, (int)(64 * sizeof(size_t) / 4)); /* glibc's DEFAULT_MXFAST */
+        fastbins_off = false;
+      }
+      break;
+    default:
+      break;
+  }
+}
+#endif
+
+static void fastbins_off_until_xact_end(void) {
+#ifdef __GLIBC__
+  static bool registered = false;
+  if (fastbins_off) return;
+  if (!registered) {
+    RegisterXactCallback(fastbins_at_xact_end, NULL);
+    registered = true;
+  }
+  if (mallopt(M_MXFAST, 0) == 1) fastbins_off = true;
+#endif
+}
+
 PpcHandle *ppc_handle_new(double snap) {
-  PpcHandle *h = palloc0(sizeof(PpcHandle));
+  PpcHandle *h;
+  fastbins_off_until_xact_end();
+  h = palloc0(sizeof(PpcHandle));
   h->ctx = ppc_ctx_new(snap, ppc_report_timings);
   if (h->ctx == NULL) ereport(ERROR, (errcode(ERRCODE_OUT_OF_MEMORY), errmsg("ppc: out of memory")));
   h->cb.func = ppc_handle_reset;
