@@ -104,8 +104,9 @@ static void ppc_at_exit(int code, Datum arg) {
  * and the fragmented heap slowed every later malloc of the storing. With
  * fastbins off, a free coalesces at once, while its chunk is still in
  * cache (tcache still takes the first 7 chunks of each size): storing the
- * 1M map took 26.9 s instead of 39.7 s, the build's phases unchanged
- * (docs/performance.md). Fastbins are off from the first core context of a
+ * 1M map took 25.3-27.0 s instead of 33.0 s; the arrangement's free, now
+ * paying for its own coalescing, grew from 8.0 s to 9.8-12.7 s, and the
+ * whole call did not get slower (docs/performance.md). Fastbins are off from the first core context of a
  * transaction to its end (commit or abort), then back at glibc's default
  * (a server started with GLIBC_TUNABLES=glibc.malloc.mxfast=N gets the
  * default back, not N). */
