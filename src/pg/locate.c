@@ -49,6 +49,7 @@
 #include "utils/rel.h"
 #include "utils/rls.h"
 #include "utils/snapmgr.h"
+#include "storage/lmgr.h"
 #include "funcapi.h"
 #include "miscadmin.h"
 #include "utils/array.h"
@@ -533,6 +534,10 @@ static PlanEntry *direct_entry(const PpcMap *m) {
   PlanEntry *e;
   bool found;
   Oid relid = m->table[PPC_REGIONS], user = GetUserId();
+  /* Locked first, then checked (as RangeVarGetRelidExtended does): the
+   * lock accepts pending invalidations, so a REVOKE, a new policy or a
+   * dropped index committed before it are seen by the checks below. */
+  LockRelationOid(relid, AccessShareLock);
   memset(&key, 0, sizeof key);
   key.kind = LOOKUP_POSTCODE;
   key.relid = relid;

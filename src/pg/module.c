@@ -245,6 +245,3 @@ void ppc_geom_out_init(PpcGeomOut *g) {
   fmgr_info(fn, &g->fn);
 }
 
-Datum ppc_geom_from_wkb(PpcGeomOut *g, const uint8_t *wkb, size_t len) {
-  return FunctionCall1(&g->fn, PointerGetDatum(ppc_bytea(wkb, len)));
-}

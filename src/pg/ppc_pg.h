@@ -106,8 +106,10 @@ void ppc_run_pipeline(PpcHandle *h, ppc_pipeline *p);
  * ppc_faces, ppc_skeletonize and ppc_assign. */
 PpcHandle *ppc_run_build(PpcInputArgs *a, ppc_pipeline *p);
 
-/* PostGIS geometries from (E)WKB, through PostGIS's own ST_GeomFromEWKB
- * (PostGIS has no C API): look it up once per call, then convert rows. */
+/* PostGIS geometries from (E)WKB (PostGIS has no C API): what the core
+ * writes is serialized directly (gserialized.c, checked once per backend
+ * against PostGIS), anything else goes through PostGIS's own
+ * ST_GeomFromEWKB, looked up once per call (module.c). */
 typedef struct PpcGeomOut {
   FmgrInfo fn;
 } PpcGeomOut;

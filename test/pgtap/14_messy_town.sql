@@ -2,7 +2,7 @@
 -- slivers, an unaddressed island; SRID 3035) built with its extent: the map
 -- tiles the whole territory (issue 16).
 BEGIN;
-SELECT plan(11);
+SELECT plan(15);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -27,5 +27,19 @@ SELECT is((SELECT count(*) FROM ppc.map_face m JOIN messy_parcels p ON p.parcel_
 SELECT is((SELECT count(*) FROM messy_features f WHERE f.kind IN ('gap', 'sliver')
            AND ppc_postcode(ST_PointOnSurface(f.geom), 'messy') IS NULL), 0::bigint, 'gaps and slivers are covered');
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_parcels', 'messy_no_extent')$$, 'and without it');
+-- the rows' geometries are written by ppc itself (src/pg/gserialized.c):
+-- byte for byte what PostGIS makes of the same EWKB
+SELECT is((SELECT count(*) FROM ppc.map_face WHERE map IN ('messy', 'messy_no_extent')
+           AND geom::bytea IS DISTINCT FROM ST_GeomFromEWKB(ST_AsEWKB(geom))::bytea), 0::bigint,
+          'face geometries are PostGIS''s serialization');
+SELECT is((SELECT count(*) FROM ppc.map_edge WHERE map IN ('messy', 'messy_no_extent')
+           AND geom::bytea IS DISTINCT FROM ST_GeomFromEWKB(ST_AsEWKB(geom))::bytea), 0::bigint,
+          'edge geometries are PostGIS''s serialization');
+SELECT is((SELECT count(*) FROM ppc.map_region WHERE map IN ('messy', 'messy_no_extent')
+           AND geom::bytea IS DISTINCT FROM ST_GeomFromEWKB(ST_AsEWKB(geom))::bytea), 0::bigint,
+          'region geometries are PostGIS''s serialization');
+SELECT is((SELECT count(*) FROM ppc.map_anomaly WHERE map IN ('messy', 'messy_no_extent') AND geom IS NOT NULL
+           AND geom::bytea IS DISTINCT FROM ST_GeomFromEWKB(ST_AsEWKB(geom))::bytea), 0::bigint,
+          'anomaly geometries are PostGIS''s serialization');
 SELECT * FROM finish();
 ROLLBACK;
