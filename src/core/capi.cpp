@@ -25,7 +25,7 @@ struct ppc_ctx {
   ppc::Loader loader{model};
   std::string error, hint;
   // results
-  std::vector<ppc::FaceRow> faces;
+  ppc::FaceRows faces;
   std::vector<std::vector<const char*>> code_postcodes;  // Model::codes as C strings
   struct SkelRow {
     int32_t source_id;
@@ -35,7 +35,7 @@ struct ppc_ctx {
   };
   std::vector<SkelRow> skeleton;
   bool ids_frozen = false;
-  std::vector<ppc::EdgeRow> edges;
+  ppc::EdgeRows edges;
   ppc::MergeResult merged;
   std::vector<std::vector<uint8_t>> region_wkb;
   std::vector<std::vector<const char*>> region_postcodes;

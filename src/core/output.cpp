@@ -8,6 +8,28 @@
 
 namespace ppc {
 
+WkbRef WkbStore::add(const std::vector<uint8_t>& wkb) {
+  const size_t n = wkb.size();
+  if (n == 0) return {};
+  uint8_t* at;
+  if (n > kChunk) {
+    // a chunk of its own, kept before the current one (which stays the last)
+    std::unique_ptr<uint8_t[]> own(new uint8_t[n]);
+    at = own.get();
+    chunks_.insert(chunks_.end() - (cap_ > 0 ? 1 : 0), std::move(own));
+  } else {
+    if (cap_ - used_ < n) {
+      chunks_.emplace_back(new uint8_t[kChunk]);
+      used_ = 0;
+      cap_ = kChunk;
+    }
+    at = chunks_.back().get() + used_;
+    used_ += n;
+  }
+  std::memcpy(at, wkb.data(), n);
+  return {at, n};
+}
+
 void assign_face_ids(Model& m) {
   struct Key {
     bool no_parcel;
@@ -52,9 +74,12 @@ void freeze_source_ids(Model& m) {
   for (FaceInfo& f : m.faces) f.source_id = f.id;
 }
 
-std::vector<FaceRow> face_rows(const Model& m) {
-  std::vector<FaceRow> rows(m.faces.size());
+FaceRows face_rows(const Model& m) {
+  FaceRows set;
+  std::vector<FaceRow>& rows = set.rows;
+  rows.resize(m.faces.size());
   WkbWriter w(m.srid);
+  std::vector<uint8_t> buf;
   size_t seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
     if ((++seen & 1023) == 0) m.poll();
@@ -77,23 +102,30 @@ std::vector<FaceRow> face_rows(const Model& m) {
     r.area = info.area;  // assign_face_ids computed it
     r.q = face_quality(info);
     MultiPolygon mp = m.face_polygons(f);
-    r.wkb = mp.size() == 1 ? w.polygon(mp[0]) : w.multipolygon(mp);
+    buf.clear();
+    if (mp.size() == 1)
+      w.polygon(mp[0], buf);
+    else
+      w.multipolygon(mp, buf);
+    r.wkb = set.store.add(buf);
   }
-  return rows;
+  return set;
 }
 
 }  // namespace ppc
 
 namespace ppc {
 
-std::vector<EdgeRow> edge_rows(const Model& m) {
+EdgeRows edge_rows(const Model& m) {
   // One row per chain: a maximal path of arrangement edges of one kind
   // through vertices of degree 2 (the faces on its two sides are then the
   // same all along), as PostGIS topology stores node-to-node edges. A ring
   // of degree-2 vertices (an island) is one closed chain.
   using H = Arrangement::Halfedge_const_handle;
-  std::vector<EdgeRow> rows;
+  EdgeRows set;
+  std::vector<EdgeRow>& rows = set.rows;
   WkbWriter w(m.srid);
+  std::vector<uint8_t> buf;
   auto id = [&](Arrangement::Face_const_handle f) { return f->data().info >= 0 ? m.faces[f->data().info].id : 0; };
   auto passes = [](H h) { return h->target()->degree() == 2 && h->next()->data().kind == h->data().kind; };
   // HalfedgeData::mark: the edge was walked
@@ -157,15 +189,17 @@ std::vector<EdgeRow> edge_rows(const Model& m) {
     r.left = id(along->face());
     r.right = id(along->twin()->face());
     r.kind = along->data().kind == EdgeKind::Branch ? EdgeKind::Skeleton : along->data().kind;
-    r.wkb = w.linestring(line);
-    rows.push_back(std::move(r));
+    buf.clear();
+    w.linestring(line, buf);
+    r.wkb = set.store.add(buf);
+    rows.push_back(r);
   }
   m.poll();
   std::sort(rows.begin(), rows.end(), [](const EdgeRow& a, const EdgeRow& b) {
     return std::tie(a.left, a.right, a.wkb) < std::tie(b.left, b.right, b.wkb);
   });
   m.poll();
-  return rows;
+  return set;
 }
 
 }  // namespace ppc

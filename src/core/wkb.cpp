@@ -222,28 +222,41 @@ std::vector<uint8_t> WkbWriter::point(const XY& p) const {
   return o;
 }
 
-std::vector<uint8_t> WkbWriter::linestring(const LineString& l) const {
-  std::vector<uint8_t> o;
+void WkbWriter::linestring(const LineString& l, std::vector<uint8_t>& o) const {
+  o.reserve(o.size() + 13 + 16 * l.size());
   put_header(o, 2, srid_, true);
   put_points(o, l);
-  return o;
 }
 
-std::vector<uint8_t> WkbWriter::polygon(const Polygon& p) const {
-  std::vector<uint8_t> o;
+void WkbWriter::polygon(const Polygon& p, std::vector<uint8_t>& o) const {
   put_header(o, 3, srid_, true);
   put_polygon_body(o, p);
-  return o;
 }
 
-std::vector<uint8_t> WkbWriter::multipolygon(const MultiPolygon& mp) const {
-  std::vector<uint8_t> o;
+void WkbWriter::multipolygon(const MultiPolygon& mp, std::vector<uint8_t>& o) const {
   put_header(o, 6, srid_, true);
   put_u32(o, static_cast<uint32_t>(mp.size()));
   for (const Polygon& p : mp) {
     put_header(o, 3, 0, false);
     put_polygon_body(o, p);
   }
+}
+
+std::vector<uint8_t> WkbWriter::linestring(const LineString& l) const {
+  std::vector<uint8_t> o;
+  linestring(l, o);
+  return o;
+}
+
+std::vector<uint8_t> WkbWriter::polygon(const Polygon& p) const {
+  std::vector<uint8_t> o;
+  polygon(p, o);
+  return o;
+}
+
+std::vector<uint8_t> WkbWriter::multipolygon(const MultiPolygon& mp) const {
+  std::vector<uint8_t> o;
+  multipolygon(mp, o);
   return o;
 }
 

@@ -58,6 +58,10 @@ class WkbWriter {
   std::vector<uint8_t> linestring(const LineString& l) const;
   std::vector<uint8_t> polygon(const Polygon& p) const;
   std::vector<uint8_t> multipolygon(const MultiPolygon& mp) const;
+  // The same, appended to out (a buffer used again for many geometries).
+  void linestring(const LineString& l, std::vector<uint8_t>& out) const;
+  void polygon(const Polygon& p, std::vector<uint8_t>& out) const;
+  void multipolygon(const MultiPolygon& mp, std::vector<uint8_t>& out) const;
 
  private:
   int32_t srid_;

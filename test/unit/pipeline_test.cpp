@@ -43,7 +43,7 @@ TEST(Pipeline, ShuffledInputGivesTheSameMap) {
     MergeResult mr = merge(m);
     std::vector<std::vector<uint8_t>> out;
     WkbWriter w(m.srid);
-    for (auto& r : rows) out.push_back(r.wkb);
+    for (auto& r : rows) out.push_back(r.wkb.bytes());
     for (auto& r : mr.regions) out.push_back(w.multipolygon(r.geom));
     return out;
   };
@@ -77,7 +77,7 @@ TEST(Pipeline, DanglingEdgesLeaveNoTrace) {
     assign(m);
     assign_face_ids(m);
     std::vector<std::vector<uint8_t>> out;
-    for (auto& r : face_rows(m)) out.push_back(r.wkb);
+    for (auto& r : face_rows(m)) out.push_back(r.wkb.bytes());
     MergeResult mr = merge(m);
     WkbWriter w(m.srid);
     for (auto& r : mr.regions) out.push_back(w.multipolygon(r.geom));
