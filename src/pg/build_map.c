@@ -69,17 +69,7 @@ static void pending_discard(void) {
 
 static void pending_at_xact_end(XactEvent event, void *arg) {
   (void)arg;
-  switch (event) {
-    case XACT_EVENT_COMMIT:
-    case XACT_EVENT_PARALLEL_COMMIT:
-    case XACT_EVENT_ABORT:
-    case XACT_EVENT_PARALLEL_ABORT:
-    case XACT_EVENT_PREPARE:
-      pending_discard();
-      break;
-    default:
-      break;
-  }
+  if (ppc_xact_event_ends(event)) pending_discard();
 }
 
 /* A subtransaction that aborts takes the build made inside it along (a

@@ -115,19 +115,9 @@ static bool fastbins_off = false;
 
 static void fastbins_at_xact_end(XactEvent event, void *arg) {
   (void)arg;
-  switch (event) {
-    case XACT_EVENT_COMMIT:
-    case XACT_EVENT_PARALLEL_COMMIT:
-    case XACT_EVENT_ABORT:
-    case XACT_EVENT_PARALLEL_ABORT:
-    case XACT_EVENT_PREPARE:
-      if (fastbins_off) {
-        (void)mallopt(M_MXFAST, (int)(64 * sizeof(size_t) / 4)); /* glibc's DEFAULT_MXFAST */
-        fastbins_off = false;
-      }
-      break;
-    default:
-      break;
+  if (ppc_xact_event_ends(event) && fastbins_off) {
+    (void)mallopt(M_MXFAST, (int)(64 * sizeof(size_t) / 4)); /* glibc's DEFAULT_MXFAST */
+    fastbins_off = false;
   }
 }
 #endif

@@ -8,8 +8,16 @@
 #include "postgres.h"
 
 #include "fmgr.h"
+#include "access/xact.h"
 #include "utils/relcache.h"
 #include "ppc_core.h"
+
+/* Whether a transaction callback's event ends the transaction (commit,
+ * abort or prepare), when what a transaction holds is let go. */
+static inline bool ppc_xact_event_ends(XactEvent event) {
+  return event == XACT_EVENT_COMMIT || event == XACT_EVENT_PARALLEL_COMMIT || event == XACT_EVENT_ABORT ||
+         event == XACT_EVENT_PARALLEL_ABORT || event == XACT_EVENT_PREPARE;
+}
 
 /* fmgr entry points: PG_FUNCTION_INFO_V1 does not mark the function itself
  * for export, and the module is built with -fvisibility=hidden. */
