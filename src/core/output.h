@@ -25,7 +25,6 @@ struct WkbRef {
   friend bool operator==(const WkbRef& a, const WkbRef& b) {
     return a.n == b.n && (a.n == 0 || std::memcmp(a.p, b.p, a.n) == 0);
   }
-  friend bool operator!=(const WkbRef& a, const WkbRef& b) { return !(a == b); }
   friend bool operator<(const WkbRef& a, const WkbRef& b) {
     return std::lexicographical_compare(a.p, a.p + a.n, b.p, b.p + b.n);
   }

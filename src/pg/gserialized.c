@@ -145,7 +145,7 @@ static bool scan_geom(Scan *s, int depth, bool top, uint32 *type, int32 *srid) {
 static const uint8_t *write_geom(const uint8_t *p, uint8_t **out) {
   uint32 t, n, i;
   p++;
-  memcpy(&t, p, 4); /* little-endian host: see ppc_gserialize */
+  memcpy(&t, p, 4); /* little-endian host: gserialize checks */
   p += 4;
   if (t & WKB_SRID_FLAG) p += 4;
   t &= ~WKB_SRID_FLAG;

@@ -9,8 +9,6 @@
 #include <malloc.h>
 #endif
 
-#include "access/xact.h"
-
 #include "catalog/pg_type.h"
 #include "nodes/value.h"
 #include "parser/parse_func.h"
