@@ -1,6 +1,7 @@
 #include "output.h"
 
 #include <algorithm>
+#include <numeric>
 #include <tuple>
 
 #include "merge.h"
@@ -33,12 +34,24 @@ WkbRef WkbStore::add(const std::vector<uint8_t>& wkb) {
 void assign_face_ids(Model& m) {
   struct Key {
     bool no_parcel;
-    const std::string* parcel;
+    int32_t parcel;  // the parcel's rank in parcel id order (ids are unique)
     double minx, miny, area;
     double nx, ny;  // the vertex after (minx, miny) on the outer boundary: two faces never share both
     int32_t info;
   };
-  static const std::string none;
+  // Ranks instead of the ids themselves: comparing strings through
+  // pointers made the sort 20 % of everything between M1 and M4 at 1M
+  // parcels (a cache miss per comparison). L2 leaves the parcels sorted by
+  // id, so the rank is the index; otherwise (a caller that did not load)
+  // the ranks are sorted out here.
+  std::vector<int32_t> rank(m.parcels.size());
+  std::iota(rank.begin(), rank.end(), 0);
+  const auto by_id = [&](int32_t a, int32_t b) { return m.parcels[a].id < m.parcels[b].id; };
+  if (!std::is_sorted(rank.begin(), rank.end(), by_id)) {
+    std::vector<int32_t> order(rank);
+    std::sort(order.begin(), order.end(), by_id);
+    for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  }
   std::vector<Key> keys;
   keys.reserve(m.faces.size());
   size_t seen = 0;
@@ -57,14 +70,14 @@ void assign_face_ids(Model& m) {
           minx = a.x, miny = a.y, nx = b.x, ny = b.y, first = false;
       } while (++c != e);
     }
-    const std::string* pid = info.parcel >= 0 ? &m.parcels[info.parcel].id : &none;
+    const int32_t pr = info.parcel >= 0 ? rank[info.parcel] : 0;
     const double area = m.face_area(f);
     m.faces[fi].area = area;
-    keys.push_back({info.parcel < 0, pid, minx, miny, area, nx, ny, fi});
+    keys.push_back({info.parcel < 0, pr, minx, miny, area, nx, ny, fi});
   }
   std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-    return std::tie(a.no_parcel, *a.parcel, a.minx, a.miny, a.area, a.nx, a.ny, a.info) <
-           std::tie(b.no_parcel, *b.parcel, b.minx, b.miny, b.area, b.nx, b.ny, b.info);
+    return std::tie(a.no_parcel, a.parcel, a.minx, a.miny, a.area, a.nx, a.ny, a.info) <
+           std::tie(b.no_parcel, b.parcel, b.minx, b.miny, b.area, b.nx, b.ny, b.info);
   });
   m.poll();
   for (size_t i = 0; i < keys.size(); ++i) m.faces[keys[i].info].id = static_cast<int32_t>(i + 1);

@@ -615,7 +615,10 @@ class FacePlanner {
   // holes that made splitting quadratic; joined first, few holes remain.
   bool joins_then_closes(double& cost) {
     // splits times edges of a face above which the sweep is used (Cambridge's
-    // largest road face: ~1e8; the generated towns' at most ~1e6)
+    // largest road face: 3e8, in place 4.2 s in the scattered order below
+    // (101 s along the boundary), by the sweep 1.6 s: the holes no segment
+    // touches are tested against every new part; the generated towns' at
+    // most ~1e6)
     constexpr double kMaxSplitCost = 2e7;
     std::vector<int32_t> uf(plan.nodes.size());
     std::iota(uf.begin(), uf.end(), 0);
@@ -641,8 +644,26 @@ class FacePlanner {
     if (cost > kMaxSplitCost)
       return why = std::to_string(closes.size()) + " splits of a face of " + std::to_string(check_.size()) + " edges",
              false;
+    // The closing segments in an order that does not follow the boundary:
+    // CGAL walks the whole boundary of the face a segment splits, so
+    // chipping the parts off one after another along the boundary costs
+    // the face's length per split, while in a scattered order the faces
+    // being split shrink fast (as quicksort's partitions do). The order is
+    // a hash of the segment's ends: the same input, the same order.
+    std::vector<std::pair<uint64_t, size_t>> order(closes.size());
+    for (size_t k = 0; k < closes.size(); ++k) {
+      const XY &p = plan.nodes[closes[k].u].p, &q = plan.nodes[closes[k].w].p;
+      uint64_t h = 0x9e3779b97f4a7c15ull;
+      for (double d : {std::min(p.x, q.x), std::max(p.x, q.x), std::min(p.y, q.y), std::max(p.y, q.y)}) {
+        uint64_t u;
+        std::memcpy(&u, &d, sizeof u);
+        h = FlatU64Set::mix(h ^ (u + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2)));
+      }
+      order[k] = {h, k};
+    }
+    std::sort(order.begin(), order.end());
     plan.edges = std::move(joins);
-    plan.edges.insert(plan.edges.end(), closes.begin(), closes.end());
+    for (const auto& o : order) plan.edges.push_back(closes[o.second]);
     return true;
   }
 

@@ -90,6 +90,57 @@ TEST(Load, ReportsOutsideOnBoundarySharedAndEmptyFaces) {
   EXPECT_EQ(m.codes[rows[0].code], (std::vector<std::string>{"1111AA", "2222BB"}));
 }
 
+// Parcel points on an edge, an input vertex, a constructed crossing, an edge
+// that L1 removes, twice the same point, outside: each is counted where it
+// lies on the final arrangement, and the points leave no trace in it.
+TEST(Load, ParcelPointsOnEdgesVerticesCrossingsAndRemovedEdges) {
+  auto edges = [](Loader& l) {
+    add_rect(l, 0, 0, 10, 10);
+    add_edge(l, {{0, 0}, {10, 10}});  // diagonal
+    add_edge(l, {{0, 10}, {10, 0}});  // crossing it at (5, 5), no shared vertex
+    add_edge(l, {{2, 1}, {4, 1}});    // dangling inside the south face
+  };
+  Model bare;
+  {
+    Loader l(bare);
+    edges(l);
+    add_parcel(l, "far", 100, 100);
+    l.build();
+  }
+  Model m;
+  Loader l(m);
+  edges(l);
+  add_parcel(l, "S", 5, 0.5, {"1111AA"});
+  add_parcel(l, "on_edge", 7, 0);         // inside the bottom edge
+  add_parcel(l, "on_vertex", 10, 0);      // an input end point
+  add_parcel(l, "on_crossing", 5, 5);     // the constructed crossing
+  add_parcel(l, "on_dangling", 3, 1);     // on an edge that L1 removes: then inside the south face
+  add_parcel(l, "N", 5, 9.5);
+  add_parcel(l, "N2", 5, 9.5);            // the same point as N
+  add_parcel(l, "outside", -1, 5);
+  l.build();
+  EXPECT_EQ(m.arr.number_of_vertices(), bare.arr.number_of_vertices());
+  EXPECT_EQ(m.arr.number_of_edges(), bare.arr.number_of_edges());
+  EXPECT_EQ(m.arr.number_of_faces(), bare.arr.number_of_faces());
+  for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) EXPECT_FALSE(v->is_isolated());
+  EXPECT_EQ(stat(m, "crossings_noded"), 1);  // the points made none
+  EXPECT_EQ(stat(m, "dangling_edges_removed"), 1);
+  EXPECT_EQ(stat(m, "parcels_on_boundary"), 3);
+  EXPECT_EQ(stat(m, "parcels_outside"), 1);
+  EXPECT_EQ(stat(m, "parcels_located"), 2);         // S, N
+  EXPECT_EQ(stat(m, "parcels_sharing_a_face"), 2);  // N2 with N, on_dangling with S
+  assign_face_ids(m);
+  auto rows = face_rows(m);
+  ASSERT_EQ(rows.size(), 4u);
+  size_t with_s = 0;
+  for (const auto& r : rows) {
+    if (r.parcel_id != "S") continue;
+    ++with_s;
+    EXPECT_EQ(m.codes[r.code], std::vector<std::string>{"1111AA"});
+  }
+  EXPECT_EQ(with_s, 1u);
+}
+
 TEST(Load, HolesAreInnerRings) {
   Model m;
   Loader l(m);
