@@ -13,10 +13,13 @@
 --                linearized, Z/M dropped, invalid polygons repaired with
 --                ST_MakeValid before use).
 --   snap         grid size in the units of the SRID (metres for the projected
---                SRIDs the loaders use).  All vertices are rounded to this grid
---                while noding (ST_UnaryUnion with gridSize), so boundaries that
---                coincide to within ~snap become one edge.  0 or NULL: exact
---                noding, no rounding.
+--                SRIDs the loaders use).  All vertices are rounded to this grid,
+--                so boundaries whose vertices round to the same grid points
+--                become one edge; ppc nodes them (one exact sweep, crossings
+--                written rounded to the grid; a vertex near but not on another
+--                polygon's edge stays a vertex of its own, as in ppc_build_map).
+--                Below 0.000001 (0 or NULL: exact noding, no rounding) GEOS's
+--                overlay (ST_UnaryUnion) nodes, much slower.
 --   report       (edges function only) when true the gaps/overlaps summary is
 --                computed from the same noded linework and RAISEd as a NOTICE:
 --                  ppc_edges_from_polygons: <n> edges; <g> gaps (area <a>),
@@ -62,8 +65,8 @@ BEGIN
     EXECUTE pg_catalog.format($q$
         CREATE TEMP TABLE ppc_efp_poly ON COMMIT DROP AS
         SELECT row_number() OVER () AS pid,
-               NOT (ST_IsValidDetail(g)).valid AS was_invalid,
-               ST_CollectionExtract(ST_MakeValid(g), 3) AS geom
+               NOT v.valid AS was_invalid,
+               ST_CollectionExtract(CASE WHEN v.valid THEN s.g ELSE ST_MakeValid(s.g) END, 3) AS geom
           FROM (SELECT ST_Force2D(
                          CASE WHEN ST_HasArc(t.%1$I)
                               THEN ST_CurveToLine(t.%1$I)
@@ -71,6 +74,8 @@ BEGIN
                   FROM %2$s AS t
                  WHERE t.%1$I IS NOT NULL
                    AND NOT ST_IsEmpty(t.%1$I)) s
+          -- validity once per polygon: the valid ones (nearly all) skip ST_MakeValid
+          CROSS JOIN LATERAL (SELECT ST_IsValid(s.g) AS valid OFFSET 0) v
     $q$, geom_column, polygons);
     DELETE FROM ppc_efp_poly p WHERE ST_IsEmpty(p.geom);
     IF NOT EXISTS (SELECT 1 FROM ppc_efp_poly) THEN
@@ -80,14 +85,28 @@ BEGIN
     SELECT pg_catalog.count(*) FILTER (WHERE was_invalid), pg_catalog.max(ST_SRID(p.geom))
       INTO v_invalid, v_srid FROM ppc_efp_poly p;
 
-    -- Node all boundaries in one overlay: dissolves duplicates (each shared
-    -- boundary appears once), splits at every crossing / T-junction.
-    SELECT CASE WHEN coalesce(snap, 0) > 0
-                THEN ST_UnaryUnion(ST_Collect(ST_Boundary(p.geom)), snap)
-                ELSE ST_UnaryUnion(ST_Collect(ST_Boundary(p.geom))) END
-      INTO v_noded FROM ppc_efp_poly p;
-
     IF to_regclass('pg_temp.ppc_efp_edge') IS NOT NULL THEN DROP TABLE pg_temp.ppc_efp_edge; END IF;
+    -- (the loaders install this file without the extension: then GEOS nodes)
+    IF coalesce(snap, 0) >= 0.000001
+       AND to_regprocedure('_ppc_node_polygons(regclass, name, float8, text, bigint)') IS NOT NULL THEN
+        -- ppc's noding (src/core/polygon_edges.cpp): vertices on the snap
+        -- grid, every ring segment once, crossings noded exactly in one
+        -- sweep (written rounded to the grid), node-to-node lines in a
+        -- canonical order; the gaps and overlaps are counted on the same
+        -- noding, without point-in-polygon tests (the NOTICE comes from it).
+        CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
+        SELECT e.edge_id, e.geom
+          FROM _ppc_node_polygons('pg_temp.ppc_efp_poly'::regclass, 'geom', snap,
+                                  CASE WHEN report THEN polygons::text END, v_invalid) e;
+        RETURN QUERY SELECT e.edge_id, e.geom FROM ppc_efp_edge e ORDER BY e.edge_id;
+        RETURN;
+    END IF;
+
+    -- snap 0: GEOS's exact overlay nodes all boundaries: dissolves
+    -- duplicates (each shared boundary appears once), splits at every
+    -- crossing / T-junction.
+    SELECT ST_UnaryUnion(ST_Collect(ST_Boundary(p.geom))) INTO v_noded FROM ppc_efp_poly p;
+
     CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
     SELECT row_number() OVER ()::bigint AS edge_id, d.geom
       FROM ST_Dump(ST_LineMerge(v_noded)) d

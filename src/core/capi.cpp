@@ -15,6 +15,7 @@
 #include "merge.h"
 #include "model.h"
 #include "output.h"
+#include "polygon_edges.h"
 #include "skeletonize.h"
 #include "split_multi_postcode.h"
 #include "wkb.h"
@@ -41,6 +42,9 @@ struct ppc_ctx {
   std::vector<std::vector<const char*>> region_postcodes;
   std::vector<int32_t> region_of_code;  // postcode set + 1 -> region id (1-based), 0 none
   ppc::RegionLocator locator;
+  // ppc_edges_from_polygons
+  ppc::PolygonEdges polygons{model};
+  ppc::RowSet<ppc::WkbRef> polygon_edges;
 };
 
 namespace {
@@ -371,6 +375,34 @@ void ppc_face_get(const ppc_ctx* ctx, size_t i, ppc_face_row* out) {
   out->wkb_len = r.wkb.size();
   const size_t c = static_cast<size_t>(r.code + 1);
   out->region_id = c < ctx->region_of_code.size() ? ctx->region_of_code[c] : 0;
+}
+
+int ppc_add_polygon(ppc_ctx* ctx, const uint8_t* wkb, size_t len, const char* rowref) {
+  return guarded(ctx, [&] { ctx->polygons.add(wkb, len, rowref ? rowref : "?"); });
+}
+
+int ppc_run_polygon_edges(ppc_ctx* ctx, ppc_polygon_edges_summary* out) {
+  return guarded(ctx, [&] {
+    ppc::PolygonEdgesResult r = ctx->polygons.run();
+    ppc::WkbWriter w(ctx->model.srid);
+    std::vector<uint8_t> buf;
+    ctx->polygon_edges = ppc::RowSet<ppc::WkbRef>();
+    for (const ppc::LineString& l : r.edges) {
+      buf.clear();
+      w.linestring(l, buf);
+      ctx->polygon_edges.rows.push_back(ctx->polygon_edges.store.add(buf));
+    }
+    *out = ppc_polygon_edges_summary{r.polygons, r.rings,   r.segments, r.duplicates, r.crossings, r.faces,
+                                     r.gaps,     r.overlaps, r.inconsistent, r.gap_area, r.overlap_area};
+  });
+}
+
+size_t ppc_polygon_edge_count(const ppc_ctx* ctx) { return ctx->polygon_edges.size(); }
+
+void ppc_polygon_edge_get(const ppc_ctx* ctx, size_t i, const uint8_t** wkb, size_t* len) {
+  const ppc::WkbRef& r = ctx->polygon_edges[i];
+  *wkb = r.data();
+  *len = r.size();
 }
 
 size_t ppc_anomaly_count(const ppc_ctx* ctx) { return ctx->model.anomalies.size(); }

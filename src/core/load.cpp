@@ -9,7 +9,6 @@
 #include <iterator>
 #include <climits>
 #include <map>
-#include <unordered_set>
 
 namespace ppc {
 
@@ -17,25 +16,27 @@ namespace {
 
 std::string fmt_count(size_t n) { return std::to_string(n); }
 
-// The origin of the local coordinates: a multiple of 1,000,000 grid units.
-int64_t floor_block(int64_t v) {
+int64_t floor_block(int64_t v) { return grid_origin(v); }
+
+}  // namespace
+
+int64_t grid_origin(int64_t v) {
   const int64_t block = 1000000;
   return (v >= 0 ? v / block : -((-v + block - 1) / block)) * block;
 }
 
-}  // namespace
-
-int64_t Loader::grid(double v) const {
-  double q = v / m_.snap;
+int64_t snap_to_grid(double v, double snap) {
+  double q = v / snap;
   // Grid units must stay far inside the doubles' exact integer range.
-  if (!(std::fabs(q) < 4.0e15))
-  {
+  if (!(std::fabs(q) < 4.0e15)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "coordinate %g is out of range for snap %g", v, m_.snap);
+    std::snprintf(buf, sizeof buf, "coordinate %g is out of range for snap %g", v, snap);
     throw InputError(buf, "ppc needs projected coordinates in metres with |x|, |y| below 4e15 times snap.");
   }
   return std::llround(q);
 }
+
+int64_t Loader::grid(double v) const { return snap_to_grid(v, m_.snap); }
 
 void Loader::check_srid(int32_t srid, const std::string& what, const std::string& rowref) {
   if (srid == 0)

@@ -4,9 +4,9 @@
 #pragma once
 
 #include <array>
+#include <climits>
 #include <cstdint>
 #include <string>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -14,6 +14,13 @@
 #include "wkb.h"
 
 namespace ppc {
+
+// A coordinate in grid units of `snap`, rounded (InputError from 4e15 units
+// on: beyond that doubles lose the grid's integers).
+int64_t snap_to_grid(double v, double snap);
+// The origin of the local coordinates for a smallest coordinate v: the
+// multiple of 1,000,000 grid units at or below it.
+int64_t grid_origin(int64_t v);
 
 // Input collected before the build, in global grid units.
 struct LoadInput {
@@ -63,7 +70,42 @@ class Loader {
       return static_cast<size_t>(h);
     }
   };
-  using EndPoints = std::unordered_set<std::pair<int64_t, int64_t>, PairHash>;
+  // The input's end points (global grid units, |v| < 4e15): one flat
+  // open-addressing table, not a node per point (std::unordered_set made
+  // 6.7M allocations at 1M parcels).
+  class EndPoints {
+   public:
+    using Key = std::pair<int64_t, int64_t>;
+    void reserve(size_t n) { rehash(n); }
+    void insert(const Key& k) {
+      if (2 * (n_ + 1) > slots_.size()) rehash(n_ + 1 > 8 ? 2 * n_ : 16);
+      Key* s = &slots_[find(k)];
+      if (*s == k) return;
+      *s = k;
+      ++n_;
+    }
+    size_t count(const Key& k) const { return !slots_.empty() && slots_[find(k)] == k ? 1 : 0; }
+
+   private:
+    static constexpr int64_t kFree = INT64_MIN;  // no grid unit (they stay below 4e15)
+    size_t find(const Key& k) const {
+      const size_t mask = slots_.size() - 1;
+      size_t i = PairHash()(k) & mask;
+      while (slots_[i].first != kFree && slots_[i] != k) i = (i + 1) & mask;
+      return i;
+    }
+    void rehash(size_t n) {
+      size_t cap = 16;
+      while (cap < 2 * n) cap <<= 1;
+      if (cap <= slots_.size()) return;
+      std::vector<Key> old(cap, Key{kFree, kFree});
+      old.swap(slots_);
+      for (const Key& k : old)
+        if (k.first != kFree) slots_[find(k)] = k;
+    }
+    std::vector<Key> slots_;
+    size_t n_ = 0;
+  };
   // The steps of build(), in order.
   void prepare_segments(LoadCounts& c);
   EndPoints insert_segments();

@@ -176,6 +176,19 @@ size_t ppc_face_count(const ppc_ctx *ctx);
 void ppc_face_get(const ppc_ctx *ctx, size_t i, ppc_face_row *out);
 size_t ppc_anomaly_count(const ppc_ctx *ctx);
 void ppc_anomaly_get(const ppc_ctx *ctx, size_t i, ppc_anomaly_row *out);
+
+/* ppc_edges_from_polygons (polygon_edges.h): the boundary edges of parcel
+ * polygons, noded, node to node, and the gaps and overlaps between them.
+ * wkb: (E)WKB POLYGON or MULTIPOLYGON, valid. */
+int ppc_add_polygon(ppc_ctx *ctx, const uint8_t *wkb, size_t len, const char *rowref);
+typedef struct ppc_polygon_edges_summary {
+  size_t polygons, rings, segments, duplicates, crossings, faces, gaps, overlaps, inconsistent;
+  double gap_area, overlap_area;
+} ppc_polygon_edges_summary;
+int ppc_run_polygon_edges(ppc_ctx *ctx, ppc_polygon_edges_summary *out);
+size_t ppc_polygon_edge_count(const ppc_ctx *ctx);
+/* EWKB LINESTRING of edge i (0-based, in a canonical order). */
+void ppc_polygon_edge_get(const ppc_ctx *ctx, size_t i, const uint8_t **wkb, size_t *len);
 size_t ppc_stat_count(const ppc_ctx *ctx);
 void ppc_stat_get(const ppc_ctx *ctx, size_t i, const char **name, double *value);
 

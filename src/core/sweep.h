@@ -162,23 +162,31 @@ void Model::locate_polled(const Arrangement& arr, PIt first, PIt last, OutIt out
   if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
 }
 
-template <class It>
-void Model::insert_polled(Arrangement& a, It first, It last) const {
-  static_assert(std::is_same<typename std::iterator_traits<It>::value_type, Traits::X_monotone_curve_2>::value,
-                "insert_polled takes segments (x-monotone curves)");
+// CGAL::insert(a, first, last) of x-monotone curves into the empty
+// arrangement a, of any traits (polygon_edges.cpp has its own), polled.
+template <class Arr2, class It>
+void insert_polled_into(const Model& m, Arr2& a, It first, It last) {
+  using Tr = typename Arr2::Geometry_traits_2;
+  static_assert(std::is_same<typename std::iterator_traits<It>::value_type, typename Tr::X_monotone_curve_2>::value,
+                "insert_polled takes x-monotone curves");
   // only the construction sweep (into an empty arrangement) can be polled
   if (!a.is_empty()) throw std::logic_error("insert_polled needs an empty arrangement");
-  using Arr = Arrangement::Base;  // Arrangement_on_surface_2
+  using Arr = typename Arr2::Base;  // Arrangement_on_surface_2
   using Alloc = typename Arr::Allocator;
-  using Event = CGAL::Arr_construction_event<Traits, Arr, Alloc>;
-  using Curve = CGAL::Arr_construction_subcurve<Traits, Event, Alloc>;
+  using Event = CGAL::Arr_construction_event<Tr, Arr, Alloc>;
+  using Curve = CGAL::Arr_construction_subcurve<Tr, Event, Alloc>;
   using Helper = typename Arr::Topology_traits::template Construction_helper<Event, Curve>;
   using Visitor = detail::PollingVisitor<Helper>;
-  static_assert(std::is_same<typename Visitor::Geometry_traits_2, Traits>::value, "sweep traits differ");
-  Visitor visitor(&a, *this);
+  static_assert(std::is_same<typename Visitor::Geometry_traits_2, Tr>::value, "sweep traits differ");
+  Visitor visitor(&a, m);
   detail::PollingSweep<CGAL::Ss2::Surface_sweep_2<Visitor>> sweep(a.geometry_traits(), &visitor);
-  sweep.sweep_polled(first, last, *this);
+  sweep.sweep_polled(first, last, m);
   if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
+}
+
+template <class It>
+void Model::insert_polled(Arrangement& a, It first, It last) const {
+  insert_polled_into(*this, a, first, last);
 }
 
 }  // namespace ppc

@@ -97,6 +97,19 @@ RESET ROLE;
 DROP OWNED BY regress_ppc_nobody;
 DROP ROLE regress_ppc_nobody;
 
+-- ppc_edges_from_polygons: the NOTICE counts the gaps and overlaps on
+-- ppc's noding; a bow-tie is repaired first (and counted)
+CREATE TABLE polys(geom geometry);
+INSERT INTO polys VALUES (ST_MakeEnvelope(0, 0, 10, 10, 28992)), (ST_MakeEnvelope(10, 0, 20, 9, 28992)),
+  (ST_MakeEnvelope(0, 10, 20, 20, 28992)), (ST_MakeEnvelope(12, -1, 14, 1, 28992)),
+  ('SRID=28992;POLYGON((30 0, 40 10, 40 0, 30 10, 30 0))');
+SET client_min_messages = notice;
+SELECT count(*) AS edges FROM ppc_edges_from_polygons('polys');
+SELECT count(*) AS edges FROM ppc_edges_from_polygons('polys', snap => 0);
+SET client_min_messages = warning;
+SELECT * FROM ppc_edges_from_polygons('polys', snap => -1);
+SELECT * FROM ppc_edges_from_polygons('polys', 'nogeom');
+
 -- the backend is still alive and answers
 SELECT count(*) AS still_ok FROM ppc_faces('e', 'p');
 

@@ -5,6 +5,7 @@
 
 #include "helpers.h"
 #include "ppc_core.h"
+#include "sweep.h"
 
 using namespace ppc;
 using namespace ppc::test;

@@ -1,0 +1,54 @@
+// ppc core, a step before M1 for cadastres that come as parcel polygons
+// (Cambridge MA) instead of LKI boundary lines: the boundary edges of the
+// polygons, every shared boundary once, noded, merged into node-to-node
+// lines; and the faces of that noding that no polygon covers (gaps) or
+// several do (overlaps). ppc_edges_from_polygons() in SQL.
+//
+// Vertices are snapped to the grid of Model::snap; crossings are noded
+// exactly (CGAL's sweep, exact predicates and constructions) and written
+// rounded to the grid. How many polygons cover a face is counted without
+// any point-in-polygon test: every ring segment is directed with its
+// polygon on the left, overlapping pieces add up their weights (+1 left,
+// -1 right of the piece's left-to-right direction), and crossing a piece
+// from its right to its left changes the count by its weight, from 0 in the
+// unbounded face.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry.h"
+#include "model.h"
+
+namespace ppc {
+
+struct PolygonEdgesResult {
+  std::vector<LineString> edges;  // global coordinates, in a canonical order
+  size_t polygons = 0, rings = 0, segments = 0, duplicates = 0, zero_length = 0;
+  size_t crossings = 0;      // vertices constructed where segments cross
+  size_t faces = 0;          // bounded faces of the noding
+  size_t gaps = 0, overlaps = 0;
+  double gap_area = 0, overlap_area = 0;  // square units of the SRID
+  size_t inconsistent = 0;  // faces whose count differed by the way it was reached (0 for valid polygons)
+};
+
+class PolygonEdges {
+ public:
+  explicit PolygonEdges(Model& m) : m_(m) {}
+  // One row: (E)WKB POLYGON or MULTIPOLYGON (valid, 2D; Z/M dropped).
+  void add(const uint8_t* wkb, size_t len, const std::string& rowref);
+  PolygonEdgesResult run();
+
+ private:
+  struct Seg {
+    int64_t x0, y0, x1, y1;  // (x0, y0) < (x1, y1), global grid units
+    int32_t w;               // +1: the polygon lies left of (x0, y0) -> (x1, y1), -1: right
+  };
+  Model& m_;
+  std::vector<Seg> segs_;
+  size_t polygons_ = 0, rings_ = 0, zero_length_ = 0;
+};
+
+}  // namespace ppc
