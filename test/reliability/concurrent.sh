@@ -72,7 +72,7 @@ wait
 if [ $rc -eq 0 ] && grep -q "waiting for another session's build or drop of map \"cc_one\"" "$tmp/s2.err"; then
   ok "a second build of the same name waits with a NOTICE (${t2} s) and succeeds"
 else
-  notok "a second build of the same name: rc $rc"; cat "$tmp/s2.err"
+  notok "a second build of the same name: rc $rc"; sed "s/^/# s2: /" "$tmp/s2.err"; sed "s/^/# s1: /" "$tmp/s1.err"
 fi
 if ! grep -q "duplicate key" "$tmp/s1.err" "$tmp/s2.err" && [ "$(q -c "SELECT count(*) FROM ppc.map WHERE name = 'cc_one'")" = 1 ] &&
    [ "$(q -c "SELECT id FROM ppc.map WHERE name = 'cc_one'")" != "$first" ] &&
