@@ -727,9 +727,13 @@ int ppc_vacuum_retired(int limit) {
     SPITupleTable *tt;
     ppc_as_owner_begin(&s);
     /* maps whose tables were dropped by hand: their remaining tables go too */
-    ppc_exec_own("WITH gone AS (DELETE FROM ppc.map m WHERE 4 OPERATOR(pg_catalog.<>) (SELECT pg_catalog.count(*) "
-             "FROM pg_catalog.pg_class c WHERE c.oid OPERATOR(pg_catalog.=) ANY (ARRAY[m.face_table, m.edge_table, "
-             "m.region_table, m.anomaly_table]::pg_catalog.oid[])) RETURNING m.*) "
+    /* Rows another transaction has locked (its own vacuum deleting or
+     * noting them, a rebuild updating a map) are skipped, not waited for:
+     * nobody waits for a vacuum. */
+    ppc_exec_own("WITH gone AS (DELETE FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) ANY (ARRAY(SELECT x.id "
+             "FROM ppc.map x WHERE 4 OPERATOR(pg_catalog.<>) (SELECT pg_catalog.count(*) "
+             "FROM pg_catalog.pg_class c WHERE c.oid OPERATOR(pg_catalog.=) ANY (ARRAY[x.face_table, x.edge_table, "
+             "x.region_table, x.anomaly_table]::pg_catalog.oid[])) FOR UPDATE OF x SKIP LOCKED)) RETURNING m.*) "
              "INSERT INTO ppc.retired(relid, map_id, map_name, retired_xid) "
              "SELECT t.relid, g.id, g.name, pg_catalog.pg_current_xact_id() FROM gone g, "
              "LATERAL (VALUES (g.face_table), (g.edge_table), (g.region_table), (g.anomaly_table)) t(relid) "
@@ -755,7 +759,7 @@ int ppc_vacuum_retired(int limit) {
                1, t, v, NULL, SPI_OK_INSERT);
     }
     ppc_exec_own(psprintf("SELECT r.relid::pg_catalog.oid, r.retired_xid::pg_catalog.text FROM ppc.retired r "
-                      "ORDER BY r.retired_at, r.relid::pg_catalog.oid LIMIT %d",
+                      "ORDER BY r.retired_at, r.relid::pg_catalog.oid LIMIT %d FOR UPDATE OF r SKIP LOCKED",
                       limit),
              0, NULL, NULL, NULL, SPI_OK_SELECT);
     tt = SPI_tuptable;

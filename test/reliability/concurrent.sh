@@ -153,5 +153,26 @@ for what in rebuild drop; do
   fi
 done
 
+# ---- 5. a build never waits for another session's vacuum of retired tables
+# (that session drops them and deletes their rows, uncommitted: this build's
+# own vacuum skips those rows instead of waiting to note "in use" on them)
+as regress_ppc_cc_alice -c "$(build "cc_vac")" >/dev/null 2>&1
+as regress_ppc_cc_alice -c "SELECT ppc_drop_map('cc_vac')" >/dev/null 2>&1
+sleep 0.2
+retired=$(q -c "SELECT count(*) FROM ppc.retired")
+hold regress_ppc_cc_alice "SELECT ppc_vacuum_maps()" 2 "$tmp/s1"
+wait_started regress_ppc_cc_alice
+t0=$(now)
+as regress_ppc_cc_alice -c "$(build "cc_other")" >"$tmp/s2.out" 2>"$tmp/s2.err"
+rc=$?
+t2=$(calc "$(now) - $t0")
+wait
+if [ $rc -eq 0 ] && [ "$retired" -gt 0 ] && less "$t2" 1.5; then
+  ok "a build during another session's vacuum of $retired retired tables does not wait (${t2} s)"
+else
+  notok "a build during another session's vacuum: rc $rc, $retired retired tables, ${t2} s (want < 1.5 s)"
+  sed "s/^/# s2: /" "$tmp/s2.err"
+fi
+
 echo "concurrent: $((n - bad)) passed, $bad failed"
 [ "$bad" -eq 0 ]
