@@ -53,6 +53,18 @@ wait_started() {
     sleep 0.05; i=$((i + 1)); [ $i -gt 400 ] && break
   done
 }
+# while_held ROLE1 SQL1 SECONDS ROLE2 SQL2: ROLE1 runs SQL1 in a transaction
+# held open SECONDS s; once it is in its sleep, ROLE2 runs SQL2 (output in
+# $tmp/s2.out and .err); sets rc (SQL2's) and t2 (how long SQL2 took)
+while_held() {
+  hold "$1" "$2" "$3" "$tmp/s1"
+  wait_started "$1"
+  t0=$(now)
+  as "$4" -c "$5" >"$tmp/s2.out" 2>"$tmp/s2.err"
+  rc=$?
+  t2=$(calc "$(now) - $t0")
+  wait
+}
 
 # ---- 1. the same role builds one name twice at once
 as regress_ppc_cc_alice -c "$(build "cc_one")" >/dev/null 2>&1
@@ -62,13 +74,7 @@ as regress_ppc_cc_alice >/dev/null <<'SQL'
 SELECT format('GRANT SELECT ON %s, %s, %s, %s TO regress_ppc_cc_bob', face_table, edge_table, region_table, anomaly_table)
 FROM ppc.map WHERE name = 'cc_one' \gexec
 SQL
-hold regress_ppc_cc_alice "$(build "cc_one")" 2 "$tmp/s1"
-wait_started regress_ppc_cc_alice
-t0=$(now)
-as regress_ppc_cc_alice -c "$(build "cc_one")" >"$tmp/s2.out" 2>"$tmp/s2.err"
-rc=$?
-t2=$(calc "$(now) - $t0")
-wait
+while_held regress_ppc_cc_alice "$(build "cc_one")" 2 regress_ppc_cc_alice "$(build "cc_one")"
 if [ $rc -eq 0 ] && grep -q "waiting for another session's build or drop of map \"cc_one\"" "$tmp/s2.err"; then
   ok "a second build of the same name waits with a NOTICE (${t2} s) and succeeds"
 else
@@ -86,13 +92,7 @@ fi
 if less 1.0 "$t2"; then ok "the second build waited for the first transaction (${t2} s)"; else notok "the second build did not wait (${t2} s)"; fi
 
 # ---- 2. another role asks for a name that is being built
-hold regress_ppc_cc_alice "$(build "cc_two")" 2 "$tmp/s1"
-wait_started regress_ppc_cc_alice
-t0=$(now)
-as regress_ppc_cc_bob -c "$(build "cc_two")" >"$tmp/s2.out" 2>"$tmp/s2.err"
-rc=$?
-t2=$(calc "$(now) - $t0")
-wait
+while_held regress_ppc_cc_alice "$(build "cc_two")" 2 regress_ppc_cc_bob "$(build "cc_two")"
 if [ $rc -ne 0 ] && grep -q 'ppc: map "cc_two" belongs to role regress_ppc_cc_alice' "$tmp/s2.err" &&
    ! grep -q "ppc: M1 load" "$tmp/s2.err"; then
   ok "another role's build of a name being built waits, then fails without building (${t2} s)"
@@ -160,13 +160,7 @@ as regress_ppc_cc_alice -c "$(build "cc_vac")" >/dev/null 2>&1
 as regress_ppc_cc_alice -c "SELECT ppc_drop_map('cc_vac')" >/dev/null 2>&1
 sleep 0.2
 retired=$(q -c "SELECT count(*) FROM ppc.retired")
-hold regress_ppc_cc_alice "SELECT ppc_vacuum_maps()" 2 "$tmp/s1"
-wait_started regress_ppc_cc_alice
-t0=$(now)
-as regress_ppc_cc_alice -c "$(build "cc_other")" >"$tmp/s2.out" 2>"$tmp/s2.err"
-rc=$?
-t2=$(calc "$(now) - $t0")
-wait
+while_held regress_ppc_cc_alice "SELECT ppc_vacuum_maps()" 2 regress_ppc_cc_alice "$(build "cc_other")"
 if [ $rc -eq 0 ] && [ "$retired" -gt 0 ] && less "$t2" 1.5; then
   ok "a build during another session's vacuum of $retired retired tables does not wait (${t2} s)"
 else
