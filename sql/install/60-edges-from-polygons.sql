@@ -15,11 +15,12 @@
 --   snap         grid size in the units of the SRID (metres for the projected
 --                SRIDs the loaders use).  All vertices are rounded to this grid,
 --                so boundaries whose vertices round to the same grid points
---                become one edge; ppc nodes them (one exact sweep, crossings
---                written rounded to the grid; a vertex near but not on another
---                polygon's edge stays a vertex of its own, as in ppc_build_map).
---                Below 0.000001 (0 or NULL: exact noding, no rounding) GEOS's
---                overlay (ST_UnaryUnion) nodes, much slower.
+--                become one edge; ppc nodes them in one exact sweep when no two
+--                boundaries cross between grid points (a vertex near but not on
+--                another polygon's edge then stays a vertex of its own, as in
+--                ppc_build_map). Otherwise, and below 0.000001 (0 or NULL: exact
+--                noding, no rounding), GEOS's overlay (ST_UnaryUnion with the
+--                grid: snap rounding) nodes them, several times slower.
 --   report       (edges function only) when true the gaps/overlaps summary is
 --                computed from the same noded linework and RAISEd as a NOTICE:
 --                  ppc_edges_from_polygons: <n> edges; <g> gaps (area <a>),
@@ -94,18 +95,29 @@ BEGIN
         -- sweep (written rounded to the grid), node-to-node lines in a
         -- canonical order; the gaps and overlaps are counted on the same
         -- noding, without point-in-polygon tests (the NOTICE comes from it).
-        CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
-        SELECT e.edge_id, e.geom
-          FROM _ppc_node_polygons('pg_temp.ppc_efp_poly'::regclass, 'geom', snap,
-                                  CASE WHEN report THEN polygons::text END, v_invalid) e;
-        RETURN QUERY SELECT e.edge_id, e.geom FROM ppc_efp_edge e ORDER BY e.edge_id;
-        RETURN;
+        -- Boundaries that cross between grid points need snap rounding:
+        -- ppc refuses them and GEOS nodes them below.
+        BEGIN
+            CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
+            SELECT e.edge_id, e.geom
+              FROM _ppc_node_polygons('pg_temp.ppc_efp_poly'::regclass, 'geom', snap,
+                                      CASE WHEN report THEN polygons::text END, v_invalid) e;
+            RETURN QUERY SELECT e.edge_id, e.geom FROM ppc_efp_edge e ORDER BY e.edge_id;
+            RETURN;
+        EXCEPTION WHEN invalid_parameter_value THEN
+            IF SQLERRM NOT LIKE '%crossings of the polygons'' boundaries lie between grid points%' THEN
+                RAISE;
+            END IF;
+        END;
     END IF;
 
-    -- snap 0: GEOS's exact overlay nodes all boundaries: dissolves
-    -- duplicates (each shared boundary appears once), splits at every
-    -- crossing / T-junction.
-    SELECT ST_UnaryUnion(ST_Collect(ST_Boundary(p.geom))) INTO v_noded FROM ppc_efp_poly p;
+    -- GEOS's overlay nodes all boundaries: dissolves duplicates (each
+    -- shared boundary appears once), splits at every crossing / T-junction,
+    -- with snap > 0 snap-rounded to the grid.
+    SELECT CASE WHEN coalesce(snap, 0) > 0
+                THEN ST_UnaryUnion(ST_Collect(ST_Boundary(p.geom)), snap)
+                ELSE ST_UnaryUnion(ST_Collect(ST_Boundary(p.geom))) END
+      INTO v_noded FROM ppc_efp_poly p;
 
     CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
     SELECT row_number() OVER ()::bigint AS edge_id, d.geom

@@ -110,25 +110,34 @@ PolygonEdgesResult PolygonEdges::run() {
                      "Pass parcel polygons in a projected SRID; a smaller snap keeps smaller polygons.");
   m.reset_poll_clock();
   // the same boundary twice (two neighbours) is one segment with both weights
-  std::sort(segs_.begin(), segs_.end(), [](const Seg& a, const Seg& b) {
-    return std::tie(a.x0, a.y0, a.x1, a.y1) < std::tie(b.x0, b.y0, b.x1, b.y1);
-  });
-  size_t k = 0;
-  for (size_t i = 0; i < segs_.size(); ++i) {
-    if (k > 0 && segs_[k - 1].x0 == segs_[i].x0 && segs_[k - 1].y0 == segs_[i].y0 && segs_[k - 1].x1 == segs_[i].x1 &&
-        segs_[k - 1].y1 == segs_[i].y1)
-      segs_[k - 1].w += segs_[i].w;
-    else
-      segs_[k++] = segs_[i];
-  }
-  res.duplicates = segs_.size() - k;
-  segs_.resize(k);
+  auto merge_duplicates = [](std::vector<Seg>& segs) {
+    std::sort(segs.begin(), segs.end(), [](const Seg& a, const Seg& b) {
+      return std::tie(a.x0, a.y0, a.x1, a.y1) < std::tie(b.x0, b.y0, b.x1, b.y1);
+    });
+    size_t k = 0;
+    for (size_t i = 0; i < segs.size(); ++i) {
+      if (k > 0 && segs[k - 1].x0 == segs[i].x0 && segs[k - 1].y0 == segs[i].y0 && segs[k - 1].x1 == segs[i].x1 &&
+          segs[k - 1].y1 == segs[i].y1)
+        segs[k - 1].w += segs[i].w;
+      else
+        segs[k++] = segs[i];
+    }
+    const size_t merged = segs.size() - k;
+    segs.resize(k);
+    return merged;
+  };
+  res.duplicates = merge_duplicates(segs_);
   int64_t minx = segs_[0].x0, miny = segs_[0].y0;
   for (const Seg& s : segs_) minx = std::min(minx, s.x0), miny = std::min({miny, s.y0, s.y1});
   m.ox = grid_origin(minx);
   m.oy = grid_origin(miny);
   m.poll();
 
+  // Every vertex must be a grid point: then the lines are exactly noded on
+  // the grid. Where boundaries cross between grid points the crossing
+  // would have to be rounded, and rounding can make new crossings and
+  // overlaps (snap rounding: not done here; rounding again and again did
+  // not settle on Cambridge): the caller nodes such input with GEOS.
   WArr arr;
   {
     std::vector<WCurve> curves;
@@ -145,6 +154,9 @@ PolygonEdgesResult PolygonEdges::run() {
     const auto& ap = v->point().approx();
     if (!ap.x().is_point() || !ap.y().is_point()) ++res.crossings;
   }
+  if (res.crossings > 0)
+    throw InputError(std::to_string(res.crossings) + " crossings of the polygons' boundaries lie between grid points",
+                     "ppc_edges_from_polygons nodes such polygons with GEOS (snap rounding).");
 
   // polygons per face, from the unbounded face outwards
   for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) f->set_data(kUnseen);
@@ -192,8 +204,8 @@ PolygonEdgesResult PolygonEdges::run() {
   for (auto h = arr.halfedges_begin(); h != arr.halfedges_end(); ++h) h->set_data(0);
   auto passes = [](H h) { return h->target()->degree() == 2; };
   auto grid_xy = [&](const Point& p) {
-    const XY a = key_xy(p);
-    return XY{(std::nearbyint(a.x) + double(m.ox)) * m.snap, (std::nearbyint(a.y) + double(m.oy)) * m.snap};
+    const XY a = approx_xy(p);  // a grid point: exact
+    return XY{(a.x + double(m.ox)) * m.snap, (a.y + double(m.oy)) * m.snap};
   };
   std::vector<H> chain;
   seen = 0;
@@ -218,10 +230,6 @@ PolygonEdgesResult PolygonEdges::run() {
     line.reserve(chain.size() + 1);
     for (H g : chain) line.push_back(grid_xy(g->source()->point()));
     line.push_back(grid_xy(chain.back()->target()->point()));
-    // crossings rounded to the grid can meet their neighbours
-    line.erase(std::unique(line.begin(), line.end(), [](const XY& a, const XY& b) { return a.x == b.x && a.y == b.y; }),
-               line.end());
-    if (line.size() < 2) continue;
     // canonical: a ring from its smallest point towards its smaller
     // neighbour, a line from its smaller end
     auto less = [](const XY& a, const XY& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); };

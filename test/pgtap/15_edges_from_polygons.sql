@@ -4,7 +4,7 @@
 -- edges in any row order, the same lines as GEOS's overlay where the input
 -- is on the grid, and the errors.
 BEGIN;
-SELECT plan(15);
+SELECT plan(16);
 SET LOCAL client_min_messages = warning;
 
 -- A | B share x = 10 (B shorter: a 10 m2 gap under C, closed by F, and
@@ -83,6 +83,13 @@ SELECT throws_like($$SELECT * FROM ppc_edges_from_polygons('tiny', report => fal
   '%no polygon has an area on the grid%', 'polygons that vanish on the grid: a clear error');
 SELECT is((SELECT count(*) FROM ppc_edges_from_polygons('p', snap => 0, report => false)) > 0, true,
   'snap 0 still nodes exactly with GEOS');
+-- boundaries crossing between grid points: GEOS snap-rounds them
+CREATE TEMP TABLE x AS SELECT * FROM p;
+INSERT INTO x VALUES ('Q', 'SRID=28992;POLYGON((400 0, 410 3.001, 410 4, 400 1, 400 0))'),
+  ('R', ST_MakeEnvelope(404.5, -2, 405.5, 6, 28992));
+SELECT ok(ST_Equals((SELECT ST_Union(geom) FROM ppc_edges_from_polygons('x', report => false)),
+                    (SELECT ST_UnaryUnion(ST_Collect(ST_Boundary(geom)), 0.001) FROM x)),
+  'crossings between grid points: the snap-rounded lines of GEOS');
 
 SELECT * FROM finish();
 ROLLBACK;

@@ -69,21 +69,24 @@ TEST(PolygonEdges, HoleFilledByAParcelIsOneRing) {
   EXPECT_EQ(r.edges[1].front().x, 10.0);
 }
 
-TEST(PolygonEdges, CrossingsAreNodedOnTheGrid) {
+TEST(PolygonEdges, CrossingsAtGridPointsAreNodedBetweenAreRefused) {
+  {
+    Model m;
+    PolygonEdges pe(m);
+    add(pe, polygon({rect(0, 4, 20, 6)}));   // two bars crossing at grid points
+    add(pe, polygon({rect(9, -5, 11, 15)}));
+    const PolygonEdgesResult r = pe.run();
+    EXPECT_EQ(r.crossings, 0u);
+    EXPECT_EQ(r.overlaps, 1u);
+    EXPECT_NEAR(r.overlap_area, 4.0, 1e-9);
+    EXPECT_EQ(r.faces, 5u);
+  }
   Model m;
-  m.snap = 0.001;
   PolygonEdges pe(m);
-  // two thin bars crossing at a point that is not on the grid
+  // a bar whose edge crosses the other's between grid points
   add(pe, polygon({{{0, 0}, {10, 3.001}, {10, 4}, {0, 1}, {0, 0}}}));
   add(pe, polygon({rect(4.5, -2, 5.5, 6)}));
-  const PolygonEdgesResult r = pe.run();
-  EXPECT_GT(r.crossings, 0u);
-  EXPECT_EQ(r.overlaps, 1u);
-  for (const auto& l : r.edges)
-    for (const XY& p : l) {
-      EXPECT_DOUBLE_EQ(p.x * 1000, std::round(p.x * 1000));
-      EXPECT_DOUBLE_EQ(p.y * 1000, std::round(p.y * 1000));
-    }
+  EXPECT_THROW(pe.run(), InputError);
 }
 
 TEST(PolygonEdges, BadInput) {
