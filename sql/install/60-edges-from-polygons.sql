@@ -96,7 +96,8 @@ BEGIN
         -- canonical order; the gaps and overlaps are counted on the same
         -- noding, without point-in-polygon tests (the NOTICE comes from it).
         -- Boundaries that cross between grid points need snap rounding:
-        -- ppc refuses them and GEOS nodes them below.
+        -- ppc refuses them (and coordinates of 4e15 grid units or more) and
+        -- GEOS nodes them below.
         BEGIN
             CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
             SELECT e.edge_id, e.geom
@@ -105,7 +106,9 @@ BEGIN
             RETURN QUERY SELECT e.edge_id, e.geom FROM ppc_efp_edge e ORDER BY e.edge_id;
             RETURN;
         EXCEPTION WHEN invalid_parameter_value THEN
-            IF SQLERRM NOT LIKE '%crossings of the polygons'' boundaries lie between grid points%' THEN
+            -- (and coordinates beyond ppc's grid: GEOS takes any double)
+            IF SQLERRM NOT LIKE '%crossings of the polygons'' boundaries lie between grid points%'
+               AND SQLERRM NOT LIKE '%is out of range for snap%' THEN
                 RAISE;
             END IF;
         END;

@@ -52,21 +52,20 @@ void Loader::check_srid(int32_t srid, const std::string& what, const std::string
   }
 }
 
-namespace {
-// what() names the row in the message; it is called only on an error (this
-// runs for every input row).
-template <class What>
-WkbGeometry read_row(const uint8_t* wkb, size_t len, What what) {
-  try {
-    return read_wkb(wkb, len);
-  } catch (const InputError& e) {
-    throw InputError(what() + ": " + e.what(), e.hint());
+__int128 ring_twice_area(const std::vector<std::pair<int64_t, int64_t>>& r) {
+  __int128 a = 0;
+  if (r.empty()) return a;
+  const int64_t x0 = r[0].first, y0 = r[0].second;
+  for (size_t i = 1; i + 1 < r.size(); ++i) {
+    const __int128 ax = r[i].first - x0, ay = r[i].second - y0;
+    const __int128 bx = r[i + 1].first - x0, by = r[i + 1].second - y0;
+    a += ax * by - ay * bx;
   }
+  return a;
 }
-}  // namespace
 
 void Loader::add_edge(const uint8_t* wkb, size_t len, const std::string& rowref) {
-  WkbGeometry g = read_row(wkb, len, [&] { return "edge at " + rowref; });
+  WkbGeometry g = read_wkb_row(wkb, len, [&] { return "edge at " + rowref; });
   if (g.type != static_cast<uint32_t>(WkbType::LineString) &&
       g.type != static_cast<uint32_t>(WkbType::MultiLineString))
     throw InputError(std::string("edge at ") + rowref + " is a " + wkb_type_name(g.type) +
@@ -94,7 +93,7 @@ void Loader::add_edge(const uint8_t* wkb, size_t len, const std::string& rowref)
 }
 
 void Loader::add_parcel(Parcel p, const uint8_t* wkb, size_t len) {
-  WkbGeometry g = read_row(wkb, len, [&] { return "parcel " + p.id + " location"; });
+  WkbGeometry g = read_wkb_row(wkb, len, [&] { return "parcel " + p.id + " location"; });
   if (g.type != static_cast<uint32_t>(WkbType::Point))
     throw InputError(std::string("parcel ") + p.id + " location is a " + wkb_type_name(g.type) + ", not a POINT",
                      "The location must be one point inside the parcel, e.g. ST_PointOnSurface(polygon).");

@@ -22,6 +22,22 @@ int64_t snap_to_grid(double v, double snap);
 // multiple of 1,000,000 grid units at or below it.
 int64_t grid_origin(int64_t v);
 
+// Twice the signed area of a closed ring of grid points (exact: 128-bit
+// sums of products of 64-bit differences from its first point, which stay
+// below 2^53 in magnitude); > 0 counter-clockwise.
+__int128 ring_twice_area(const std::vector<std::pair<int64_t, int64_t>>& r);
+
+// read_wkb() of one input row; a malformed row's message starts with
+// what() (called only on an error: this runs for every row).
+template <class What>
+WkbGeometry read_wkb_row(const uint8_t* wkb, size_t len, What what) {
+  try {
+    return read_wkb(wkb, len);
+  } catch (const InputError& e) {
+    throw InputError(what() + ": " + e.what(), e.hint());
+  }
+}
+
 // Input collected before the build, in global grid units.
 struct LoadInput {
   std::vector<std::array<int64_t, 4>> segments;  // x0 y0 x1 y1

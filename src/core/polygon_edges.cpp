@@ -30,14 +30,6 @@ using H = WArr::Halfedge_handle;
 
 constexpr int32_t kUnseen = INT32_MIN;
 
-// Twice the signed area of a ring of grid points (exact in 128 bits).
-__int128 twice_area(const std::vector<std::pair<int64_t, int64_t>>& r) {
-  __int128 a = 0;
-  for (size_t i = 0; i + 1 < r.size(); ++i)
-    a += static_cast<__int128>(r[i].first) * r[i + 1].second - static_cast<__int128>(r[i + 1].first) * r[i].second;
-  return a;
-}
-
 double ccb_area(WArr::Ccb_halfedge_const_circulator first) {
   double a = 0;
   auto c = first;
@@ -51,12 +43,7 @@ double ccb_area(WArr::Ccb_halfedge_const_circulator first) {
 }  // namespace
 
 void PolygonEdges::add(const uint8_t* wkb, size_t len, const std::string& rowref) {
-  WkbGeometry g;
-  try {
-    g = read_wkb(wkb, len);
-  } catch (const InputError& e) {
-    throw InputError("polygon at " + rowref + ": " + e.what(), e.hint());
-  }
+  WkbGeometry g = read_wkb_row(wkb, len, [&] { return "polygon at " + rowref; });
   if (g.type != static_cast<uint32_t>(WkbType::Polygon) && g.type != static_cast<uint32_t>(WkbType::MultiPolygon))
     throw InputError("polygon at " + rowref + " is a " + std::string(wkb_type_name(g.type)) +
                          ", not a POLYGON or MULTIPOLYGON",
@@ -81,7 +68,7 @@ void PolygonEdges::add(const uint8_t* wkb, size_t len, const std::string& rowref
         else ++zero_length_;
       }
       if (r.size() < 4 || r.front() != r.back()) continue;  // collapsed on the grid
-      const __int128 a = twice_area(r);
+      const __int128 a = ring_twice_area(r);
       if (a == 0) continue;
       ++rings_;
       // the polygon on the left: a shell counter-clockwise, a hole clockwise

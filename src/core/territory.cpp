@@ -18,29 +18,10 @@ namespace {
 
 using GridPoint = std::pair<int64_t, int64_t>;
 
-// Twice the signed area of a closed ring of grid points, relative to its
-// first point (exact: 128-bit sums of products of 64-bit differences that
-// stay below 2^53 in magnitude).
-__int128 twice_area(const std::vector<GridPoint>& r) {
-  __int128 a = 0;
-  const int64_t x0 = r[0].first, y0 = r[0].second;
-  for (size_t i = 1; i + 1 < r.size(); ++i) {
-    const __int128 ax = r[i].first - x0, ay = r[i].second - y0;
-    const __int128 bx = r[i + 1].first - x0, by = r[i + 1].second - y0;
-    a += ax * by - ay * bx;
-  }
-  return a;
-}
-
 }  // namespace
 
 void Loader::add_extent(const uint8_t* wkb, size_t len, const std::string& rowref) {
-  WkbGeometry g;
-  try {
-    g = read_wkb(wkb, len);
-  } catch (const InputError& e) {
-    throw InputError("the extent (" + rowref + "): " + e.what(), e.hint());
-  }
+  WkbGeometry g = read_wkb_row(wkb, len, [&] { return "the extent (" + rowref + ")"; });
   const std::string hint =
       "Give the territory as one valid POLYGON or MULTIPOLYGON in the SRID of the edges, e.g. "
       "(SELECT ST_Union(geom) FROM municipalities).";
@@ -61,7 +42,7 @@ void Loader::add_extent(const uint8_t* wkb, size_t len, const std::string& rowre
     if (r.size() > 1 && r.front() == r.back()) r.pop_back();
     if (r.size() < 3) return;  // collapsed at this snap
     r.push_back(r.front());
-    const __int128 a = twice_area(r);
+    const __int128 a = ring_twice_area(r);
     if (a == 0) return;
     // the territory on the left: shells counter-clockwise, holes clockwise
     if ((a > 0) != shell) std::reverse(r.begin(), r.end());

@@ -4,7 +4,7 @@
 -- edges in any row order, the same lines as GEOS's overlay where the input
 -- is on the grid, and the errors.
 BEGIN;
-SELECT plan(16);
+SELECT plan(17);
 SET LOCAL client_min_messages = warning;
 
 -- A | B share x = 10 (B shorter: a 10 m2 gap under C, closed by F, and
@@ -90,6 +90,10 @@ INSERT INTO x VALUES ('Q', 'SRID=28992;POLYGON((400 0, 410 3.001, 410 4, 400 1, 
 SELECT ok(ST_Equals((SELECT ST_Union(geom) FROM ppc_edges_from_polygons('x', report => false)),
                     (SELECT ST_UnaryUnion(ST_Collect(ST_Boundary(geom)), 0.001) FROM x)),
   'crossings between grid points: the snap-rounded lines of GEOS');
+
+CREATE TEMP TABLE huge AS SELECT ST_MakeEnvelope(0, 0, 1e14, 1e14, 28992) AS geom;
+SELECT is((SELECT count(*) FROM ppc_edges_from_polygons('huge', report => false)), 1::bigint,
+  'coordinates beyond ppc''s grid (1e14 m at snap 0.001): GEOS nodes them');
 
 SELECT * FROM finish();
 ROLLBACK;
