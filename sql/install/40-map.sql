@@ -222,8 +222,9 @@ CREATE FUNCTION _ppc_pending_anomalies(OUT kind text, OUT parcel_id text, OUT fa
 RETURNS SETOF record
 AS 'MODULE_PATHNAME', 'ppc_pending_anomalies' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
--- Stores a map made in SQL (ppc_voronoi_map) from arrays of rows, owned by
--- the caller and replacing the caller's map of that name (src/pg/owner.c).
+-- Stores a map made in SQL from arrays of rows (the tests' hand-made maps;
+-- ppc_voronoi_map until 0.2.0), owned by the caller and replacing the
+-- caller's map of that name (src/pg/owner.c).
 -- map_name is qualified (_ppc_qualify_new_map).
 CREATE FUNCTION _ppc_store_map(
   map_name text, srid integer, edges_table text, parcels_table text, parameters jsonb, stats jsonb, q float8,
@@ -256,6 +257,23 @@ COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, na
                                   float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
                                   text) IS
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
+
+-- ppc_voronoi_map's build (70-evaluate.sql): ppc_build_map's arguments on
+-- the Voronoi cells' lines and the address parcels, then the map's
+-- parameters, its counts and the name of the user's parcels table. The
+-- pieces of cells without their site take the nearest site's postcodes
+-- (src/core/voronoi_cells.h).
+CREATE FUNCTION _ppc_build_voronoi_map(
+  edges regclass, parcels regclass, map_name text,
+  edge_geom_column name, parcel_id_column name, location_column name, culture_column name,
+  postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[],
+  steiner_spacing float8, false2_max_area float8, junctions text, branches text,
+  branches_at_postcode_boundaries_only boolean, skeletonize boolean, two_phase boolean, split_multi boolean,
+  extent geometry, gap_area float8, stray_points text, unreachable text,
+  parameters jsonb, stats jsonb, parcels_table text)
+RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+              n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
+AS 'MODULE_PATHNAME', 'ppc_build_voronoi_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- Drops a stored map of the caller's (true: it existed). A map that does
 -- not exist is an error, as for DROP TABLE; with if_exists, false. Its

@@ -422,19 +422,19 @@ COMMENT ON FUNCTION ppc_buildings_cut_list(text, regclass, float8, name, name) I
 --
 -- The address points are the location points of the parcels that have a
 -- postcode (the same columns and normalisation as ppc_build_map: trimmed,
--- empty strings ignored, a text[] for several). Points are snapped to the
--- `snap` grid; parcels on the same point are one site carrying the union of
--- their postcodes and the lowest parcel id (as ppc does for several parcels
--- in one face), reported as several_parcels_at_point. The Voronoi cells of
--- the sites (ST_VoronoiPolygons) are clipped to `clip` (NULL: the convex
--- hull of all the table's location points) and merged per postcode set.
--- Stored like a ppc map: ppc.map (parameters method 'voronoi'), one
--- ppc.map_face per clipped cell (origin 'addressed', iteration 0, q 1: every
--- cell holds an address, so by the paper's definition Q = 1 everywhere; it
--- says nothing about the reliability of the land between the addresses),
--- ppc.map_region per postcode set (n_faces = n_addressed = cells merged,
--- n_assigned 0, n_parts = polygons, q 1), ppc.map_edge the cell boundaries
--- (kind 'boundary', 0 = outside), ppc.map_anomaly what was left out.
+-- empty strings ignored, a text[] for several). The Voronoi cells of the
+-- points snapped to `snap` (ST_VoronoiPolygons) become a map through
+-- ppc's own build (_ppc_build_voronoi_map, src/core/voronoi_cells.h): the
+-- cells' boundaries and the clip's are its edges, the clip (NULL: the
+-- convex hull of all the table's location points) its extent, and every
+-- piece of a cell takes its site's postcodes. Several parcels on one point
+-- are one site carrying the union of their postcodes and the lowest parcel
+-- id (as ppc does for several parcels in one face), reported as
+-- several_parcels_at_point; sites outside the clip as parcel_outside_clip.
+-- Stored like a ppc map (parameters method 'voronoi'); every face is
+-- addressed, of iteration 0, q 1: by the paper's definition Q = 1
+-- everywhere, which says nothing about the reliability of the land
+-- between the addresses.
 
 CREATE FUNCTION _ppc_voronoi_map(
   parcels regclass, clip geometry, map_name text,
@@ -450,8 +450,8 @@ DECLARE
   v_clip geometry;
   v_clip_kind text;
   v_env geometry;
-  v_n integer;
-  v_sites integer;
+  v_n bigint;
+  v_with bigint;
   v_geographic boolean;
   bad record;
 BEGIN
@@ -482,7 +482,8 @@ BEGIN
   EXECUTE pg_catalog.format('CREATE TEMPORARY TABLE _ppc_vor_parcel ON COMMIT DROP AS '
                  'SELECT p.%1$I::text AS parcel_id, p.%2$I AS geom, %3$s AS postcodes FROM %4$s p',
                  parcel_id_column, location_column, v_pcexpr, parcels);
-  SELECT pg_catalog.count(*) INTO v_n FROM _ppc_vor_parcel;
+  SELECT pg_catalog.count(*), pg_catalog.count(*) FILTER (WHERE p.postcodes IS NOT NULL) INTO v_n, v_with
+  FROM _ppc_vor_parcel p;
   IF v_n = 0 THEN
     RAISE EXCEPTION 'ppc: table % (parcels) is empty', parcels
       USING HINT = 'Pass the table of parcels: id, location point, postcode(s).', ERRCODE = 'invalid_parameter_value';
@@ -520,7 +521,7 @@ BEGIN
       USING HINT = 'Transform the input first, e.g. ST_Transform(geom, 28992) for the Netherlands.',
             ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF NOT EXISTS (SELECT 1 FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL) THEN
+  IF v_with = 0 THEN
     RAISE EXCEPTION 'ppc: table %, column %: no parcel has a postcode', parcels, quote_ident(postcode_column)
       USING HINT = 'The Voronoi map is made of the address points: parcels with a postcode.',
             ERRCODE = 'invalid_parameter_value';
@@ -561,140 +562,34 @@ BEGIN
       USING HINT = 'Pass a polygon as clip, e.g. the union of the parcel polygons.', ERRCODE = 'invalid_parameter_value';
   END IF;
 
-  -- sites: the distinct snapped address points
-  IF to_regclass('pg_temp._ppc_vor_site') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_site; END IF;
-  CREATE TEMPORARY TABLE _ppc_vor_site ON COMMIT DROP AS
-    SELECT pg_catalog.min(p.parcel_id COLLATE "C") AS parcel_id, pg_catalog.count(DISTINCT p.parcel_id)::integer AS n_parcels,
-           pg_catalog.array_agg(DISTINCT p.parcel_id COLLATE "C" ORDER BY p.parcel_id COLLATE "C") AS parcel_ids,
-           pg_catalog.array_agg(DISTINCT p.pc COLLATE "C" ORDER BY p.pc COLLATE "C") AS postcodes,
-           ST_GeomFromEWKB(p.k) AS geom
-    FROM (SELECT q.parcel_id, ST_AsEWKB(ST_SnapToGrid(q.geom, snap)) AS k, u.pc
-          FROM _ppc_vor_parcel q CROSS JOIN LATERAL pg_catalog.unnest(q.postcodes) u(pc)) p
-    GROUP BY p.k;
-  CREATE INDEX ON _ppc_vor_site USING gist (geom);
-  ANALYZE _ppc_vor_site;
-  SELECT pg_catalog.count(*) INTO v_sites FROM _ppc_vor_site;
-
-  -- the cells, matched to their sites (each site lies inside its own cell only)
-  SELECT ST_Envelope(ST_Collect(ST_Envelope(v_clip), ST_Envelope(ST_Collect(s.geom)))) INTO v_env FROM _ppc_vor_site s;
+  -- the cells: ST_VoronoiPolygons of the snapped address points (GEOS
+  -- merges equal points), their boundaries and the clip's as the edges of
+  -- a ppc build with the clip as its extent (src/core/voronoi_cells.h)
+  SELECT ST_Envelope(ST_Collect(ST_Envelope(v_clip), ST_Envelope(ST_Collect(p.geom)))) INTO v_env
+  FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL;
   v_env := ST_SetSRID(ST_Expand(v_env, greatest(ST_XMax(v_env) - ST_XMin(v_env), ST_YMax(v_env) - ST_YMin(v_env)) * 0.1 + 1),
                       v_srid);
-  IF to_regclass('pg_temp._ppc_vor_cell') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_cell; END IF;
-  IF v_sites = 1 THEN
-    CREATE TEMPORARY TABLE _ppc_vor_cell ON COMMIT DROP AS SELECT v_env AS geom;
-  ELSE
-    CREATE TEMPORARY TABLE _ppc_vor_cell ON COMMIT DROP AS
-      SELECT d.geom FROM ST_Dump((SELECT ST_VoronoiPolygons(ST_Collect(s.geom), 0, v_env) FROM _ppc_vor_site s)) d;
-  END IF;
-  IF to_regclass('pg_temp._ppc_vor_face') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_face; END IF;
-  CREATE TEMPORARY TABLE _ppc_vor_face ON COMMIT DROP AS
-    SELECT s.parcel_id, s.postcodes, s.n_parcels, c.geom
-    FROM _ppc_vor_cell c JOIN _ppc_vor_site s ON ST_Intersects(c.geom, s.geom);
-  IF (SELECT pg_catalog.count(*) FROM _ppc_vor_face) <> v_sites
-     OR (SELECT pg_catalog.count(DISTINCT f.parcel_id) FROM _ppc_vor_face f) <> v_sites THEN
-    RAISE EXCEPTION 'ppc: internal error: % Voronoi cells for % sites', (SELECT pg_catalog.count(*) FROM _ppc_vor_face), v_sites
-      USING HINT = 'Please report this with the input.', ERRCODE = 'internal_error';
-  END IF;
-  ALTER TABLE _ppc_vor_face RENAME TO _ppc_vor_match;
-  -- clipped; face ids in parcel id order, region ids in postcode order
-  CREATE TEMPORARY TABLE _ppc_vor_face ON COMMIT DROP AS
-    SELECT (row_number() OVER (ORDER BY x.parcel_id COLLATE "C"))::integer AS face_id,
-           (pg_catalog.dense_rank() OVER (ORDER BY pg_catalog.array_to_string(x.postcodes, ',') COLLATE "C"))::integer AS region_id,
-           x.parcel_id, x.postcodes, x.n_parcels, x.geom
-    FROM (SELECT m.parcel_id, m.postcodes, m.n_parcels,
-                 CASE WHEN ST_Covers(v_clip, m.geom) THEN m.geom
-                      ELSE ST_CollectionExtract(ST_Intersection(m.geom, v_clip), 3) END AS geom
-          FROM _ppc_vor_match m) x
-    WHERE NOT ST_IsEmpty(x.geom) AND ST_Area(x.geom) > 0;
-  DROP TABLE _ppc_vor_match;
-  CREATE INDEX ON _ppc_vor_face USING gist (geom);
-  ANALYZE _ppc_vor_face;
+  IF to_regclass('pg_temp._ppc_vor_line') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_line; END IF;
+  CREATE TEMPORARY TABLE _ppc_vor_line ON COMMIT DROP AS
+    SELECT ST_Boundary(d.geom) AS geom
+    FROM ST_Dump((SELECT ST_VoronoiPolygons(ST_Collect(ST_SnapToGrid(p.geom, snap) ORDER BY p.parcel_id COLLATE "C"), 0, v_env)
+                  FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL)) d
+    WHERE ST_Dimension(d.geom) = 2
+    UNION ALL SELECT ST_Boundary(v_env)
+    UNION ALL SELECT ST_Boundary(v_clip);
+  DELETE FROM _ppc_vor_parcel p WHERE p.postcodes IS NULL;
 
-  -- edges: the shared cell boundaries, then what is left of each cell's
-  -- boundary (towards the outside, face 0); left/right by a probe point
-  -- just left of the middle of the first segment
-  IF to_regclass('pg_temp._ppc_vor_edge') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_edge; END IF;
-  CREATE TEMPORARY TABLE _ppc_vor_edge ON COMMIT DROP AS
-    SELECT a.face_id AS a, b.face_id AS b, ST_RemoveRepeatedPoints(d.geom) AS geom
-    FROM _ppc_vor_face a JOIN _ppc_vor_face b ON a.face_id < b.face_id AND a.geom && b.geom,
-         ST_Dump(ST_LineMerge(ST_CollectionExtract(ST_Intersection(a.geom, b.geom), 2))) d
-    WHERE ST_Length(d.geom) > 1e-6;
-  INSERT INTO _ppc_vor_edge
-    SELECT f.face_id, 0, ST_RemoveRepeatedPoints(d.geom)
-    FROM _ppc_vor_face f
-    LEFT JOIN (SELECT x.face_id, ST_Collect(x.geom) AS g
-               FROM (SELECT e.a AS face_id, e.geom FROM _ppc_vor_edge e
-                     UNION ALL SELECT e.b, e.geom FROM _ppc_vor_edge e) x
-               GROUP BY x.face_id) s ON s.face_id = f.face_id,
-    ST_Dump(ST_LineMerge(ST_CollectionExtract(
-      CASE WHEN s.g IS NULL THEN ST_Boundary(f.geom) ELSE ST_Difference(ST_Boundary(f.geom), s.g) END, 2))) d
-    WHERE ST_Length(d.geom) > 1e-6;
-
-  -- regions: the cells merged per postcode
-  IF to_regclass('pg_temp._ppc_vor_region') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_region; END IF;
-  CREATE TEMPORARY TABLE _ppc_vor_region ON COMMIT DROP AS
-    SELECT f.region_id, f.postcodes, pg_catalog.count(*)::integer AS n, ST_Multi(ST_Union(f.geom)) AS geom
-    FROM _ppc_vor_face f GROUP BY f.region_id, f.postcodes;
-
-  -- store: replace the caller's older map of that name in this transaction
-  -- (_ppc_store_map writes as the extension's owner: the rows are made
-  -- here, with the caller's privileges, and passed as arrays)
-  PERFORM _ppc_store_map(map_name, v_srid, '', parcels::text,
+  PERFORM 1 FROM _ppc_build_voronoi_map('pg_temp._ppc_vor_line'::regclass, 'pg_temp._ppc_vor_parcel'::regclass, map_name,
+    'geom', 'parcel_id', 'geom', NULL, 'postcodes', snap, 0.01, NULL::text[], 25, 0, 'jones', 'closest', false,
+    false, false, false, v_clip, 0, 'ignore', 'nearest',
     pg_catalog.jsonb_build_object('method', 'voronoi', 'parcel_id_column', parcel_id_column,
                        'location_column', location_column, 'postcode_column', postcode_column, 'snap', snap,
                        'clip', v_clip_kind, 'clip_area', ST_Area(v_clip)),
-    pg_catalog.jsonb_build_object(
-      'parcels', v_n,
-      'parcels_with_postcode', (SELECT pg_catalog.count(*) FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL),
-      'sites', v_sites,
-      'parcels_sharing_a_point', (SELECT coalesce(sum(s.n_parcels), 0) FROM _ppc_vor_site s WHERE s.n_parcels > 1),
-      'sites_outside_clip', (SELECT pg_catalog.count(*) FROM _ppc_vor_site s WHERE NOT ST_Intersects(s.geom, v_clip)),
-      'cells_outside_clip', v_sites - (SELECT pg_catalog.count(*) FROM _ppc_vor_face),
-      'faces', (SELECT pg_catalog.count(*) FROM _ppc_vor_face),
-      'edges', (SELECT pg_catalog.count(*) FROM _ppc_vor_edge),
-      'regions', (SELECT pg_catalog.count(*) FROM _ppc_vor_region),
-      'regions_with_several_parts', (SELECT pg_catalog.count(*) FROM _ppc_vor_region r WHERE ST_NumGeometries(r.geom) > 1),
-      'map_q', 1.0,
-      'seconds_build', extract(epoch FROM clock_timestamp() - t0)),
-    1.0,
-    (SELECT pg_catalog.array_agg(ROW(f.face_id, f.parcel_id, f.face_id, 'addressed', f.postcodes, 0, 1.0,
-                                     ST_Area(f.geom), f.region_id, f.geom)::ppc.face_row ORDER BY f.face_id)
-     FROM _ppc_vor_face f),
-    (SELECT pg_catalog.array_agg(ROW(x.edge_id, x.l, x.r, 'boundary', x.geom)::ppc.edge_row ORDER BY x.edge_id)
-     FROM (
-      SELECT row_number() OVER (ORDER BY e.a, e.b, ST_AsEWKB(e.geom))::integer AS edge_id, lr.l, lr.r, e.geom
-      FROM _ppc_vor_edge e
-      CROSS JOIN LATERAL (
-        SELECT ST_PointN(e.geom, 1) AS p0, ST_PointN(e.geom, 2) AS p1) s
-      CROSS JOIN LATERAL (
-        SELECT ST_SetSRID(ST_MakePoint(
-                 (ST_X(s.p0) + ST_X(s.p1)) / 2 - (ST_Y(s.p1) - ST_Y(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4),
-                 (ST_Y(s.p0) + ST_Y(s.p1)) / 2 + (ST_X(s.p1) - ST_X(s.p0)) / ST_Distance(s.p0, s.p1) * least(0.001, ST_Distance(s.p0, s.p1) / 4)),
-                 v_srid) AS probe) pr
-      CROSS JOIN LATERAL (
-        SELECT CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.a ELSE e.b END AS l,
-               CASE WHEN ST_Intersects(fa.geom, pr.probe) THEN e.b ELSE e.a END AS r
-        FROM _ppc_vor_face fa WHERE fa.face_id = e.a) lr) x),
-    (SELECT pg_catalog.array_agg(ROW(r.region_id, pg_catalog.array_to_string(r.postcodes, ','), r.postcodes, r.n,
-                                     r.n, 0, ST_NumGeometries(r.geom), 1.0, ST_Area(r.geom), r.geom)::ppc.region_row
-                                 ORDER BY r.region_id)
-     FROM _ppc_vor_region r),
-    (SELECT pg_catalog.array_agg(ROW(y.kind, y.pid, y.face_id, y.detail, y.geom)::ppc.anomaly_row)
-     FROM (
-      SELECT 'several_parcels_at_point' AS kind, u.pid, f.face_id,
-             pg_catalog.format('%s parcels share this address point; one Voronoi cell serves them all', s.n_parcels) AS detail,
-             s.geom
-      FROM _ppc_vor_site s CROSS JOIN LATERAL pg_catalog.unnest(s.parcel_ids) u(pid)
-      LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
-      WHERE s.n_parcels > 1
-      UNION ALL
-      SELECT 'parcel_outside_clip', u.pid, f.face_id, 'the address point lies outside the clip area', s.geom
-      FROM _ppc_vor_site s CROSS JOIN LATERAL pg_catalog.unnest(s.parcel_ids) u(pid)
-      LEFT JOIN _ppc_vor_face f ON f.parcel_id = s.parcel_id
-      WHERE NOT ST_Intersects(s.geom, v_clip)) y));
-  DROP TABLE _ppc_vor_parcel, _ppc_vor_site, _ppc_vor_cell, _ppc_vor_face, _ppc_vor_edge, _ppc_vor_region;
+    pg_catalog.jsonb_build_object('parcels', v_n, 'parcels_with_postcode', v_with),
+    parcels::text);
+  DROP TABLE _ppc_vor_parcel, _ppc_vor_line;
   RAISE NOTICE 'ppc: Voronoi map "%": % address points at % sites -> % regions, stored',
-    map_name, (SELECT (m.stats->>'parcels_with_postcode') FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name)), v_sites,
+    map_name, v_with, (SELECT (m.stats->>'sites') FROM ppc.map m WHERE m.id OPERATOR(pg_catalog.=) _ppc_map_id(map_name)),
     (SELECT pg_catalog.count(*) FROM _ppc_map_regions(_ppc_map_id(map_name)) r);
   RETURN QUERY
     SELECT g.region_id, g.postcode, g.postcodes, g.n_faces, g.n_addressed, g.n_assigned, g.n_parts, g.q, g.area, g.geom

@@ -25,7 +25,7 @@ BEGIN
       AND p.proname NOT IN ('_ppc_map_id', '_ppc_qualify_map', '_ppc_qualify_new_map', 'ppc_map_faces',
                             'ppc_map_edges', 'ppc_map_regions', 'ppc_map_anomalies', 'ppc_locate_many',
                             'ppc_coarse_regions', 'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut',
-                            'ppc_buildings_cut_list', 'ppc_voronoi_map', 'ppc_build_map', 'ppc_drop_map',
+                            'ppc_buildings_cut_list', 'ppc_voronoi_map', 'ppc_build_map', '_ppc_build_voronoi_map', 'ppc_drop_map',
                             'ppc_locate', 'ppc_postcode', 'ppc_geocode', 'ppc_map_table')
   LOOP
     EXECUTE pg_catalog.format('ALTER FUNCTION %s SET search_path = pg_catalog, %I, %I, pg_temp',
@@ -42,6 +42,9 @@ ALTER FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, n
                              float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
                              text) SET jit = off;
 ALTER FUNCTION _ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;
+ALTER FUNCTION _ppc_build_voronoi_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
+                                      float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8,
+                                      text, text, jsonb, jsonb, text) SET jit = off;
 
 -- ppc_validate's main statement is costed far above the JIT thresholds even
 -- on a small map: compiling it took 9 s where running it takes 0.3 s (a

@@ -18,6 +18,7 @@
 #include "polygon_edges.h"
 #include "skeletonize.h"
 #include "split_multi_postcode.h"
+#include "voronoi_cells.h"
 #include "wkb.h"
 #include "ppc_core.h"
 
@@ -209,6 +210,10 @@ int ppc_set_territory_options(ppc_ctx* ctx, double gap_area, int keep_stray_poin
 
 int ppc_run_load(ppc_ctx* ctx) {
   return guarded(ctx, [&] { ctx->loader.build(); });
+}
+
+int ppc_run_voronoi_cells(ppc_ctx* ctx) {
+  return guarded(ctx, [&] { (void)ppc::label_voronoi_cells(ctx->model); });
 }
 
 int ppc_run_split_multi(ppc_ctx* ctx) {

@@ -17,6 +17,9 @@ bool always(const ppc_pipeline&) { return true; }
 
 const Step kSteps[] = {
     {"M1 load", PPC_UNTIL_FACES, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_load(c); }},
+    // the Voronoi baseline: every piece of a cell takes its site's postcodes
+    {"Voronoi cells", PPC_UNTIL_FACES, [](const ppc_pipeline& p) { return p.voronoi != 0; },
+     [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_voronoi_cells(c); }},
     // recommendation 3: a face with k postcodes becomes k faces, before M2
     {"split multi-postcode faces", PPC_UNTIL_ASSIGN, [](const ppc_pipeline& p) { return p.split_multi != 0; },
      [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_split_multi(c); }},

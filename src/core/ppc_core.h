@@ -75,6 +75,11 @@ int ppc_run_load(ppc_ctx *ctx);
  * parts of equal area, one postcode each (see split.h). After M1, before M2. */
 int ppc_run_split_multi(ppc_ctx *ctx);
 
+/* ppc_voronoi_map (voronoi_cells.h): after M1 on the Voronoi cells' lines
+ * with the clip as extent, the pieces of cells without their site take the
+ * nearest site's postcodes; only the address points' anomalies stay. */
+int ppc_run_voronoi_cells(ppc_ctx *ctx);
+
 /* M2: skeletonize and split infrastructure faces. */
 typedef enum ppc_junctions {
   PPC_JUNCTIONS_DELUCIA_BLACK = 0, /* the paper's centroid rule in 0-triangles */
@@ -210,6 +215,7 @@ typedef struct ppc_pipeline {
   int two_phase;   /* recommendation 1 (from PPC_UNTIL_ASSIGN) */
   int split_multi; /* recommendation 3 (from PPC_UNTIL_ASSIGN) */
   int unreachable_null; /* 1: faces region growing cannot reach keep no postcode (default 0: the nearest face's) */
+  int voronoi;          /* 1: the input is Voronoi cells and their sites (ppc_run_voronoi_cells after M1) */
   ppc_skeleton_options skeleton;
   int next; /* the next step: set by ppc_pipeline_init, advanced by ppc_pipeline_step */
 } ppc_pipeline;

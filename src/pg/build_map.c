@@ -41,6 +41,7 @@
 #include "utils/tuplestore.h"
 
 PPC_FUNCTION(ppc_build_map);
+PPC_FUNCTION(ppc_build_voronoi_map);
 PPC_FUNCTION(ppc_pending_faces);
 PPC_FUNCTION(ppc_pending_edges);
 PPC_FUNCTION(ppc_pending_regions);
@@ -470,7 +471,7 @@ static uint64 store_direct(Relation rel, int kind, int32 srid) {
 
 /* Stores the pending build as map `name` in schema nsp, replacing old (if
  * given). Runs in SPI. */
-static void store_pending(FunctionCallInfo fcinfo, Oid nsp, const char *name, const PpcMap *old,
+static void store_pending(FunctionCallInfo fcinfo, bool voronoi, Oid nsp, const char *name, const PpcMap *old,
                           double seconds_build, const PpcInputArgs *a, uint64 counts[4], PpcMap *out) {
   const char *pgis = ppc_postgis_schema();
   const char *ext = quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid)));
@@ -478,10 +479,20 @@ static void store_pending(FunctionCallInfo fcinfo, Oid nsp, const char *name, co
   PpcRowSource src[4];
   int k;
   meta.srid = ppc_ctx_srid(pending);
-  meta.edges_table = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(0))));
-  meta.parcels_table = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(1))));
-  meta.parameters = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo, a->extent_summary)));
   meta.stats = DirectFunctionCall1(jsonb_in, CStringGetDatum(stats_json(pending, seconds_build)));
+  if (voronoi) {
+    /* what the SQL of ppc_voronoi_map says about the map: its edges are
+     * made from the cells, its parameters are those of that call, and its
+     * counts of the user's table win over the build's of the sites */
+    meta.edges_table = CStringGetTextDatum("");
+    meta.parcels_table = PG_GETARG_DATUM(25);
+    meta.parameters = PG_GETARG_DATUM(23);
+    meta.stats = DirectFunctionCall2(jsonb_concat, meta.stats, PG_GETARG_DATUM(24));
+  } else {
+    meta.edges_table = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(0))));
+    meta.parcels_table = CStringGetTextDatum(DatumGetCString(DirectFunctionCall1(regclassout, PG_GETARG_DATUM(1))));
+    meta.parameters = DirectFunctionCall1(jsonb_in, CStringGetDatum(parameters_json(fcinfo, a->extent_summary)));
+  }
   meta.q = ppc_map_q(pending);
   meta.extent = a->extent;
   meta.extent_type = a->has_extent ? a->extent_type : ppc_geometry_type();
@@ -528,7 +539,11 @@ static void return_regions(ReturnSetInfo *rsinfo, const PpcMap *m) {
   }
 }
 
-Datum ppc_build_map(PG_FUNCTION_ARGS) {
+/* ppc_build_map, and (voronoi) the same build of ppc_voronoi_map's cells:
+ * _ppc_build_voronoi_map takes ppc_build_map's arguments and then the
+ * map's parameters (jsonb), its counts (jsonb) and the parcels table's
+ * name (text). */
+static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
   PpcInputArgs a;
   ppc_pipeline p;
@@ -564,6 +579,13 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   ppc_read_build_options(fcinfo, 11, &p);
   ppc_read_territory_args(fcinfo, &a, 19);
   ppc_read_unreachable(fcinfo, 22, &p);
+  if (voronoi) {
+    if (PG_NARGS() != 26 || PG_ARGISNULL(23) || PG_ARGISNULL(24) || PG_ARGISNULL(25))
+      ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                      errmsg("ppc: the map's parameters, counts and parcels table must not be NULL"),
+                      errhint("This is an internal function of ppc_voronoi_map(); call ppc_voronoi_map().")));
+    p.voronoi = 1;
+  }
 
   /* The name first: a second build of it waits here, not after its own
    * build; another role's name is refused before any work. */
@@ -603,7 +625,7 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   PG_TRY();
   {
     ppc_storing = true;
-    store_pending(fcinfo, nsp, name, exists ? &old : NULL, seconds_build, &a, counts, &stored);
+    store_pending(fcinfo, voronoi, nsp, name, exists ? &old : NULL, seconds_build, &a, counts, &stored);
   }
   PG_FINALLY();
   {
@@ -636,3 +658,6 @@ Datum ppc_build_map(PG_FUNCTION_ARGS) {
   ppc_fixed_search_path_end(path_level);
   return (Datum)0;
 }
+
+Datum ppc_build_map(PG_FUNCTION_ARGS) { return build_map(fcinfo, false); }
+Datum ppc_build_voronoi_map(PG_FUNCTION_ARGS) { return build_map(fcinfo, true); }

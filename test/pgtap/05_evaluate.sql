@@ -5,7 +5,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(65);
+SELECT plan(73);
 
 -- ---- ppc_validate on a good ppc map ----
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'ev_town')$$, 'the ppc map of town is built');
@@ -143,6 +143,38 @@ SELECT is((SELECT n_faces || ' ' || n_parts FROM ppc.map_region WHERE map = 'ev_
           'two cells merged into one region');
 SELECT is((SELECT array_agg(parcel_id ORDER BY parcel_id) FROM ppc.map_anomaly WHERE map = 'ev_dup' AND kind = 'several_parcels_at_point'),
           ARRAY['a', 'b'], 'the parcels sharing a point are reported');
+
+-- a clip that cuts a cell apart, with the cell's site outside the clip: a
+-- C open to the left, A in its notch, A's cell (x < 22.5) meets it in two bands
+CREATE TEMP TABLE c_p(pid text, pt geometry, codes text[]);
+INSERT INTO c_p VALUES ('a', 'SRID=28992;POINT(10 10)', '{1111AA}'), ('b', 'SRID=28992;POINT(35 10)', '{1111AB}'),
+  ('c', 'SRID=28992;POINT(38 18)', NULL);
+SELECT lives_ok($$SELECT count(*) FROM ppc_voronoi_map('c_p', 'SRID=28992;POLYGON((0 0,40 0,40 20,0 20,0 15,30 15,30 5,0 5,0 0))',
+                                                        'ev_c', parcel_id_column => 'pid', location_column => 'pt', postcode_column => 'codes')$$,
+                'a clip that cuts a cell apart');
+SELECT is((SELECT array_agg(postcode || ' ' || n_faces || ' ' || n_parts || ' ' || round(area::numeric, 6) ORDER BY region_id)
+           FROM ppc.map_region WHERE map = 'ev_c'),
+          ARRAY['1111AA 2 2 225.000000', '1111AB 1 1 275.000000'],
+          'both pieces of the cell keep its site''s postcode, though the site lies outside the clip');
+SELECT is((SELECT array_agg(kind || ' ' || parcel_id) FROM ppc.map_anomaly WHERE map = 'ev_c'), ARRAY['parcel_outside_clip a'],
+          'only the site outside the clip is an anomaly (not the linework, not the parcel without postcode)');
+SELECT is((SELECT array_agg(parcel_id || ' ' || origin || ' ' || iteration ORDER BY face_id) FROM ppc.map_face WHERE map = 'ev_c'),
+          ARRAY['a addressed 0', 'a addressed 0', 'b addressed 0'], 'every piece is an addressed face of its site');
+SELECT is((SELECT (stats->>'parcels') || ' ' || (stats->>'parcels_with_postcode') || ' ' || (stats->>'sites') || ' '
+                  || (stats->>'sites_outside_clip') || ' ' || (stats->>'faces_given_nearest_site') || ' ' || edges_table
+           FROM ppc.map WHERE name = 'ev_c'), '3 2 2 1 2 ', 'the counts of the user''s table and of the sites');
+SELECT is((SELECT ppc_postcode('SRID=28992;POINT(5 2)', 'ev_c') || ' ' || ppc_postcode('SRID=28992;POINT(5 18)', 'ev_c')
+                  || ' ' || ppc_postcode('SRID=28992;POINT(25 18)', 'ev_c')),
+          '1111AA 1111AA 1111AB', 'lookups in both pieces and across the bisector');
+-- one site: the clip is its cell
+CREATE TEMP TABLE one_p(pid text, pt geometry, codes text[]);
+INSERT INTO one_p VALUES ('a', 'SRID=28992;POINT(5 5)', '{1111AA}'), ('b', 'SRID=28992;POINT(5 5)', '{1111AB}');
+SELECT is((SELECT array_agg(postcode || ' ' || n_faces || ' ' || area) FROM ppc_voronoi_map('one_p', 'SRID=28992;POLYGON((0 0,10 0,10 10,0 10,0 0))',
+                                                        'ev_one', 'pid', 'pt', 'codes')),
+          ARRAY['1111AA,1111AB 1 100'], 'one site (two parcels on one point): the clip is its cell');
+SELECT throws_ok($$SELECT * FROM _ppc_build_voronoi_map('c_p', 'c_p', 'x', 'pt', 'pid', 'pt', NULL, 'codes', 0.001, 0.01, NULL, 25, 0,
+                   'jones', 'closest', false, false, false, false, NULL, 0, 'ignore', 'nearest', NULL, '{}', 'c_p')$$,
+                 '22023', NULL, 'the internal build refuses NULL map parameters');
 
 -- ---- acceptance: ppc against Voronoi on the generated town ----
 CREATE TEMP TABLE agree AS
