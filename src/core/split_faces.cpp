@@ -6,6 +6,7 @@
 #include "segtable.h"
 #include "sweep.h"
 
+#include <CGAL/Arr_accessor.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -609,17 +610,17 @@ class FacePlanner {
 
   // First the segments that join two pieces (a new point, or another
   // boundary cycle: a hole becomes part of the outer boundary), then the
-  // ones that close a cycle and split the face. A split moves every hole
-  // the face still has into whichever part contains it, at a cost of the
-  // part's boundary per hole: on a road face with thousands of blocks as
-  // holes that made splitting quadratic; joined first, few holes remain.
+  // ones that close a cycle and split the face. The holes no segment
+  // touches stay with the face until its last split and then go to their
+  // parts in one pass (relocate_after_splits): CGAL's own insert_at_vertices
+  // tests every hole against the new part at each split, which on a road
+  // face with thousands of blocks as holes made splitting quadratic.
   bool joins_then_closes(double& cost) {
-    // splits times edges of a face above which the sweep is used (Cambridge's
-    // largest road face: 3e8, in place 4.2 s in the scattered order below
-    // (101 s along the boundary), by the sweep 1.6 s: the holes no segment
-    // touches are tested against every new part; the generated towns' at
-    // most ~1e6)
-    constexpr double kMaxSplitCost = 2e7;
+    // splits times edges of a face above which the sweep is used: a bound
+    // on the boundary walks of the splits (Cambridge's largest road face:
+    // 3.1e8, in place 0.29 s where the sweep takes 0.79 s; before the holes
+    // moved once, 4.2 s; the generated towns' faces at most 3e6)
+    constexpr double kMaxSplitCost = 1e10;
     std::vector<int32_t> uf(plan.nodes.size());
     std::iota(uf.begin(), uf.end(), 0);
     auto find = [&](int32_t x) {
@@ -637,9 +638,8 @@ class FacePlanner {
         closes.push_back(e);
     }
     // Each split walks the boundary of one of its two parts (CGAL picks it
-    // by direction, not by size): many splits of a long boundary, as on
-    // Cambridge's road faces (thousands of holes, 15,000 parts), are
-    // quadratic; the sweep is the faster way there.
+    // by direction, not by size): in the scattered order below the parts
+    // shrink fast, but a face far beyond Cambridge's goes to the sweep.
     cost = double(closes.size()) * double(check_.size());
     if (cost > kMaxSplitCost)
       return why = std::to_string(closes.size()) + " splits of a face of " + std::to_string(check_.size()) + " edges",
@@ -681,11 +681,91 @@ class FacePlanner {
   std::vector<bool> bridge_;
 };
 
+// The holes (inner boundaries) and isolated vertices that the face `f`
+// held before its split and that lie in another of its parts `parts` (f
+// among them) are moved there. CGAL's insert_at_vertices does this at
+// every split, testing every hole against the new part's boundary: on a
+// road face with thousands of untouched blocks that was most of S2.5 in
+// place. Here it is done once per face: each hole's lowest-leftmost vertex
+// is tested against the parts whose bounding box holds it, by the parity
+// of the boundary edges a ray to its left crosses (exact predicates on the
+// doubles every vertex here is). No other edge meets that vertex, and the
+// ray leaves the hole at once.
+void relocate_after_splits(Model& m, Arrangement::Face_handle f, const std::vector<Arrangement::Face_handle>& parts) {
+  using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
+  if (parts.size() < 2 || (f->number_of_inner_ccbs() == 0 && f->number_of_isolated_vertices() == 0)) return;
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> boxes(parts.size());
+  for (size_t k = 0; k < parts.size(); ++k) {
+    if ((k & 255) == 0) m.poll();
+    Box b{HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    auto c = parts[k]->outer_ccb(), e = c;
+    do {
+      const XY p = approx_xy(c->target()->point());
+      b.x0 = std::min(b.x0, p.x), b.y0 = std::min(b.y0, p.y), b.x1 = std::max(b.x1, p.x), b.y1 = std::max(b.y1, p.y);
+    } while (++c != e);
+    boxes[k] = b;
+  }
+  // the parity of the crossings of the ray from q to the left with the
+  // boundary of part k (each halfedge once: an edge with the part on both
+  // sides counts twice), but for the boundary `skip`
+  auto inside = [&](size_t k, const XY& q, const void* skip) {
+    const EK::Point_2 pq(q.x, q.y);
+    bool in = false;
+    auto count = [&](Arrangement::Ccb_halfedge_circulator c) {
+      auto e = c;
+      do {
+        const XY a = approx_xy(c->source()->point()), b = approx_xy(c->target()->point());
+        const XY &lo = a.y < b.y ? a : b, &hi = a.y < b.y ? b : a;
+        if (lo.y <= q.y && q.y < hi.y &&
+            CGAL::orientation(EK::Point_2(lo.x, lo.y), EK::Point_2(hi.x, hi.y), pq) == CGAL::RIGHT_TURN)
+          in = !in;
+      } while (++c != e);
+    };
+    const Arrangement::Face_handle p = parts[k];
+    count(p->outer_ccb());
+    for (auto h = p->inner_ccbs_begin(); h != p->inner_ccbs_end(); ++h)
+      if (&**h != skip) count(*h);
+    return in;
+  };
+  auto part_of = [&](const XY& q, const void* skip) -> size_t {
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const Box& b = boxes[k];
+      if (q.x < b.x0 || q.x > b.x1 || q.y < b.y0 || q.y > b.y1) continue;
+      if (inside(k, q, skip)) return k;
+    }
+    throw std::logic_error("S2.5 in place: a hole of a split face lies in none of its parts");
+  };
+  std::vector<Arrangement::Ccb_halfedge_circulator> holes(f->inner_ccbs_begin(), f->inner_ccbs_end());
+  std::vector<Arrangement::Vertex_handle> isolated;
+  for (auto v = f->isolated_vertices_begin(); v != f->isolated_vertices_end(); ++v) isolated.push_back(v);
+  CGAL::Arr_accessor<Arrangement> acc(m.arr);
+  size_t k = 0;
+  for (const auto& h : holes) {
+    if ((++k & 63) == 0) m.poll();
+    XY q = approx_xy(h->source()->point());
+    auto c = h;
+    do {
+      const XY p = approx_xy(c->source()->point());
+      if (p.x < q.x || (p.x == q.x && p.y < q.y)) q = p;
+    } while (++c != h);
+    const size_t in = part_of(q, &*h);
+    if (parts[in] != f) acc.move_inner_ccb(f, parts[in], h);
+  }
+  for (const auto& v : isolated) {
+    const size_t in = part_of(approx_xy(v->point()), nullptr);
+    if (parts[in] != f) acc.move_isolated_vertex(f, parts[in], v);
+  }
+}
+
 }  // namespace
 
 // Inserts one planned face's segments at their vertices; a segment that
 // closes a cycle splits the face, and the new part gets a copy of the
-// FaceInfo of the face it is part of.
+// FaceInfo of the face it is part of. The holes go to their parts once, at
+// the end (relocate_after_splits).
 void Model::insert_plan(FacePlan& plan, SplitOutcome& out, size_t& done) {
   std::vector<Point> points(plan.nodes.size());
   std::vector<bool> made(plan.nodes.size(), false);
@@ -701,6 +781,8 @@ void Model::insert_plan(FacePlan& plan, SplitOutcome& out, size_t& done) {
     const XY &p = plan.nodes[a].p, &q = plan.nodes[b].p;
     return p.x < q.x || (p.x == q.x && p.y < q.y);
   };
+  CGAL::Arr_accessor<Arrangement> acc(arr);
+  std::vector<Arrangement::Face_handle> parts{plan.f};
   for (const FacePlan::Edge& e : plan.edges) {
     if ((++done & 1023) == 0) poll();
     const Segment seg(points[e.u], points[e.w]);
@@ -718,8 +800,14 @@ void Model::insert_plan(FacePlan& plan, SplitOutcome& out, size_t& done) {
       plan.nodes[to].v = h->target();
       made[to] = true;
     } else {
-      h = arr.insert_at_vertices(seg, plan.nodes[e.u].v, plan.nodes[e.w].v);
+      // arr.insert_at_vertices without its relocation of holes
+      const Arrangement::Vertex_handle vu = plan.nodes[e.u].v, vw = plan.nodes[e.w].v;
+      const Arrangement::Halfedge_handle pu = acc.locate_around_vertex(vu, seg), pw = acc.locate_around_vertex(vw, seg);
+      bool new_face = false, swapped = false;
+      h = acc.insert_at_vertices_ex(pu, seg, left_of(e.u, e.w) ? CGAL::ARR_LEFT_TO_RIGHT : CGAL::ARR_RIGHT_TO_LEFT,
+                                    pw->next(), new_face, swapped);
       const Arrangement::Face_handle fa = h->face(), fb = h->twin()->face();
+      if (new_face != (fa != fb)) throw std::logic_error("S2.5 in place: a split made no new face");
       if (fa != fb) {
         const bool a_new = fa->data().info < 0, b_new = fb->data().info < 0;
         if (a_new == b_new) throw std::logic_error("S2.5 in place: cannot tell the new face of a split");
@@ -728,10 +816,12 @@ void Model::insert_plan(FacePlan& plan, SplitOutcome& out, size_t& done) {
         nf->data().info = static_cast<int32_t>(faces.size());
         faces.push_back(faces[src]);
         out.part_of.push_back(src);
+        parts.push_back(nf);
       }
     }
     h->data().kind = h->twin()->data().kind = e.kind;
   }
+  relocate_after_splits(*this, plan.f, parts);
   out.stubs += plan.stubs;
 }
 

@@ -274,3 +274,67 @@ TEST(SkeletonCuts, RoundedCrossingPairsItsZeroTriangles) {
   }
   g_arc = 3;
 }
+
+// S2.5 in place moves the holes of a split face to their parts once, at the
+// end (relocate_after_splits): a road face with a 6 x 6 grid of blocks as
+// holes, a third of them single parcels that no branch touches (untouched
+// holes), the rest two parcels each (nodes, so branches). In place and by
+// the sweep give the same faces, byte for byte, and every part's holes lie
+// inside it.
+TEST(SkeletonCuts, HolesOfASplitFaceGoToTheirParts) {
+  auto build = [](bool in_place, Model& m) {
+    Loader l(m);
+    add_rect(l, 0, 0, 200, 200);
+    add_parcel(l, "road", 2, 2, {}, true, "41");
+    int k = 0;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j, ++k) {
+        const double x0 = 10 + 32 * i, y0 = 10 + 32 * j;
+        add_rect(l, x0, y0, x0 + 20, y0 + 20);
+        const std::string id = std::to_string(100 + k);
+        if (k % 3 == 0) {
+          add_parcel(l, "b" + id, x0 + 10, y0 + 10, {"1000A" + std::string(1, char('A' + k % 20))});
+        } else {
+          add_edge(l, {{x0 + 10, y0}, {x0 + 10, y0 + 20}});
+          add_parcel(l, "b" + id + "w", x0 + 5, y0 + 10, {"1000B" + std::string(1, char('A' + k % 20))});
+          add_parcel(l, "b" + id + "e", x0 + 15, y0 + 10, {"1000C" + std::string(1, char('A' + k % 20))});
+        }
+      }
+    l.build();
+    assign_face_ids(m);
+    freeze_source_ids(m);
+    SkeletonOptions opt;
+    opt.steiner_spacing = 10;
+    opt.split_in_place = in_place;
+    skeletonize(m, opt);
+    EXPECT_EQ(stat(m, "split_in_place"), in_place ? 1 : 0);
+    EXPECT_TRUE(m.arr.is_valid());
+    assign_face_ids(m);
+    std::vector<std::vector<uint8_t>> out;
+    for (auto& r : face_rows(m).rows) out.push_back(r.wkb.bytes());
+    return out;
+  };
+  Model a, b;
+  const auto in_place = build(true, a), swept = build(false, b);
+  EXPECT_EQ(in_place, swept);
+  EXPECT_GT(stat(a, "new_faces"), 36);
+  // every hole of every face lies inside the face's outer boundary
+  size_t holes = 0;
+  for (auto f = a.arr.faces_begin(); f != a.arr.faces_end(); ++f) {
+    if (f->is_unbounded()) continue;
+    std::vector<XY> ring;
+    auto c = f->outer_ccb(), e = c;
+    do ring.push_back(approx_xy(c->source()->point()));
+    while (++c != e);
+    for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h, ++holes) {
+      const XY q = approx_xy((*h)->source()->point());
+      bool in = false;
+      for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++)
+        if ((ring[i].y > q.y) != (ring[j].y > q.y) &&
+            q.x < (ring[j].x - ring[i].x) * (q.y - ring[i].y) / (ring[j].y - ring[i].y) + ring[i].x)
+          in = !in;
+      EXPECT_TRUE(in) << "a hole at " << q.x << " " << q.y << " outside its face";
+    }
+  }
+  EXPECT_GE(holes, 12u);
+}
