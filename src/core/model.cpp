@@ -4,6 +4,10 @@
 // split_faces.cpp, the polled sweeps in sweep.h.)
 #include "model.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -75,6 +79,7 @@ void Model::check_memory() const {
   if (now < next_memory_check_) return;
   next_memory_check_ = now + std::chrono::milliseconds(10);
   int64_t used = memory_used();
+  if (used > phase_peak_) phase_peak_ = used;
   if (used > max_memory_) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "memory limit exceeded: %.0f MB more than at the start, the limit is %.0f MB",
@@ -91,6 +96,19 @@ void Model::note(const std::string& msg) {
     if (c == ' ') c = '_';
   stat("max_poll_gap_" + phase, std::chrono::duration<double>(max_poll_gap_).count());
   max_poll_gap_ = {};
+  // the most memory seen during the phase (sampled every 10 ms by poll()
+  // under a memory ceiling), in MB beyond the start of the call
+  if (max_memory_ > 0) {
+    const int64_t used = memory_used();
+    stat("memory_mb_peak_" + phase, static_cast<double>(std::max(phase_peak_, used)) / 1048576.0);
+    stat("memory_mb_end_" + phase, static_cast<double>(used) / 1048576.0);
+#ifdef __GLIBC__
+    // what is allocated now (the resident size keeps what was freed)
+    const struct mallinfo2 mi = mallinfo2();
+    stat("memory_mb_live_" + phase, static_cast<double>(mi.uordblks + mi.hblkhd) / 1048576.0);
+#endif
+    phase_peak_ = used;
+  }
   last_poll_ = now;
   if (progress) progress(msg);
 }

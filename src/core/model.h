@@ -262,6 +262,7 @@ class Model {
   mutable std::chrono::steady_clock::time_point next_memory_check_{};
   mutable std::chrono::steady_clock::time_point last_poll_ = std::chrono::steady_clock::now();
   mutable std::chrono::steady_clock::duration max_poll_gap_{};
+  mutable int64_t phase_peak_ = 0;  // the most memory_used() seen by check_memory() since the last note()
 };
 
 // "1 face", "2 faces": a count and its noun, for the progress lines.

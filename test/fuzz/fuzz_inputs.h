@@ -869,6 +869,7 @@ inline Run run_case(const Case& c, bool reversed) {
     // timings (seconds_*, max_poll_gap_*) differ from run to run; how S2.5
     // split the faces (split_in_place, S25_*) differs between its two ways
     const bool timing = std::strncmp(name, "seconds", 7) == 0 || std::strncmp(name, "max_poll_gap", 12) == 0 ||
+                        std::strncmp(name, "memory_mb", 9) == 0 ||
                         std::strcmp(name, "split_in_place") == 0 || std::strncmp(name, "S25_", 4) == 0;
     if (!timing) put(d, name), put(d, val);
     if (std::strcmp(name, "dangling_edges_removed") == 0) run.dangling = val;
