@@ -15,11 +15,14 @@
 --   snap         grid size in the units of the SRID (metres for the projected
 --                SRIDs the loaders use).  All vertices are rounded to this grid,
 --                so boundaries whose vertices round to the same grid points
---                become one edge; ppc nodes them in one exact sweep when no two
---                boundaries cross between grid points (a vertex near but not on
---                another polygon's edge then stays a vertex of its own, as in
---                ppc_build_map). Otherwise, and below 0.000001 (0 or NULL: exact
---                noding, no rounding), GEOS's overlay (ST_UnaryUnion with the
+--                become one edge; ppc nodes them in one exact sweep (a vertex
+--                near but not on another polygon's edge stays a vertex of its
+--                own, as in ppc_build_map). Where boundaries cross between grid
+--                points, ppc snap-rounds the segments that must move (those
+--                through a crossing's pixel, and so on: src/core/polygon_edges.cpp)
+--                and nodes again. Below 0.000001 (0 or NULL: exact noding, no
+--                rounding), beyond ppc's grid, or should a crossing still lie
+--                between grid points, GEOS's overlay (ST_UnaryUnion with the
 --                grid: snap rounding) nodes them, several times slower.
 --   report       (edges function only) when true the gaps/overlaps summary is
 --                computed from the same noded linework and RAISEd as a NOTICE:
@@ -95,9 +98,9 @@ BEGIN
         -- sweep (written rounded to the grid), node-to-node lines in a
         -- canonical order; the gaps and overlaps are counted on the same
         -- noding, without point-in-polygon tests (the NOTICE comes from it).
-        -- Boundaries that cross between grid points need snap rounding:
-        -- ppc refuses them (and coordinates of 4e15 grid units or more) and
-        -- GEOS nodes them below.
+        -- Boundaries that cross between grid points are snap-rounded there;
+        -- what ppc still refuses (coordinates of 4e15 grid units or more, a
+        -- crossing left between grid points) GEOS nodes below.
         BEGIN
             CREATE TEMP TABLE ppc_efp_edge ON COMMIT DROP AS
             SELECT e.edge_id, e.geom

@@ -1,11 +1,14 @@
 #include "polygon_edges.h"
 
 #include <CGAL/Arr_curve_data_traits_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <tuple>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "load.h"
@@ -39,6 +42,231 @@ double ccb_area(WArr::Ccb_halfedge_const_circulator first) {
   } while (++c != first);
   return a / 2;
 }
+
+// ---- snap rounding of the crossings between grid points ----
+//
+// Where two boundaries cross between grid points, the crossing has to be
+// rounded to the grid, and rounding alone can make new crossings and
+// overlaps. Snap rounding (Hobby; Guibas and Marimont) does not: the
+// pixels (unit squares centred on the grid points) that hold a vertex of
+// the exact noding are hot, and a segment is replaced by the path through
+// the centres of the hot pixels it meets, in order. Here only the
+// segments that must move are rounded: those that pass through a pixel
+// that holds a crossing between grid points, or through a hot pixel where
+// a moved segment bends, without passing through its centre (the least
+// set closed under that; a segment that already runs through a centre,
+// such as one ending there, keeps its exact course). Every other segment
+// is as it was. The caller then nodes the result again and checks that
+// every vertex is a grid point.
+
+using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+struct Pix {
+  int64_t x, y;
+  bool operator==(const Pix& o) const { return x == o.x && y == o.y; }
+};
+struct PixHash {
+  size_t operator()(const Pix& p) const {
+    uint64_t h = static_cast<uint64_t>(p.x) * 0x9e3779b97f4a7c15ull ^ (static_cast<uint64_t>(p.y) + 0x632be59bd9b4e019ull);
+    h ^= h >> 29;
+    h *= 0xbf58476d1ce4e5b9ull;
+    return static_cast<size_t>(h ^ (h >> 32));
+  }
+};
+
+struct LSeg {
+  int64_t x0, y0, x1, y1;  // local grid units, (x0, y0) < (x1, y1)
+  int32_t w;
+};
+
+// The pixel holding an exact coordinate: the grid point g with
+// g - 0.5 <= v < g + 0.5.
+// The pixel holding an exact coordinate: the grid point g with
+// g - 0.5 <= v < g + 0.5.
+int64_t pixel_of(const Kernel::FT& v) {
+  const auto& a = v.approx();
+  int64_t g = static_cast<int64_t>(std::floor((a.inf() + a.sup()) / 2 + 0.5));
+  while (v < Kernel::FT(double(g) - 0.5)) --g;
+  while (!(v < Kernel::FT(double(g) + 0.5))) ++g;
+  return g;
+}
+
+// Whether an exact point is a grid point. (A constructed crossing can be a
+// double that is no integer, and an integer whose interval is not a point.)
+bool on_grid(const Point& p) {
+  const auto& a = p.approx();
+  if (a.x().is_point() && a.y().is_point())
+    return std::floor(a.x().inf()) == a.x().inf() && std::floor(a.y().inf()) == a.y().inf();
+  return p.x() == Kernel::FT(double(pixel_of(p.x()))) && p.y() == Kernel::FT(double(pixel_of(p.y())));
+}
+
+// Whether the segment meets the closed pixel of p (exact: half-integers and
+// the grid coordinates are doubles).
+bool meets_pixel(const LSeg& s, const Pix& p) {
+  const double x0 = double(p.x) - 0.5, x1 = double(p.x) + 0.5, y0 = double(p.y) - 0.5, y1 = double(p.y) + 0.5;
+  if (double(std::max(s.x0, s.x1)) < x0 || double(std::min(s.x0, s.x1)) > x1 ||
+      double(std::max(s.y0, s.y1)) < y0 || double(std::min(s.y0, s.y1)) > y1)
+    return false;
+  const EK::Point_2 a(double(s.x0), double(s.y0)), b(double(s.x1), double(s.y1));
+  int pos = 0, neg = 0;
+  for (const auto& c : {EK::Point_2(x0, y0), EK::Point_2(x1, y0), EK::Point_2(x1, y1), EK::Point_2(x0, y1)}) {
+    const auto o = CGAL::orientation(a, b, c);
+    if (o == CGAL::LEFT_TURN) ++pos;
+    else if (o == CGAL::RIGHT_TURN) ++neg;
+    else return true;
+  }
+  return pos > 0 && neg > 0;
+}
+
+bool through_centre(const LSeg& s, const Pix& p) {
+  if (p.x < std::min(s.x0, s.x1) || p.x > std::max(s.x0, s.x1) || p.y < std::min(s.y0, s.y1) ||
+      p.y > std::max(s.y0, s.y1))
+    return false;
+  return CGAL::orientation(EK::Point_2(double(s.x0), double(s.y0)), EK::Point_2(double(s.x1), double(s.y1)),
+                           EK::Point_2(double(p.x), double(p.y))) == CGAL::COLLINEAR;
+}
+
+// The segments in a uniform grid of cells about twice their mean length
+// (by the cells their box, widened by a pixel, covers); finds the crossings
+// of the exact noding and snap-rounds.
+class SnapRounder {
+ public:
+  SnapRounder(const Model& m, const std::vector<LSeg>& segs) : m_(m), segs_(segs) {
+    double total = 0;
+    for (const LSeg& s : segs) total += std::hypot(double(s.x1 - s.x0), double(s.y1 - s.y0));
+    cell_ = std::max<int64_t>(64, static_cast<int64_t>(2 * total / double(std::max<size_t>(1, segs.size()))));
+    for (size_t i = 0; i < segs.size(); ++i) {
+      if ((i & 4095) == 0) m.poll();
+      const LSeg& s = segs[i];
+      for_cells(s, [&](const Pix& c) { cells_[c].push_back(static_cast<int32_t>(i)); });
+    }
+  }
+
+  // The vertices of the exact noding as pixels: every end point (grid
+  // points: T-junctions and overlaps end at them) and every proper
+  // crossing; hot() all of them, crossings_off_grid() the pixels of the
+  // crossings that are no grid point. A pair of segments is tested in the
+  // one cell that holds the lower-left corner of the overlap of their boxes.
+  void find_crossings() {
+    for (const LSeg& s : segs_) hot_.insert({s.x0, s.y0}), hot_.insert({s.x1, s.y1});
+    size_t k = 0;
+    for (const auto& [c, members] : cells_) {
+      if ((++k & 255) == 0) m_.poll();
+      for (size_t a = 0; a < members.size(); ++a)
+        for (size_t b = a + 1; b < members.size(); ++b) {
+          const LSeg &s = segs_[members[a]], &t = segs_[members[b]];
+          const int64_t lx = std::max(std::min(s.x0, s.x1), std::min(t.x0, t.x1)) - 1,
+                        ly = std::max(std::min(s.y0, s.y1), std::min(t.y0, t.y1)) - 1;
+          if (cdiv(lx) != c.x || cdiv(ly) != c.y) continue;
+          cross(s, t);
+        }
+    }
+  }
+  size_t crossings_off_grid() const { return start_.size(); }
+
+  struct Result {
+    size_t moved = 0;       // segments replaced by paths
+    size_t hot_active = 0;  // hot pixels they bend in
+    std::vector<WCurve> curves;
+  };
+  // The closure: a pixel where a segment bends is active; every segment
+  // that meets an active pixel off its centre moves, and bends at every
+  // hot pixel it meets. The crossings off the grid start it.
+  Result round() {
+    Result out;
+    std::unordered_map<Pix, std::vector<Pix>, PixHash> hot_cells;
+    for (const Pix& p : hot_) hot_cells[{cdiv(p.x), cdiv(p.y)}].push_back(p);
+    m_.poll();
+    std::vector<std::vector<Pix>> bends(segs_.size());
+    std::vector<bool> moves(segs_.size(), false);
+    std::unordered_set<Pix, PixHash> active;
+    std::vector<Pix> queue(start_);
+    size_t steps = 0;
+    while (!queue.empty()) {
+      if ((++steps & 1023) == 0) m_.poll();
+      const Pix p = queue.back();
+      queue.pop_back();
+      if (!active.insert(p).second) continue;
+      auto it = cells_.find({cdiv(p.x), cdiv(p.y)});
+      if (it == cells_.end()) continue;
+      for (int32_t i : it->second) {
+        const LSeg& s = segs_[i];
+        if (moves[i] || !meets_pixel(s, p) || through_centre(s, p)) continue;
+        moves[i] = true;
+        ++out.moved;
+        for_cells(s, [&](const Pix& c) {
+          auto h = hot_cells.find(c);
+          if (h == hot_cells.end()) return;
+          for (const Pix& q : h->second)
+            if (meets_pixel(s, q)) bends[i].push_back(q), queue.push_back(q);
+        });
+      }
+    }
+    out.hot_active = active.size();
+    m_.poll();
+    // the paths: the centres in order along the segment (ties by
+    // position); a weight belongs to the left-to-right direction, so a
+    // piece of a path that runs right to left carries the opposite one
+    out.curves.reserve(segs_.size() + 4 * out.moved);
+    auto add = [&](int64_t x0, int64_t y0, int64_t x1, int64_t y1, int32_t w) {
+      if (x0 == x1 && y0 == y1) return;
+      if (std::tie(x1, y1) < std::tie(x0, y0)) std::swap(x0, x1), std::swap(y0, y1), w = -w;
+      out.curves.emplace_back(Segment(Point(double(x0), double(y0)), Point(double(x1), double(y1))), w);
+    };
+    for (size_t i = 0; i < segs_.size(); ++i) {
+      const LSeg& s = segs_[i];
+      if (!moves[i]) {
+        add(s.x0, s.y0, s.x1, s.y1, s.w);
+        continue;
+      }
+      std::vector<std::pair<__int128, Pix>> along;
+      const __int128 dx = s.x1 - s.x0, dy = s.y1 - s.y0;
+      for (const Pix& q : bends[i]) along.push_back({(q.x - s.x0) * dx + (q.y - s.y0) * dy, q});
+      std::sort(along.begin(), along.end(), [](const auto& a, const auto& b) {
+        return std::tie(a.first, a.second.x, a.second.y) < std::tie(b.first, b.second.x, b.second.y);
+      });
+      int64_t px = s.x0, py = s.y0;
+      for (const auto& a : along) {
+        add(px, py, a.second.x, a.second.y, s.w);
+        px = a.second.x, py = a.second.y;
+      }
+      add(px, py, s.x1, s.y1, s.w);
+    }
+    return out;
+  }
+
+ private:
+  int64_t cdiv(int64_t v) const { return v >= 0 ? v / cell_ : -((-v + cell_ - 1) / cell_); }
+  template <class F>
+  void for_cells(const LSeg& s, F&& f) const {
+    for (int64_t cx = cdiv(std::min(s.x0, s.x1) - 1); cx <= cdiv(std::max(s.x0, s.x1) + 1); ++cx)
+      for (int64_t cy = cdiv(std::min(s.y0, s.y1) - 1); cy <= cdiv(std::max(s.y0, s.y1) + 1); ++cy) f(Pix{cx, cy});
+  }
+  // a proper crossing of s and t (each strictly on both sides of the
+  // other): its pixel is hot; off the grid it starts the rounding
+  void cross(const LSeg& s, const LSeg& t) {
+    const EK::Point_2 a(double(s.x0), double(s.y0)), b(double(s.x1), double(s.y1)), c(double(t.x0), double(t.y0)),
+        d(double(t.x1), double(t.y1));
+    const auto oc = CGAL::orientation(a, b, c), od = CGAL::orientation(a, b, d);
+    if (oc == CGAL::COLLINEAR || od == CGAL::COLLINEAR || oc == od) return;
+    const auto oa = CGAL::orientation(c, d, a), ob = CGAL::orientation(c, d, b);
+    if (oa == CGAL::COLLINEAR || ob == CGAL::COLLINEAR || oa == ob) return;
+    const auto x = CGAL::intersection(Kernel::Segment_2(Point(a.x(), a.y()), Point(b.x(), b.y())),
+                                      Kernel::Segment_2(Point(c.x(), c.y()), Point(d.x(), d.y())));
+    const Point* p = x ? boost::get<Point>(&*x) : nullptr;
+    if (p == nullptr) throw std::logic_error("snap rounding: a proper crossing without a point");
+    const Pix q{pixel_of(p->x()), pixel_of(p->y())};
+    hot_.insert(q);
+    if (!on_grid(*p)) start_.push_back(q);
+  }
+
+  const Model& m_;
+  const std::vector<LSeg>& segs_;
+  int64_t cell_ = 64;
+  std::unordered_map<Pix, std::vector<int32_t>, PixHash> cells_;
+  std::unordered_set<Pix, PixHash> hot_;
+  std::vector<Pix> start_;
+};
 
 }  // namespace
 
@@ -121,29 +349,47 @@ PolygonEdgesResult PolygonEdges::run() {
   m.poll();
 
   // Every vertex must be a grid point: then the lines are exactly noded on
-  // the grid. Where boundaries cross between grid points the crossing
-  // would have to be rounded, and rounding can make new crossings and
-  // overlaps (snap rounding: not done here; rounding again and again did
-  // not settle on Cambridge): the caller nodes such input with GEOS.
+  // the grid. Where boundaries cross between grid points the crossings are
+  // snap-rounded (snap_round above) and the result noded again; should a
+  // vertex still lie between grid points, the input is refused (the caller
+  // nodes it with GEOS).
+  std::vector<LSeg> local;
+  local.reserve(segs_.size());
+  for (const Seg& s : segs_) local.push_back({s.x0 - m.ox, s.y0 - m.oy, s.x1 - m.ox, s.y1 - m.oy, s.w});
+  std::vector<Seg>().swap(segs_);
+  // the crossings first (a grid of cells: cheaper than a sweep); without
+  // one between grid points, one sweep nodes the segments as they are
+  auto off_grid = [&](const WArr& a) {
+    size_t n = 0;
+    for (auto v = a.vertices_begin(); v != a.vertices_end(); ++v)
+      if (!on_grid(v->point())) ++n;
+    return n;
+  };
   WArr arr;
   {
+    SnapRounder sr(m, local);
+    sr.find_crossings();
+    res.crossings = sr.crossings_off_grid();
     std::vector<WCurve> curves;
-    curves.reserve(segs_.size());
-    for (const Seg& s : segs_)
-      curves.emplace_back(Segment(Point(double(s.x0 - m.ox), double(s.y0 - m.oy)),
-                                  Point(double(s.x1 - m.ox), double(s.y1 - m.oy))),
-                          s.w);
-    std::vector<Seg>().swap(segs_);
+    if (res.crossings > 0) {
+      SnapRounder::Result r = sr.round();
+      res.segments_rounded = r.moved;
+      res.pixels_rounded = r.hot_active;
+      curves = std::move(r.curves);
+    } else {
+      curves.reserve(local.size());
+      for (const LSeg& s : local)
+        curves.emplace_back(Segment(Point(double(s.x0), double(s.y0)), Point(double(s.x1), double(s.y1))), s.w);
+    }
+    m.poll();
     insert_polled_into(m, arr, curves.begin(), curves.end());
   }
   m.poll();
-  for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
-    const auto& ap = v->point().approx();
-    if (!ap.x().is_point() || !ap.y().is_point()) ++res.crossings;
-  }
-  if (res.crossings > 0)
-    throw InputError(std::to_string(res.crossings) + " crossings of the polygons' boundaries lie between grid points",
+  if (const size_t left = off_grid(arr); left > 0)
+    throw InputError(std::to_string(left) + " crossings of the polygons' boundaries lie between grid points" +
+                         (res.crossings > 0 ? " after snap rounding " + std::to_string(res.crossings) : std::string()),
                      "ppc_edges_from_polygons nodes such polygons with GEOS (snap rounding).");
+  std::vector<LSeg>().swap(local);
 
   // polygons per face, from the unbounded face outwards
   for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) f->set_data(kUnseen);
@@ -217,13 +463,15 @@ PolygonEdgesResult PolygonEdges::run() {
     line.reserve(chain.size() + 1);
     for (H g : chain) line.push_back(grid_xy(g->source()->point()));
     line.push_back(grid_xy(chain.back()->target()->point()));
-    // canonical: a ring from its smallest point towards its smaller
-    // neighbour, a line from its smaller end
+    // canonical: a ring of degree-2 vertices from its smallest point, a
+    // line from its smaller end; a closed line from and to a node stays at
+    // the node (its ends); both run towards the smaller neighbour
     auto less = [](const XY& a, const XY& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); };
     const bool closed = line.front().x == line.back().x && line.front().y == line.back().y;
     if (closed) {
       line.pop_back();
-      std::rotate(line.begin(), std::min_element(line.begin(), line.end(), less), line.end());
+      if (chain.front()->source()->degree() == 2)
+        std::rotate(line.begin(), std::min_element(line.begin(), line.end(), less), line.end());
       if (line.size() > 2 && less(line.back(), line[1])) std::reverse(line.begin() + 1, line.end());
       line.push_back(line.front());
     } else if (less(line.back(), line.front())) {

@@ -6,8 +6,10 @@
 //
 // Vertices are snapped to the grid of Model::snap and noded exactly (CGAL's
 // sweep: T-junctions, overlaps, crossings at grid points); boundaries that
-// cross between grid points are refused (InputError): rounding such a
-// crossing needs snap rounding, which GEOS does (the SQL falls back to it). How many polygons cover a face is counted without
+// cross between grid points are snap-rounded (only the segments that must
+// move; see polygon_edges.cpp) and noded again; input still not on the grid
+// after that is refused (InputError; the SQL falls back to GEOS's snap
+// rounding). How many polygons cover a face is counted without
 // any point-in-polygon test: every ring segment is directed with its
 // polygon on the left, overlapping pieces add up their weights (+1 left,
 // -1 right of the piece's left-to-right direction), and crossing a piece
@@ -28,7 +30,9 @@ namespace ppc {
 struct PolygonEdgesResult {
   std::vector<LineString> edges;  // global coordinates, in a canonical order
   size_t polygons = 0, rings = 0, segments = 0, duplicates = 0, zero_length = 0;
-  size_t crossings = 0;      // crossings between grid points (run() refuses them)
+  size_t crossings = 0;      // crossings between grid points, snap-rounded
+  size_t segments_rounded = 0;  // ring segments that snap rounding replaced by paths
+  size_t pixels_rounded = 0;    // hot pixels those paths run through
   size_t faces = 0;          // bounded faces of the noding
   size_t gaps = 0, overlaps = 0;
   double gap_area = 0, overlap_area = 0;  // square units of the SRID

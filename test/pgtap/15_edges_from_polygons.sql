@@ -4,7 +4,7 @@
 -- edges in any row order, the same lines as GEOS's overlay where the input
 -- is on the grid, and the errors.
 BEGIN;
-SELECT plan(17);
+SELECT plan(19);
 SET LOCAL client_min_messages = warning;
 
 -- A | B share x = 10 (B shorter: a 10 m2 gap under C, closed by F, and
@@ -83,13 +83,23 @@ SELECT throws_like($$SELECT * FROM ppc_edges_from_polygons('tiny', report => fal
   '%no polygon has an area on the grid%', 'polygons that vanish on the grid: a clear error');
 SELECT is((SELECT count(*) FROM ppc_edges_from_polygons('p', snap => 0, report => false)) > 0, true,
   'snap 0 still nodes exactly with GEOS');
--- boundaries crossing between grid points: GEOS snap-rounds them
+-- boundaries crossing between grid points: ppc snap-rounds them itself
+-- (no fallback), to the lines GEOS's snap rounding makes here
 CREATE TEMP TABLE x AS SELECT * FROM p;
 INSERT INTO x VALUES ('Q', 'SRID=28992;POLYGON((400 0, 410 3.001, 410 4, 400 1, 400 0))'),
   ('R', ST_MakeEnvelope(404.5, -2, 405.5, 6, 28992));
 SELECT ok(ST_Equals((SELECT ST_Union(geom) FROM ppc_edges_from_polygons('x', report => false)),
                     (SELECT ST_UnaryUnion(ST_Collect(ST_Boundary(geom)), 0.001) FROM x)),
   'crossings between grid points: the snap-rounded lines of GEOS');
+SELECT is((SELECT count(*) FROM _ppc_node_polygons('x'::regclass, 'geom', 0.001, NULL, 0) e
+           WHERE EXISTS (SELECT 1 FROM ST_DumpPoints(e.geom) d
+                         WHERE abs(ST_X(d.geom) * 1000 - round(ST_X(d.geom) * 1000)) > 1e-6
+                            OR abs(ST_Y(d.geom) * 1000 - round(ST_Y(d.geom) * 1000)) > 1e-6)),
+          0::bigint, 'ppc''s own noding snap-rounds them: every vertex on the grid, no fallback needed');
+SELECT is((SELECT count(*) FROM _ppc_node_polygons('x'::regclass, 'geom', 0.001, NULL, 0) a
+           JOIN _ppc_node_polygons('x'::regclass, 'geom', 0.001, NULL, 0) b ON a.edge_id < b.edge_id
+           WHERE ST_Relate(a.geom, b.geom, 'T********') OR ST_Crosses(a.geom, b.geom)), 0::bigint,
+          'the snap-rounded edges meet only at their ends');
 
 CREATE TEMP TABLE huge AS SELECT ST_MakeEnvelope(0, 0, 1e14, 1e14, 28992) AS geom;
 SELECT is((SELECT count(*) FROM ppc_edges_from_polygons('huge', report => false)), 1::bigint,

@@ -3,6 +3,9 @@
 // holes, rings given clockwise, and cancel.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+
 #include "helpers.h"
 #include "polygon_edges.h"
 
@@ -69,7 +72,7 @@ TEST(PolygonEdges, HoleFilledByAParcelIsOneRing) {
   EXPECT_EQ(r.edges[1].front().x, 10.0);
 }
 
-TEST(PolygonEdges, CrossingsAtGridPointsAreNodedBetweenAreRefused) {
+TEST(PolygonEdges, CrossingsAtGridPointsAreNodedBetweenAreSnapRounded) {
   {
     Model m;
     PolygonEdges pe(m);
@@ -77,16 +80,102 @@ TEST(PolygonEdges, CrossingsAtGridPointsAreNodedBetweenAreRefused) {
     add(pe, polygon({rect(9, -5, 11, 15)}));
     const PolygonEdgesResult r = pe.run();
     EXPECT_EQ(r.crossings, 0u);
+    EXPECT_EQ(r.segments_rounded, 0u);
     EXPECT_EQ(r.overlaps, 1u);
     EXPECT_NEAR(r.overlap_area, 4.0, 1e-9);
     EXPECT_EQ(r.faces, 5u);
   }
   Model m;
   PolygonEdges pe(m);
-  // a bar whose edge crosses the other's between grid points
+  // a bar whose lower edge crosses the other's sides between grid points
+  // (at y = 1.35045 on x = 4.5 and 1.65055 on x = 5.5; the upper edge at
+  // the grid points 2.35 and 2.65)
   add(pe, polygon({{{0, 0}, {10, 3.001}, {10, 4}, {0, 1}, {0, 0}}}));
   add(pe, polygon({rect(4.5, -2, 5.5, 6)}));
-  EXPECT_THROW(pe.run(), InputError);
+  const PolygonEdgesResult r = pe.run();
+  EXPECT_EQ(r.crossings, 2u);
+  // the lower edge bends through the two pixel centres; the vertical sides
+  // run through those centres already and keep their course
+  EXPECT_EQ(r.segments_rounded, 1u);
+  EXPECT_EQ(r.inconsistent, 0u);
+  EXPECT_EQ(r.overlaps, 1u);
+  EXPECT_NEAR(r.overlap_area, 0.9995, 0.001);  // the band of the bar inside the other
+  for (const auto& l : r.edges)
+    for (const XY& p : l) {
+      EXPECT_NEAR(std::round(p.x * 1000), p.x * 1000, 1e-6);
+      EXPECT_NEAR(std::round(p.y * 1000), p.y * 1000, 1e-6);
+    }
+}
+
+// Random overlapping quadrilaterals on a 2 m square (crossings between grid
+// points everywhere, pixels of 1 mm): after snap rounding every vertex is a
+// grid point, the lines meet only at their ends (noding them again splits
+// nothing), and the polygon counts agree whichever way a face is reached.
+// PPC_SR_ROUNDS and PPC_SR_QUADS make it longer (300 and 20 pass).
+TEST(PolygonEdges, SnapRoundingLeavesNoCrossing) {
+  uint64_t state = 0x2545F4914F6CDD1Dull;
+  auto rnd = [&](int n) {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return static_cast<double>(state % static_cast<uint64_t>(n));
+  };
+  size_t rounded = 0;
+  for (int round = 0; round < (std::getenv("PPC_SR_ROUNDS") ? std::atoi(std::getenv("PPC_SR_ROUNDS")) : 40); ++round) {
+    Model m;
+    PolygonEdges pe(m);
+    for (int k = 0; k < (std::getenv("PPC_SR_QUADS") ? std::atoi(std::getenv("PPC_SR_QUADS")) : 6); ++k) {
+      // a convex quadrilateral: four points around a centre, in order
+      const double cx = 200 + rnd(1600), cy = 200 + rnd(1600);
+      std::vector<XY> q;
+      for (int a = 0; a < 4; ++a) {
+        const double ang = (a + rnd(100) / 200.0) * M_PI / 2, rad = 50 + rnd(400);
+        q.push_back({(cx + std::round(rad * std::cos(ang))) / 1000, (cy + std::round(rad * std::sin(ang))) / 1000});
+      }
+      q.push_back(q.front());
+      add(pe, polygon({q}));
+    }
+    const PolygonEdgesResult r = pe.run();
+    rounded += r.segments_rounded;
+    EXPECT_EQ(r.inconsistent, 0u) << round;
+    std::vector<Segment> segs;
+    for (const auto& l : r.edges)
+      for (size_t i = 0; i + 1 < l.size(); ++i) {
+        for (const XY& p : {l[i], l[i + 1]}) {
+          EXPECT_NEAR(std::round(p.x * 1000), p.x * 1000, 1e-6) << round;
+          EXPECT_NEAR(std::round(p.y * 1000), p.y * 1000, 1e-6) << round;
+        }
+        segs.emplace_back(Point(std::round(l[i].x * 1000), std::round(l[i].y * 1000)),
+                          Point(std::round(l[i + 1].x * 1000), std::round(l[i + 1].y * 1000)));
+      }
+    Arrangement arr;
+    CGAL::insert(arr, segs.begin(), segs.end());
+    EXPECT_EQ(arr.number_of_edges(), segs.size()) << "round " << round << ": the lines were not noded";
+    // and run node to node: a point inside a line has degree 2
+    std::map<std::pair<double, double>, int> degree;
+    for (const auto& l : r.edges)
+      for (size_t i = 0; i + 1 < l.size(); ++i) ++degree[{l[i].x, l[i].y}], ++degree[{l[i + 1].x, l[i + 1].y}];
+    for (const auto& l : r.edges)
+      for (size_t i = 1; i + 1 < l.size(); ++i)
+        EXPECT_EQ((degree[{l[i].x, l[i].y}]), 2) << "round " << round << ": a node inside a line";
+  }
+  EXPECT_GT(rounded, 0u);
+}
+
+// A ring that touches the rest at one node (a triangle on the corner of a
+// square) is a closed line from that node back to it: the node is its end,
+// not a point inside it, though its smallest point lies elsewhere (the
+// real-data check "edges meet only at their ends" found this on the BGT).
+TEST(PolygonEdges, ClosedLineThroughANodeEndsThere) {
+  Model m;
+  PolygonEdges pe(m);
+  add(pe, polygon({rect(0, 0, 10, 10)}));
+  add(pe, polygon({{{10, 10}, {15, 20}, {5, 20}, {10, 10}}}));
+  const PolygonEdgesResult r = pe.run();
+  size_t through = 0;
+  for (const auto& l : r.edges) {
+    for (size_t i = 1; i + 1 < l.size(); ++i) EXPECT_FALSE(l[i].x == 10 && l[i].y == 10) << "the node inside a line";
+    if (l.front().x == 10 && l.front().y == 10) ++through;
+  }
+  EXPECT_EQ(through, 2u);  // the square's ring and the triangle's, both closed at the node
 }
 
 TEST(PolygonEdges, BadInput) {
