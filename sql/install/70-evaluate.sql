@@ -446,12 +446,17 @@ DECLARE
   t0 timestamptz := clock_timestamp();
   v_pctype regtype;
   v_pcexpr text;
+  v_pccol text;
   v_srid integer;
   v_clip geometry;
   v_clip_kind text;
   v_env geometry;
   v_n bigint;
   v_with bigint;
+  v_null_ids bigint;
+  v_dup_ids bigint;
+  v_bad_points bigint;
+  v_srids bigint;
   v_geographic boolean;
   bad record;
 BEGIN
@@ -471,49 +476,57 @@ BEGIN
   PERFORM _ppc_eval_column(parcels, 'parcels', parcel_id_column, 'parcel_id_column', 'any');
   PERFORM _ppc_eval_column(parcels, 'parcels', location_column, 'location_column', 'geometry');
   v_pctype := _ppc_eval_column(parcels, 'parcels', postcode_column, 'postcode_column', 'postcode');
+  -- whether a parcel has a postcode (a non-empty one after trimming); the
+  -- build reads and normalises the postcodes themselves as ppc_build_map does
   IF (SELECT t.typelem <> 0 AND t.typlen = -1 FROM pg_catalog.pg_type t WHERE t.oid = v_pctype) THEN
-    v_pcexpr := pg_catalog.format('(SELECT pg_catalog.array_agg(DISTINCT btrim(e) ORDER BY btrim(e)) FROM pg_catalog.unnest(p.%1$I::text[]) e '
-                       'WHERE e IS NOT NULL AND btrim(e) <> '''')', postcode_column);
+    v_pccol := pg_catalog.format('p.%I::text[]', postcode_column);
+    v_pcexpr := pg_catalog.format('coalesce(btrim(pg_catalog.array_to_string(%s, '''')), '''') <> ''''', v_pccol);
   ELSE
-    v_pcexpr := pg_catalog.format('CASE WHEN btrim(p.%1$I::text) <> '''' THEN ARRAY[btrim(p.%1$I::text)] END', postcode_column);
+    v_pccol := pg_catalog.format('p.%I::text', postcode_column);
+    v_pcexpr := pg_catalog.format('coalesce(btrim(%s), '''') <> ''''', v_pccol);
   END IF;
 
   IF to_regclass('pg_temp._ppc_vor_parcel') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_parcel; END IF;
   EXECUTE pg_catalog.format('CREATE TEMPORARY TABLE _ppc_vor_parcel ON COMMIT DROP AS '
-                 'SELECT p.%1$I::text AS parcel_id, p.%2$I AS geom, %3$s AS postcodes FROM %4$s p',
-                 parcel_id_column, location_column, v_pcexpr, parcels);
-  SELECT pg_catalog.count(*), pg_catalog.count(*) FILTER (WHERE p.postcodes IS NOT NULL) INTO v_n, v_with
+                 'SELECT p.%1$I::text AS parcel_id, p.%2$I AS geom, %3$s AS postcodes, %4$s AS has_postcode FROM %5$s p',
+                 parcel_id_column, location_column, v_pccol, v_pcexpr, parcels);
+  -- one pass for the counts and the checks; the row to name only on failure
+  SELECT pg_catalog.count(*), pg_catalog.count(*) FILTER (WHERE p.has_postcode),
+         pg_catalog.count(*) FILTER (WHERE p.parcel_id IS NULL),
+         pg_catalog.count(*) - pg_catalog.count(DISTINCT p.parcel_id) - pg_catalog.count(*) FILTER (WHERE p.parcel_id IS NULL),
+         pg_catalog.count(*) FILTER (WHERE p.geom IS NULL OR GeometryType(p.geom) <> 'POINT' OR ST_IsEmpty(p.geom)),
+         pg_catalog.count(DISTINCT ST_SRID(p.geom)), pg_catalog.min(ST_SRID(p.geom))
+    INTO v_n, v_with, v_null_ids, v_dup_ids, v_bad_points, v_srids, v_srid
   FROM _ppc_vor_parcel p;
   IF v_n = 0 THEN
     RAISE EXCEPTION 'ppc: table % (parcels) is empty', parcels
       USING HINT = 'Pass the table of parcels: id, location point, postcode(s).', ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF EXISTS (SELECT 1 FROM _ppc_vor_parcel p WHERE p.parcel_id IS NULL) THEN
+  IF v_null_ids > 0 THEN
     RAISE EXCEPTION 'ppc: table %, column %: a parcel id is NULL', parcels, quote_ident(parcel_id_column)
       USING HINT = 'Every parcel needs a unique id.', ERRCODE = 'null_value_not_allowed';
   END IF;
-  SELECT p.parcel_id INTO bad FROM _ppc_vor_parcel p GROUP BY p.parcel_id HAVING pg_catalog.count(*) > 1
-  ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
-  IF FOUND THEN
+  IF v_dup_ids > 0 THEN
+    SELECT p.parcel_id INTO bad FROM _ppc_vor_parcel p GROUP BY p.parcel_id HAVING pg_catalog.count(*) > 1
+    ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
     RAISE EXCEPTION 'ppc: table %, column %: parcel id % occurs more than once', parcels,
                     quote_ident(parcel_id_column), bad.parcel_id
       USING HINT = 'Every parcel needs a unique id.', ERRCODE = 'invalid_parameter_value';
   END IF;
-  SELECT p.parcel_id, GeometryType(p.geom) AS t INTO bad FROM _ppc_vor_parcel p
-  WHERE p.geom IS NULL OR GeometryType(p.geom) <> 'POINT' OR ST_IsEmpty(p.geom)
-  ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
-  IF FOUND THEN
+  IF v_bad_points > 0 THEN
+    SELECT p.parcel_id, GeometryType(p.geom) AS t INTO bad FROM _ppc_vor_parcel p
+    WHERE p.geom IS NULL OR GeometryType(p.geom) <> 'POINT' OR ST_IsEmpty(p.geom)
+    ORDER BY p.parcel_id COLLATE "C" LIMIT 1;
     RAISE EXCEPTION 'ppc: table %, column %: parcel % has no location point (%)', parcels,
                     quote_ident(location_column), bad.parcel_id, coalesce(bad.t, 'NULL')
       USING HINT = 'Give every parcel a point inside it, e.g. ST_PointOnSurface(polygon).',
             ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF (SELECT pg_catalog.count(DISTINCT ST_SRID(p.geom)) FROM _ppc_vor_parcel p) > 1 THEN
+  IF v_srids > 1 THEN
     RAISE EXCEPTION 'ppc: table %, column %: the location points have several SRIDs', parcels,
                     quote_ident(location_column)
       USING HINT = 'Transform them to one projected SRID in a view.', ERRCODE = 'invalid_parameter_value';
   END IF;
-  SELECT ST_SRID(p.geom) INTO v_srid FROM _ppc_vor_parcel p LIMIT 1;
   SELECT s.proj4text LIKE '%+proj=longlat%' OR s.srtext LIKE 'GEOGCS%' INTO v_geographic
   FROM spatial_ref_sys s WHERE s.srid = v_srid;
   IF v_geographic THEN
@@ -566,18 +579,18 @@ BEGIN
   -- merges equal points), their boundaries and the clip's as the edges of
   -- a ppc build with the clip as its extent (src/core/voronoi_cells.h)
   SELECT ST_Envelope(ST_Collect(ST_Envelope(v_clip), ST_Envelope(ST_Collect(p.geom)))) INTO v_env
-  FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL;
+  FROM _ppc_vor_parcel p WHERE p.has_postcode;
   v_env := ST_SetSRID(ST_Expand(v_env, greatest(ST_XMax(v_env) - ST_XMin(v_env), ST_YMax(v_env) - ST_YMin(v_env)) * 0.1 + 1),
                       v_srid);
   IF to_regclass('pg_temp._ppc_vor_line') IS NOT NULL THEN DROP TABLE pg_temp._ppc_vor_line; END IF;
   CREATE TEMPORARY TABLE _ppc_vor_line ON COMMIT DROP AS
     SELECT ST_Boundary(d.geom) AS geom
     FROM ST_Dump((SELECT ST_VoronoiPolygons(ST_Collect(ST_SnapToGrid(p.geom, snap) ORDER BY p.parcel_id COLLATE "C"), 0, v_env)
-                  FROM _ppc_vor_parcel p WHERE p.postcodes IS NOT NULL)) d
+                  FROM _ppc_vor_parcel p WHERE p.has_postcode)) d
     WHERE ST_Dimension(d.geom) = 2
     UNION ALL SELECT ST_Boundary(v_env)
     UNION ALL SELECT ST_Boundary(v_clip);
-  DELETE FROM _ppc_vor_parcel p WHERE p.postcodes IS NULL;
+  DELETE FROM _ppc_vor_parcel p WHERE NOT p.has_postcode;
 
   PERFORM 1 FROM _ppc_build_voronoi_map('pg_temp._ppc_vor_line'::regclass, 'pg_temp._ppc_vor_parcel'::regclass, map_name,
     'geom', 'parcel_id', 'geom', NULL, 'postcodes', snap, 0.01, NULL::text[], 25, 0, 'jones', 'closest', false,

@@ -208,8 +208,13 @@ int ppc_set_territory_options(ppc_ctx* ctx, double gap_area, int keep_stray_poin
   });
 }
 
-int ppc_run_load(ppc_ctx* ctx) {
-  return guarded(ctx, [&] { ctx->loader.build(); });
+int ppc_run_load(ppc_ctx* ctx) { return ppc_run_load_located(ctx, 1); }
+
+int ppc_run_load_located(ppc_ctx* ctx, int locate) {
+  return guarded(ctx, [&] {
+    ctx->model.locate_parcels = locate != 0;
+    ctx->loader.build();
+  });
 }
 
 int ppc_run_voronoi_cells(ppc_ctx* ctx) {

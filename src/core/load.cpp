@@ -351,7 +351,9 @@ void Loader::number_faces() {
 
 // L2: locates every parcel's point, in parcel id order (deterministic), and
 // attaches the parcel to its face.
-void Loader::locate_parcels(LoadCounts& c, const WkbWriter& w) {
+// The parcels in id order (face ids and the steps after M1 rely on it);
+// an id twice is an error.
+void Loader::sort_parcels() {
   Model& m = m_;
   std::sort(m.parcels.begin(), m.parcels.end(), [](const Parcel& a, const Parcel& b) { return a.id < b.id; });
   for (size_t i = 1; i < m.parcels.size(); ++i)
@@ -359,6 +361,10 @@ void Loader::locate_parcels(LoadCounts& c, const WkbWriter& w) {
       throw InputError("parcel_id " + m.parcels[i].id + " occurs more than once (" + m.parcels[i - 1].rowref +
                            ", " + m.parcels[i].rowref + ")",
                        "Parcel ids must be unique: one row per parcel, with several postcodes as a text[].");
+}
+
+void Loader::locate_parcels(LoadCounts& c, const WkbWriter& w) {
+  Model& m = m_;
   // One batched sweep locates all points. (Not Arr_landmarks_point_location:
   // CGAL 5.5's landmark walk reads an uninitialized bool,
   // cv_is_contained_in_seg in _walk_from_face, when no edge of a face's
@@ -522,13 +528,17 @@ void Loader::report(const LoadCounts& c, double t_l1, double t_all) {
          count_of(c.duplicates, "duplicate", "duplicates") + ", " +
          count_of(c.crossings, "crossing", "crossings") + " noded, " +
          count_of(c.dangling, "dangling edge", "dangling edges") + " removed) -> " +
-         count_of(m.faces.size(), "face", "faces") + m.secs(t_l1) + "; " + fmt_count(c.located) + " of " +
-         count_of(m.parcels.size(), "parcel", "parcels") + " located (" + fmt_count(c.outside) + " outside, " +
-         fmt_count(c.on_boundary) + " on a boundary, " + fmt_count(c.shared) + " sharing a face; " +
-         count_of(c.no_parcel, "face", "faces") + " without parcel" +
-         (c.gaps ? ", " + fmt_count(c.gaps) + " of them split like infrastructure" : std::string()) +
-         (c.stray ? "; " + count_of(c.stray, "point", "points") + " in infrastructure ignored" : std::string()) + ")" +
-         m.secs(t_all - t_l1));
+         count_of(m.faces.size(), "face", "faces") + m.secs(t_l1) + "; " +
+         (!m.locate_parcels
+              ? count_of(m.parcels.size(), "parcel", "parcels") + " not located (each face takes its nearest site)"
+              : fmt_count(c.located) + " of " + count_of(m.parcels.size(), "parcel", "parcels") + " located (" +
+                    fmt_count(c.outside) + " outside, " + fmt_count(c.on_boundary) + " on a boundary, " +
+                    fmt_count(c.shared) + " sharing a face; " + count_of(c.no_parcel, "face", "faces") +
+                    " without parcel" +
+                    (c.gaps ? ", " + fmt_count(c.gaps) + " of them split like infrastructure" : std::string()) +
+                    (c.stray ? "; " + count_of(c.stray, "point", "points") + " in infrastructure ignored"
+                             : std::string()) +
+                    ")" + m.secs(t_all - t_l1)));
   if (!in_.extent.empty())
     m.note("M1 extent: " + count_of(in_.extent_rings, "ring", "rings") + "; " +
            count_of(c.outside_edges, "edge", "edges") + " outside it removed, " +
@@ -553,8 +563,13 @@ void Loader::build() {
   classify_extent(c);
   const double t_l1 = sw.seconds();
   number_faces();
-  locate_parcels(c, w);
-  attach_attributes(c, w);
+  sort_parcels();
+  if (m_.locate_parcels) {
+    locate_parcels(c, w);
+    attach_attributes(c, w);
+  } else {
+    c.no_parcel = m_.faces.size();
+  }
   report_clipped(c);
   report(c, t_l1, sw.seconds());
 }

@@ -137,6 +137,7 @@ class Loader {
   std::vector<Arrangement::Halfedge_handle> flood_extent();
   void report_clipped(LoadCounts& c);
   void number_faces();
+  void sort_parcels();
   void locate_parcels(LoadCounts& c, const WkbWriter& w);
   void attach_attributes(LoadCounts& c, const WkbWriter& w);
   void drop_stray_points(FaceInfo& face, int32_t fi, LoadCounts& c, const WkbWriter& w);

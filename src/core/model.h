@@ -137,6 +137,9 @@ class Model {
   // infrastructure parcel's point also lies in: kept (its postcodes count
   // for the face) or, by default, ignored for that face (reported).
   bool keep_stray_points = false;
+  // false: M1 does not locate the parcels' points (L2); ppc_voronoi_map's
+  // faces take their nearest site instead (voronoi_cells.h)
+  bool locate_parcels = true;
 
   // ---- state ----
   Arrangement arr;

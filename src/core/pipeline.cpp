@@ -16,7 +16,9 @@ struct Step {
 bool always(const ppc_pipeline&) { return true; }
 
 const Step kSteps[] = {
-    {"M1 load", PPC_UNTIL_FACES, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_load(c); }},
+    // (the Voronoi baseline's faces take their nearest site: no point location)
+    {"M1 load", PPC_UNTIL_FACES, always,
+     [](ppc_ctx* c, const ppc_pipeline& p) { return ppc_run_load_located(c, !p.voronoi); }},
     // the Voronoi baseline: every piece of a cell takes its site's postcodes
     {"Voronoi cells", PPC_UNTIL_FACES, [](const ppc_pipeline& p) { return p.voronoi != 0; },
      [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_voronoi_cells(c); }},

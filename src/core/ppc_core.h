@@ -70,6 +70,8 @@ int ppc_set_territory_options(ppc_ctx *ctx, double gap_area, int keep_stray_poin
 
 /* M1: build the arrangement and attach parcels to faces. */
 int ppc_run_load(ppc_ctx *ctx);
+/* The same; locate 0: the parcels' points are not located (ppc_voronoi_map). */
+int ppc_run_load_located(ppc_ctx *ctx, int locate);
 
 /* Recommendation 3 (option): split every face with k > 1 postcodes into k
  * parts of equal area, one postcode each (see split.h). After M1, before M2. */

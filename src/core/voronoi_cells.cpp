@@ -27,8 +27,7 @@ struct Site {
   double x = 0, y = 0;           // local grid units
   std::vector<int32_t> parcels;  // in id order
   int32_t code = -1;
-  int32_t face = -1;  // the lowest face index of its cell
-  bool outside = false;
+  std::vector<int32_t> faces;  // the pieces of its cell (face indices)
 };
 
 void add_edge_crossing(double Y, const XY& a, const XY& b, std::vector<double>& xs) {
@@ -36,12 +35,69 @@ void add_edge_crossing(double Y, const XY& a, const XY& b, std::vector<double>& 
   xs.push_back(a.x + (Y - a.y) * (b.x - a.x) / (b.y - a.y));
 }
 
+// 1: q lies inside bounded face f, 0: on its boundary, -1: outside
+// (exact: the parity of the boundary edges a ray to the left crosses).
+int point_in_face(Arrangement::Face_const_handle f, const Point& q) {
+  // doubles with exact predicates where every vertex is a double (the
+  // cells' own vertices); the exact kernel where the clip made crossings
+  {
+    using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
+    bool in = false, on = false, exact = true;
+    const XY p = approx_xy(q);
+    const EK::Point_2 pq(p.x, p.y);
+    auto walk = [&](Arrangement::Ccb_halfedge_const_circulator c) {
+      auto e = c;
+      do {
+        const auto &aa = c->source()->point().approx(), &bb = c->target()->point().approx();
+        if (!aa.x().is_point() || !aa.y().is_point() || !bb.x().is_point() || !bb.y().is_point()) {
+          exact = false;
+          return;
+        }
+        const EK::Point_2 a(aa.x().inf(), aa.y().inf()), b(bb.x().inf(), bb.y().inf());
+        const auto o = CGAL::orientation(a, b, pq);
+        if (o == CGAL::COLLINEAR && std::min(a.x(), b.x()) <= p.x && p.x <= std::max(a.x(), b.x()) &&
+            std::min(a.y(), b.y()) <= p.y && p.y <= std::max(a.y(), b.y()))
+          on = true;
+        const bool a_below = a.y() < p.y, b_below = b.y() < p.y;
+        if (a_below != b_below && o == (a_below ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN)) in = !in;
+      } while (++c != e);
+    };
+    for (auto o = f->outer_ccbs_begin(); exact && o != f->outer_ccbs_end(); ++o) walk(*o);
+    for (auto h = f->inner_ccbs_begin(); exact && h != f->inner_ccbs_end(); ++h) walk(*h);
+    if (exact) return on ? 0 : in ? 1 : -1;
+  }
+  bool in = false;
+  bool on = false;
+  auto walk = [&](Arrangement::Ccb_halfedge_const_circulator c) {
+    auto e = c;
+    do {
+      const Point &a = c->source()->point(), &b = c->target()->point();
+      const bool a_below = CGAL::compare_y(a, q) == CGAL::SMALLER, b_below = CGAL::compare_y(b, q) == CGAL::SMALLER;
+      const auto o = CGAL::orientation(a, b, q);
+      const bool a_first = CGAL::compare_xy(a, b) == CGAL::SMALLER;
+      if (o == CGAL::COLLINEAR && CGAL::compare_xy(q, a_first ? a : b) != CGAL::SMALLER &&
+          CGAL::compare_xy(q, a_first ? b : a) != CGAL::LARGER)
+        on = true;
+      if (a_below != b_below) {
+        // the edge spans q's height (half-open below); q right of it when
+        // the turn from its lower to its upper end towards q is clockwise
+        if (o == (a_below ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN)) in = !in;
+      }
+    } while (++c != e);
+  };
+  for (auto o = f->outer_ccbs_begin(); o != f->outer_ccbs_end(); ++o) walk(*o);
+  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) walk(*h);
+  return on ? 0 : in ? 1 : -1;
+}
+
 }  // namespace
 
 XY face_interior_point(const Model& m, Arrangement::Face_const_handle f) {
   (void)m;
-  std::vector<std::pair<XY, XY>> segs;
-  std::vector<double> ys;
+  // (buffers kept across calls: a call per face)
+  thread_local std::vector<std::pair<XY, XY>> segs;
+  thread_local std::vector<double> ys, xs;
+  segs.clear(), ys.clear(), xs.clear();
   auto walk = [&](Arrangement::Ccb_halfedge_const_circulator c) {
     auto e = c;
     do {
@@ -67,7 +123,6 @@ XY face_interior_point(const Model& m, Arrangement::Face_const_handle f) {
       if (ys[i] - ys[i - 1] > ys[best] - ys[best - 1]) best = i;
     Y = ys[best - 1] + (ys[best] - ys[best - 1]) / 2;
   }
-  std::vector<double> xs;
   for (const auto& [a, b] : segs) add_edge_crossing(Y, a, b, xs);
   std::sort(xs.begin(), xs.end());
   // even-odd: the face lies between crossings 0-1, 2-3, ... (an edge with
@@ -119,12 +174,12 @@ VoronoiCellsResult label_voronoi_cells(Model& m) {
   }
   r.sites = sites.size();
 
-  // the faces M1 found a site in
+  // the faces M1 found a site in (when it located the parcels)
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
     const int32_t fi = f->data().info;
     if (fi < 0 || m.faces[fi].parcel < 0) continue;
     const int32_t s = site_of[m.faces[fi].parcel];
-    if (s >= 0 && (sites[s].face < 0 || fi < sites[s].face)) sites[s].face = fi;
+    if (s >= 0) sites[s].faces.push_back(fi);
   }
 
   // the others: the nearest site to a point inside
@@ -136,12 +191,15 @@ VoronoiCellsResult label_voronoi_cells(Model& m) {
     dt.insert(pts.begin(), pts.end());
   }
   m.poll();
+  std::vector<Arrangement::Face_handle> handle(m.faces.size());
   DT::Vertex_handle hint;
   size_t seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
     if ((++seen & 255) == 0) m.poll();
     const int32_t fi = f->data().info;
-    if (fi < 0 || m.faces[fi].parcel >= 0) continue;
+    if (fi < 0) continue;
+    handle[fi] = f;
+    if (m.faces[fi].parcel >= 0) continue;
     const XY q = face_interior_point(m, f);
     hint = dt.nearest_vertex(K::Point_2(q.x, q.y), hint == DT::Vertex_handle() ? DT::Face_handle() : hint->face());
     Site& s = sites[hint->info()];
@@ -152,41 +210,61 @@ VoronoiCellsResult label_voronoi_cells(Model& m) {
     face.iteration = 0;
     face.infrastructure = false;
     face.origin = FaceOrigin::Addressed;
-    if (s.face < 0 || fi < s.face) s.face = fi;
+    s.faces.push_back(fi);
     ++r.labelled;
   }
 
-  // the anomalies of the address points only
+  // The anomalies are the address points' only. Where a site lies: in one
+  // of its cell's pieces, on a piece's boundary, or outside them all (then
+  // outside the clip: the cell holds its site); a site without a piece
+  // lies outside the clip, or its cell vanished on the grid.
   std::vector<Anomaly> kept;
-  auto parcel_index = [&](const std::string& id) -> int32_t {
-    auto it = std::lower_bound(m.parcels.begin(), m.parcels.end(), id,
-                               [](const Parcel& p, const std::string& v) { return p.id < v; });
-    return it != m.parcels.end() && it->id == id ? static_cast<int32_t>(it - m.parcels.begin()) : -1;
-  };
-  const bool sorted = std::is_sorted(m.parcels.begin(), m.parcels.end(),
-                                     [](const Parcel& a, const Parcel& b) { return a.id < b.id; });
-  for (Anomaly& a : m.anomalies) {
-    const int32_t pi = sorted ? parcel_index(a.parcel_id) : -1;
-    const int32_t s = pi >= 0 ? site_of[pi] : -1;
-    if (a.kind == "parcel_outside" && s >= 0) {
-      if (!sites[s].outside) ++r.sites_outside;
-      sites[s].outside = true;
-      kept.push_back({"parcel_outside_clip", a.parcel_id, sites[s].face, std::move(a.wkb),
-                      "the address point lies outside the clip area"});
-    } else if (a.kind == "parcel_on_boundary") {
-      kept.push_back(std::move(a));
-    } else if (a.kind == "several_parcels_in_face" && s >= 0 && a.face >= 0 && m.faces[a.face].parcel >= 0 &&
-               site_of[m.faces[a.face].parcel] != s) {
-      a.detail += " (sites closer together than the Voronoi cells' linework can part)";
-      kept.push_back(std::move(a));
+  std::vector<Arrangement::Halfedge_const_handle> extent_edges;
+  for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e)
+    if (e->data().extent) extent_edges.push_back(e);
+  for (size_t k = 0; k < sites.size(); ++k) {
+    if ((k & 255) == 0) m.poll();
+    Site& s = sites[k];
+    std::sort(s.faces.begin(), s.faces.end());
+    const Point q(s.x, s.y);
+    int where = -1;  // -1 outside its pieces, 0 on a boundary, 1 inside
+    for (int32_t fi : s.faces) {
+      where = std::max(where, point_in_face(handle[fi], q));
+      if (where == 1) break;
     }
-  }
-  for (const Site& s : sites) {
-    if (s.face < 0) ++r.sites_without_face;
-    if (s.parcels.size() < 2) continue;
-    for (int32_t i : s.parcels)
-      kept.push_back({"several_parcels_at_point", m.parcels[i].id, s.face, w.point(m.to_global(s.x, s.y)),
-                      std::to_string(s.parcels.size()) + " parcels share this address point; one Voronoi cell serves them all"});
+    const std::vector<uint8_t> at = w.point(m.to_global(s.x, s.y));
+    const std::string& first = m.parcels[s.parcels.front()].id;
+    const int32_t face = s.faces.empty() ? -1 : s.faces.front();
+    if (s.faces.empty()) {
+      ++r.sites_without_face;
+      // inside the clip? the parity of the clip's edges a ray to the left crosses
+      bool in = false;
+      for (const auto& e : extent_edges) {
+        const Point &a = e->source()->point(), &b = e->target()->point();
+        const bool a_below = CGAL::compare_y(a, q) == CGAL::SMALLER, b_below = CGAL::compare_y(b, q) == CGAL::SMALLER;
+        if (a_below != b_below && CGAL::orientation(a, b, q) == (a_below ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN)) in = !in;
+      }
+      if (in || extent_edges.empty()) {
+        kept.push_back({"site_without_cell", first, -1, at,
+                        "no piece of this address point's Voronoi cell is left on the grid (a site within the grid "
+                        "size of another)"});
+        continue;
+      }
+      where = -1;
+    }
+    if (where < 0) {
+      ++r.sites_outside;
+      for (int32_t i : s.parcels)
+        kept.push_back({"parcel_outside_clip", m.parcels[i].id, face, at, "the address point lies outside the clip area"});
+    } else if (where == 0) {
+      for (int32_t i : s.parcels)
+        kept.push_back({"parcel_on_boundary", m.parcels[i].id, face, at,
+                        "the address point lies on the boundary of its Voronoi cell (sites within the grid size)"});
+    }
+    if (s.parcels.size() > 1)
+      for (int32_t i : s.parcels)
+        kept.push_back({"several_parcels_at_point", m.parcels[i].id, face, at,
+                        std::to_string(s.parcels.size()) + " parcels share this address point; one Voronoi cell serves them all"});
   }
   m.anomalies.swap(kept);
 

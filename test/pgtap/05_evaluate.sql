@@ -162,7 +162,7 @@ SELECT is((SELECT array_agg(parcel_id || ' ' || origin || ' ' || iteration ORDER
           ARRAY['a addressed 0', 'a addressed 0', 'b addressed 0'], 'every piece is an addressed face of its site');
 SELECT is((SELECT (stats->>'parcels') || ' ' || (stats->>'parcels_with_postcode') || ' ' || (stats->>'sites') || ' '
                   || (stats->>'sites_outside_clip') || ' ' || (stats->>'faces_given_nearest_site') || ' ' || edges_table
-           FROM ppc.map WHERE name = 'ev_c'), '3 2 2 1 2 ', 'the counts of the user''s table and of the sites');
+           FROM ppc.map WHERE name = 'ev_c'), '3 2 2 1 3 ', 'the counts of the user''s table and of the sites (every piece took its nearest site)');
 SELECT is((SELECT ppc_postcode('SRID=28992;POINT(5 2)', 'ev_c') || ' ' || ppc_postcode('SRID=28992;POINT(5 18)', 'ev_c')
                   || ' ' || ppc_postcode('SRID=28992;POINT(25 18)', 'ev_c')),
           '1111AA 1111AA 1111AB', 'lookups in both pieces and across the bisector');

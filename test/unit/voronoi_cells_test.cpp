@@ -5,6 +5,7 @@
 
 #include <CGAL/Arr_naive_point_location.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "assign.h"
@@ -29,7 +30,7 @@ Arrangement::Face_const_handle face_at(const Model& m, const XY& q) {
 // Two sites, A = (10, 10) and B = (35, 10): their cells part at x = 22.5.
 // The clip is a C open to the left: A lies in its notch (outside), and A's
 // cell meets the clip in two pieces, the top and the bottom band.
-void build_c_shape(Loader& l, bool twin_b) {
+void build_c_shape(Model& m, Loader& l, bool twin_b, bool locate = true) {
   add_rect(l, -10, -10, 50, 30);
   add_edge(l, {{22.5, -10}, {22.5, 30}});
   auto clip = WkbWriter(28992).polygon(
@@ -38,6 +39,7 @@ void build_c_shape(Loader& l, bool twin_b) {
   add_parcel(l, "a", 10, 10, {"1111AA"});
   add_parcel(l, "b", 35, 10, {"1111AB"});
   if (twin_b) add_parcel(l, "b2", 35, 10, {"1111AC"});
+  m.locate_parcels = locate;
   l.build();
 }
 
@@ -64,12 +66,13 @@ TEST(VoronoiCells, InteriorPointLiesInItsFace) {
 }
 
 TEST(VoronoiCells, PiecesWithoutTheirSiteTakeTheNearestSite) {
+ for (bool locate : {true, false}) {
   Model m;
   Loader l(m);
-  build_c_shape(l, false);
+  build_c_shape(m, l, false, locate);
   VoronoiCellsResult r = label_voronoi_cells(m);
   EXPECT_EQ(r.sites, 2u);
-  EXPECT_EQ(r.labelled, 2u);  // A's two bands
+  EXPECT_EQ(r.labelled, locate ? 2u : 3u);  // A's two bands (and B's cell, without point location)
   EXPECT_EQ(r.sites_outside, 1u);
   EXPECT_EQ(r.sites_without_face, 0u);
   for (const FaceInfo& f : m.faces) {
@@ -90,12 +93,13 @@ TEST(VoronoiCells, PiecesWithoutTheirSiteTakeTheNearestSite) {
   EXPECT_EQ(mr.regions[0].parts, 2);
   EXPECT_NEAR(mr.regions[1].area, 40 * 20 - 30 * 10 - 2 * 22.5 * 5, 1e-6);
   EXPECT_DOUBLE_EQ(mr.map_q, 1.0);
+ }
 }
 
 TEST(VoronoiCells, ParcelsOnOnePointAreOneSite) {
   Model m;
   Loader l(m);
-  build_c_shape(l, true);
+  build_c_shape(m, l, true);
   VoronoiCellsResult r = label_voronoi_cells(m);
   EXPECT_EQ(r.sites, 2u);
   EXPECT_EQ(r.sharing, 2u);
@@ -111,10 +115,35 @@ TEST(VoronoiCells, ParcelsOnOnePointAreOneSite) {
   EXPECT_EQ(m.codes[mr.regions[1].code], (std::vector<std::string>{"1111AB", "1111AC"}));
 }
 
+// A site whose whole cell lies outside the clip has no face: it is listed
+// as outside the clip (the parity of the clip's edges says so), and a site
+// inside the clip without a face (its cell vanished on the grid) would be
+// site_without_cell.
+TEST(VoronoiCells, ASiteWhoseCellMissesTheClip) {
+  Model m;
+  Loader l(m);
+  add_parcel(l, "c", 100, 10, {"1111AD"});
+  build_c_shape(m, l, false, false);
+  VoronoiCellsResult r = label_voronoi_cells(m);
+  EXPECT_EQ(r.sites, 3u);
+  EXPECT_EQ(r.sites_without_face, 1u);
+  EXPECT_EQ(r.sites_outside, 2u);  // a (in the notch) and c
+  std::vector<std::string> outside;
+  for (const Anomaly& a : m.anomalies) {
+    EXPECT_EQ(a.kind, "parcel_outside_clip");
+    outside.push_back(a.parcel_id);
+    if (a.parcel_id == "c") {
+      EXPECT_EQ(a.face, -1);
+    }
+  }
+  std::sort(outside.begin(), outside.end());
+  EXPECT_EQ(outside, (std::vector<std::string>{"a", "c"}));
+}
+
 TEST(VoronoiCells, CancelStops) {
   Model m;
   Loader l(m);
-  build_c_shape(l, false);
+  build_c_shape(m, l, false);
   m.interrupted = [] { return true; };
   EXPECT_THROW(label_voronoi_cells(m), Cancelled);
 }
