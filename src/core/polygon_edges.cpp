@@ -151,17 +151,22 @@ class SnapRounder {
     for (const LSeg& s : segs_) hot_.insert({s.x0, s.y0}), hot_.insert({s.x1, s.y1});
     size_t k = 0;
     for (const auto& [c, members] : cells_) {
-      if ((++k & 255) == 0) m_.poll();
+      (void)c;
       for (size_t a = 0; a < members.size(); ++a)
         for (size_t b = a + 1; b < members.size(); ++b) {
+          if ((++k & 65535) == 0) m_.poll();
           const LSeg &s = segs_[members[a]], &t = segs_[members[b]];
-          const int64_t lx = std::max(std::min(s.x0, s.x1), std::min(t.x0, t.x1)) - 1,
-                        ly = std::max(std::min(s.y0, s.y1), std::min(t.y0, t.y1)) - 1;
-          if (cdiv(lx) != c.x || cdiv(ly) != c.y) continue;
+          // (a pair in several cells is tested in each: the sets keep a crossing once)
+          if (std::max(s.x0, s.x1) < std::min(t.x0, t.x1) || std::max(t.x0, t.x1) < std::min(s.x0, s.x1) ||
+              std::max(s.y0, s.y1) < std::min(t.y0, t.y1) || std::max(t.y0, t.y1) < std::min(s.y0, s.y1))
+            continue;
           cross(s, t);
         }
     }
+    std::sort(start_.begin(), start_.end(), [](const Pix& a, const Pix& b) { return std::tie(a.x, a.y) < std::tie(b.x, b.y); });
+    start_.erase(std::unique(start_.begin(), start_.end()), start_.end());
   }
+  // (distinct pixels)
   size_t crossings_off_grid() const { return start_.size(); }
 
   struct Result {
@@ -237,10 +242,26 @@ class SnapRounder {
 
  private:
   int64_t cdiv(int64_t v) const { return v >= 0 ? v / cell_ : -((-v + cell_ - 1) / cell_); }
+  // The cells within a pixel of the segment (a superset): column by
+  // column, the segment's heights over the column widened by a pixel and a
+  // margin for the doubles (a long segment covers the cells along it, not
+  // its box).
   template <class F>
   void for_cells(const LSeg& s, F&& f) const {
-    for (int64_t cx = cdiv(std::min(s.x0, s.x1) - 1); cx <= cdiv(std::max(s.x0, s.x1) + 1); ++cx)
-      for (int64_t cy = cdiv(std::min(s.y0, s.y1) - 1); cy <= cdiv(std::max(s.y0, s.y1) + 1); ++cy) f(Pix{cx, cy});
+    const int64_t xlo = std::min(s.x0, s.x1) - 1, xhi = std::max(s.x0, s.x1) + 1;
+    const int64_t ylo = std::min(s.y0, s.y1) - 1, yhi = std::max(s.y0, s.y1) + 1;
+    for (int64_t cx = cdiv(xlo); cx <= cdiv(xhi); ++cx) {
+      int64_t a = ylo, b = yhi;
+      if (s.x0 != s.x1) {
+        const double xa = double(std::max(xlo, cx * cell_) - 1), xb = double(std::min(xhi, (cx + 1) * cell_) + 1);
+        const double ta = std::clamp((xa - double(s.x0)) / double(s.x1 - s.x0), 0.0, 1.0),
+                     tb = std::clamp((xb - double(s.x0)) / double(s.x1 - s.x0), 0.0, 1.0);
+        const double ya = double(s.y0) + ta * double(s.y1 - s.y0), yb = double(s.y0) + tb * double(s.y1 - s.y0);
+        a = std::max(ylo, static_cast<int64_t>(std::floor(std::min(ya, yb))) - 2);
+        b = std::min(yhi, static_cast<int64_t>(std::ceil(std::max(ya, yb))) + 2);
+      }
+      for (int64_t cy = cdiv(a); cy <= cdiv(b); ++cy) f(Pix{cx, cy});
+    }
   }
   // a proper crossing of s and t (each strictly on both sides of the
   // other): its pixel is hot; off the grid it starts the rounding

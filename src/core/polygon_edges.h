@@ -30,7 +30,7 @@ namespace ppc {
 struct PolygonEdgesResult {
   std::vector<LineString> edges;  // global coordinates, in a canonical order
   size_t polygons = 0, rings = 0, segments = 0, duplicates = 0, zero_length = 0;
-  size_t crossings = 0;      // crossings between grid points, snap-rounded
+  size_t crossings = 0;      // pixels with crossings between grid points, snap-rounded
   size_t segments_rounded = 0;  // ring segments that snap rounding replaced by paths
   size_t pixels_rounded = 0;    // hot pixels those paths run through
   size_t faces = 0;          // bounded faces of the noding

@@ -178,6 +178,25 @@ TEST(PolygonEdges, ClosedLineThroughANodeEndsThere) {
   EXPECT_EQ(through, 2u);  // the square's ring and the triangle's, both closed at the node
 }
 
+// One polygon with edges 100 km long beside 10,000 squares of 1 m, and a
+// crossing between grid points: the grid of cells is sized by the mean
+// length (19 m), and a long edge is kept in the cells along it, not in the
+// 2.8e7 cells of its box.
+TEST(PolygonEdges, LongEdgesAmongSmallPolygons) {
+  Model m;
+  PolygonEdges pe(m);
+  add(pe, polygon({{{0, 0}, {100000, 0.5}, {0, 100000}, {0, 0}}}));
+  for (int i = 0; i < 10000; ++i) {
+    const double x = -400 + 3 * (i % 100), y = 10 + 3 * (i / 100);  // beside the long polygon
+    add(pe, polygon({{{x, y}, {x + 1, y + 0.0003}, {x + 1.0007, y + 1}, {x, y + 1}, {x, y}}}));
+  }
+  add(pe, polygon({{{50000, -1}, {50001, 1.7}, {50000.5, 2}, {50000, -1}}}));  // across the long edge, off the grid
+  const PolygonEdgesResult r = pe.run();
+  EXPECT_GT(r.crossings, 0u);
+  EXPECT_EQ(r.inconsistent, 0u);
+  EXPECT_EQ(r.overlaps, 1u);
+}
+
 TEST(PolygonEdges, BadInput) {
   Model m;
   PolygonEdges pe(m);
