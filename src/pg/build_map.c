@@ -584,6 +584,10 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
       ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
                       errmsg("ppc: the map's parameters, counts and parcels table must not be NULL"),
                       errhint("This is an internal function of ppc_voronoi_map(); call ppc_voronoi_map().")));
+    if (!JB_ROOT_IS_OBJECT(PG_GETARG_JSONB_P(23)) || !JB_ROOT_IS_OBJECT(PG_GETARG_JSONB_P(24)))
+      ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                      errmsg("ppc: the map's parameters and counts must be JSON objects"),
+                      errhint("This is an internal function of ppc_voronoi_map(); call ppc_voronoi_map().")));
     p.voronoi = 1;
   }
 

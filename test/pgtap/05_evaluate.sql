@@ -5,7 +5,7 @@
 BEGIN;
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
-SELECT plan(73);
+SELECT plan(74);
 
 -- ---- ppc_validate on a good ppc map ----
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'ev_town')$$, 'the ppc map of town is built');
@@ -175,6 +175,9 @@ SELECT is((SELECT array_agg(postcode || ' ' || n_faces || ' ' || area) FROM ppc_
 SELECT throws_ok($$SELECT * FROM _ppc_build_voronoi_map('c_p', 'c_p', 'x', 'pt', 'pid', 'pt', NULL, 'codes', 0.001, 0.01, NULL, 25, 0,
                    'jones', 'closest', false, false, false, false, NULL, 0, 'ignore', 'nearest', NULL, '{}', 'c_p')$$,
                  '22023', NULL, 'the internal build refuses NULL map parameters');
+SELECT throws_ok($$SELECT * FROM _ppc_build_voronoi_map('c_p', 'c_p', 'x', 'pt', 'pid', 'pt', NULL, 'codes', 0.001, 0.01, NULL, 25, 0,
+                   'jones', 'closest', false, false, false, false, NULL, 0, 'ignore', 'nearest', '[1]', '{}', 'c_p')$$,
+                 '22023', NULL, 'the internal build refuses map parameters that are no JSON object');
 
 -- ---- acceptance: ppc against Voronoi on the generated town ----
 CREATE TEMP TABLE agree AS
