@@ -199,7 +199,7 @@ VoronoiCellsResult label_voronoi_cells(Model& m) {
     const int32_t fi = f->data().info;
     if (fi < 0) continue;
     handle[fi] = f;
-    if (m.faces[fi].parcel >= 0) continue;
+    if (m.faces[fi].parcel >= 0 && site_of[m.faces[fi].parcel] >= 0) continue;  // holds its site
     const XY q = face_interior_point(m, f);
     hint = dt.nearest_vertex(K::Point_2(q.x, q.y), hint == DT::Vertex_handle() ? DT::Face_handle() : hint->face());
     Site& s = sites[hint->info()];

@@ -38,6 +38,7 @@ void build_c_shape(Model& m, Loader& l, bool twin_b, bool locate = true) {
   l.add_extent(clip.data(), clip.size(), "clip");
   add_parcel(l, "a", 10, 10, {"1111AA"});
   add_parcel(l, "b", 35, 10, {"1111AB"});
+  add_parcel(l, "n", 5, 18, {});  // no postcode, no site: A's top band still takes A
   if (twin_b) add_parcel(l, "b2", 35, 10, {"1111AC"});
   m.locate_parcels = locate;
   l.build();
