@@ -1,5 +1,6 @@
 #include "load.h"
 #include "sweep.h"
+#include "polygon_edges.h"
 
 #include <CGAL/Arr_batched_point_location.h>
 
@@ -141,27 +142,129 @@ void Loader::prepare_segments(LoadCounts& c) {
   m.oy = floor_block(miny);
 }
 
-// L1: one aggregated sweep (exact predicates; crossings constructed
-// exactly). Returns the input end points, in global grid units.
+// L1: one aggregated sweep (exact predicates on doubles). Input that
+// crosses between end points is snap-rounded first (snap_round_input):
+// the sweep flags a proper crossing and stops (Traits, model.h). Returns
+// the input end points, in global grid units.
 Loader::EndPoints Loader::insert_segments() {
   Model& m = m_;
-  const auto& segs = in_.segments;
-  std::vector<Segment> curves;
-  curves.reserve(segs.size());
   EndPoints endpoints;
-  endpoints.reserve(segs.size() * 2);
-  for (const auto& s : segs) {
-    if ((curves.size() & 4095) == 0) m.poll();
-    curves.emplace_back(Point(double(s[0] - m.ox), double(s[1] - m.oy)), Point(double(s[2] - m.ox), double(s[3] - m.oy)));
+  endpoints.reserve(in_.segments.size() * 2);
+  for (size_t i = 0; i < in_.segments.size(); ++i) {
+    if ((i & 4095) == 0) m.poll();
+    const auto& s = in_.segments[i];
     endpoints.insert({s[0], s[1]});
     endpoints.insert({s[2], s[3]});
   }
-  m.poll();
-  m.insert_polled(m.arr, curves.begin(), curves.end());
-  std::vector<Segment>().swap(curves);
+  auto sweep = [&] {
+    const auto& segs = in_.segments;
+    std::vector<Segment> curves;
+    curves.reserve(segs.size());
+    curves.reserve(segs.size() + in_.fine.size());
+    for (const auto& s : segs) {
+      if ((curves.size() & 4095) == 0) m.poll();
+      curves.emplace_back(Point(double(s[0] - m.ox), double(s[1] - m.oy)), Point(double(s[2] - m.ox), double(s[3] - m.oy)));
+    }
+    // (exact: an integer shift of a double with few fraction bits)
+    const double fx = double(in_.fine_ox - m.ox), fy = double(in_.fine_oy - m.oy);
+    for (const auto& s : in_.fine) curves.emplace_back(Point(s[0] + fx, s[1] + fy), Point(s[2] + fx, s[3] + fy));
+    m.poll();
+    m.insert_polled(m.arr, curves.begin(), curves.end());
+  };
+  try {
+    sweep();
+  } catch (const ConstructedCrossing&) {
+    m.arr.clear();
+    snap_round_input();
+    try {
+      sweep();
+    } catch (const ConstructedCrossing&) {
+      m.arr.clear();
+      throw InputError("the edges cross between grid points in a way snap rounding did not resolve",
+                       "Node the edges first: ppc_edges_from_polygons() from the parcel polygons, or "
+                       "ST_Node(ST_Collect(geom)) of the edges.");
+    }
+  }
   m.poll();
   for (auto e = m.arr.halfedges_begin(); e != m.arr.halfedges_end(); ++e) e->data().kind = EdgeKind::Boundary;
   return endpoints;
+}
+
+// The segments snap-rounded so that none crosses another between end
+// points (snap_round_segments): a crossing moves to the centre of its grid
+// cell (at most half a grid unit in x and y) and the segments through that
+// cell bend there; the extent's segments stay where they are, and a segment
+// crossing one bends at a point exactly on it (in_.fine). Sorted and
+// deduplicated again.
+void Loader::snap_round_input() {
+  Model& m = m_;
+  Stopwatch sw;
+  auto& segs = in_.segments;
+  std::vector<char> rigid(segs.size(), 0);
+  for (const auto& e : in_.extent) {
+    std::array<int64_t, 4> key = e;
+    if (std::make_pair(key[2], key[3]) < std::make_pair(key[0], key[1])) key = {e[2], e[3], e[0], e[1]};
+    auto it = std::lower_bound(segs.begin(), segs.end(), key);
+    if (it == segs.end() || *it != key) throw std::logic_error("snap rounding: an extent segment is no input segment");
+    rigid[static_cast<size_t>(it - segs.begin())] = 1;
+  }
+  SnappedSegments r = snap_round_segments(m, segs, rigid, m.ox, m.oy);
+  m.poll();
+  // an extent segment that moved after all (coordinates too large for
+  // points on it): the extent follows its pieces, in its own direction
+  bool extent_moved = false;
+  for (size_t k = 0; k < r.of.size() && !extent_moved; ++k) {
+    const auto& q = r.pieces[k];
+    const auto& o = segs[r.of[k]];
+    extent_moved = rigid[r.of[k]] && (q[0] + m.ox != o[0] || q[1] + m.oy != o[1] || q[2] + m.ox != o[2] || q[3] + m.oy != o[3]);
+  }
+  if (extent_moved) {
+    std::vector<size_t> first(segs.size() + 1, r.pieces.size());
+    for (size_t k = r.of.size(); k-- > 0;) first[r.of[k]] = k;
+    for (size_t i = segs.size(); i-- > 0;) first[i] = std::min(first[i], first[i + 1]);
+    std::vector<std::array<int64_t, 4>> extent;
+    extent.reserve(in_.extent.size());
+    for (const auto& e : in_.extent) {
+      std::array<int64_t, 4> key = e;
+      const bool reversed = std::make_pair(key[2], key[3]) < std::make_pair(key[0], key[1]);
+      if (reversed) key = {e[2], e[3], e[0], e[1]};
+      const size_t i = static_cast<size_t>(std::lower_bound(segs.begin(), segs.end(), key) - segs.begin());
+      const size_t a = first[i], b = first[i + 1];
+      auto global = [&](const std::array<int64_t, 4>& q, bool rev) {
+        return rev ? std::array<int64_t, 4>{q[2] + m.ox, q[3] + m.oy, q[0] + m.ox, q[1] + m.oy}
+                   : std::array<int64_t, 4>{q[0] + m.ox, q[1] + m.oy, q[2] + m.ox, q[3] + m.oy};
+      };
+      if (!reversed) {
+        for (size_t k = a; k < b; ++k) extent.push_back(global(r.pieces[k], false));
+      } else {
+        for (size_t k = b; k-- > a;) extent.push_back(global(r.pieces[k], true));
+      }
+    }
+    in_.extent = std::move(extent);
+  }
+  segs.clear();
+  segs.reserve(r.pieces.size());
+  for (const auto& q : r.pieces) {
+    std::array<int64_t, 4> g{q[0] + m.ox, q[1] + m.oy, q[2] + m.ox, q[3] + m.oy};
+    if (std::make_pair(g[2], g[3]) < std::make_pair(g[0], g[1])) g = {g[2], g[3], g[0], g[1]};
+    segs.push_back(g);
+  }
+  std::sort(segs.begin(), segs.end());
+  segs.erase(std::unique(segs.begin(), segs.end()), segs.end());
+  in_.fine.clear();
+  for (auto q : r.fine) {
+    if (std::make_pair(q[2], q[3]) < std::make_pair(q[0], q[1])) q = {q[2], q[3], q[0], q[1]};
+    in_.fine.push_back(q);
+  }
+  std::sort(in_.fine.begin(), in_.fine.end());
+  in_.fine.erase(std::unique(in_.fine.begin(), in_.fine.end()), in_.fine.end());
+  in_.fine_ox = m.ox, in_.fine_oy = m.oy;
+  m.poll();
+  m.stat("crossings_snap_rounded", double(r.crossings_off_grid));
+  m.stat("crossings_on_the_extent", double(r.rigid_crossings));
+  m.stat("segments_snap_rounded", double(r.moved));
+  m.stat("segments_split_at_grid_crossings", double(r.split));
+  m.stat("seconds_snap_rounding", sw.seconds());
 }
 
 // Crossings that the input did not node: vertices that are no input end point.
@@ -176,11 +279,7 @@ size_t Loader::report_crossings(const EndPoints& endpoints, const WkbWriter& w) 
     std::pair<int64_t, int64_t> key{std::llround(x) + m.ox, std::llround(y) + m.oy};
     // an input end point is a point interval on the grid; anything else is
     // decided exactly
-    const auto& ap = p.approx();
-    bool is_input = endpoints.count(key) &&
-                    (ap.x().is_point() && ap.y().is_point()
-                         ? ap.x().inf() == std::round(x) && ap.y().inf() == std::round(y)
-                         : p.x() == std::round(x) && p.y() == std::round(y));
+    bool is_input = endpoints.count(key) && x == std::round(x) && y == std::round(y);
     if (!is_input) {
       ++crossings;
       m.add_anomaly("crossing_noded", {}, -1, w.point(m.to_global(p)), "edges crossed without a shared vertex");

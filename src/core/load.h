@@ -48,6 +48,10 @@ struct LoadInput {
   // the territory on its left; empty: no extent was given.
   std::vector<std::array<int64_t, 4>> extent;
   size_t extent_rings = 0;
+  // After snap rounding (load.cpp): the pieces with an end on an extent
+  // segment that is no grid point, relative to (fine_ox, fine_oy).
+  std::vector<std::array<double, 4>> fine;
+  int64_t fine_ox = 0, fine_oy = 0;
 };
 
 class Loader {
@@ -125,6 +129,7 @@ class Loader {
   // The steps of build(), in order.
   void prepare_segments(LoadCounts& c);
   EndPoints insert_segments();
+  void snap_round_input();
   size_t report_crossings(const EndPoints& endpoints, const WkbWriter& w);
   size_t remove_dangling(const WkbWriter& w, std::vector<std::pair<Point, Point>>& removed, bool report);
   size_t remove_dangling_without_trace(const WkbWriter& w);

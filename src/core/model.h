@@ -13,6 +13,7 @@
 #include <CGAL/Arr_non_caching_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <chrono>
 #include <tuple>
@@ -30,31 +31,60 @@
 
 namespace ppc {
 
-using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
-using Traits = CGAL::Arr_non_caching_segment_traits_2<Kernel>;
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+// exact constructions, where a step constructs crossings (the noding of
+// polygons, Voronoi cells' point tests)
+using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
 using Point = Kernel::Point_2;
+
+// The arrangement's segment traits. The points are doubles and the
+// predicates exact (Epick's filters); the only construction a sweep makes
+// that doubles cannot hold exactly is a proper crossing of two segments
+// (T-junctions and overlaps give input end points, copied). The traits
+// flag such a crossing instead of trusting its rounded point: the sweeps
+// of insert_polled (sweep.h) stop at the end of the event that found it,
+// before the point is used, and throw ConstructedCrossing. M1 snap-rounds
+// such input first (load.cpp), so later sweeps never meet one.
+class Traits : public CGAL::Arr_non_caching_segment_traits_2<Kernel> {
+  using Base = CGAL::Arr_non_caching_segment_traits_2<Kernel>;
+
+ public:
+  mutable bool crossed = false;  // a proper crossing was met (reset by its reader)
+
+  class Intersect_2 {
+   public:
+    explicit Intersect_2(const Traits& t) : t_(t) {}
+    template <class OutputIterator>
+    OutputIterator operator()(const X_monotone_curve_2& a, const X_monotone_curve_2& b, OutputIterator oi) const {
+      using Pt = std::pair<Point_2, Multiplicity>;
+      using Res = boost::variant<Pt, X_monotone_curve_2>;
+      std::vector<Res> out;
+      t_.Base::intersect_2_object()(a, b, std::back_inserter(out));
+      for (const Res& r : out) {
+        if (const Pt* p = boost::get<Pt>(&r)) {
+          const Point_2& q = p->first;
+          if (q != a.source() && q != a.target() && q != b.source() && q != b.target()) t_.crossed = true;
+        }
+        *oi++ = r;
+      }
+      return oi;
+    }
+
+   private:
+    const Traits& t_;
+  };
+  Intersect_2 intersect_2_object() const { return Intersect_2(*this); }
+};
 using Segment = Traits::Curve_2;
 
-// The doubles nearest an exact point, read from its interval approximation.
-// (p.x() on an Epeck point constructs a lazy number, an allocation each
-// time; this does not.) Exact for input and skeleton points, which are
-// doubles; for a constructed crossing the centre of a tight interval.
-inline XY approx_xy(const Point& p) {
-  const auto& a = p.approx();
-  return {CGAL::to_double(a.x()), CGAL::to_double(a.y())};
-}
+// Thrown by insert_polled when the curves cross properly (see Traits).
+struct ConstructedCrossing : std::runtime_error {
+  ConstructedCrossing() : std::runtime_error("the segments cross between their end points") {}
+};
 
-// Doubles of a point that stay the same for as long as the point lives, for
-// hash keys across a sweep. A constructed point's interval narrows when a
-// predicate needs its exact value (CGAL then refines the approximation), so
-// approx_xy() of the same point can differ before and after a sweep; this
-// refines it first. Points made from doubles are exact intervals already
-// and cost nothing extra.
-inline XY key_xy(const Point& p) {
-  const auto& a = p.approx();
-  if (!a.x().is_point() || !a.y().is_point()) (void)p.exact();
-  return approx_xy(p);
-}
+// The doubles of a point (exact: the arrangement's points are doubles).
+inline XY approx_xy(const Point& p) { return {p.x(), p.y()}; }
+inline XY key_xy(const Point& p) { return {p.x(), p.y()}; }
 
 // What an arrangement edge is.
 enum class EdgeKind : int8_t { Boundary = 0, Skeleton = 1, Branch = 2, Split = 3 };

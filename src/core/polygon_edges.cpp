@@ -17,6 +17,19 @@
 
 namespace ppc {
 
+// The noding of polygons constructs crossings between grid points (before
+// snap rounding moves them): it keeps the exact kernel.
+using XK = ExactKernel;
+using XTraits = CGAL::Arr_non_caching_segment_traits_2<XK>;
+using XPoint = XK::Point_2;
+using XSegment = XTraits::Curve_2;
+
+// The doubles nearest an exact point, from its interval (no lazy number).
+static inline XY xapprox_xy(const XPoint& p) {
+  const auto& a = p.approx();
+  return {CGAL::to_double(a.x()), CGAL::to_double(a.y())};
+}
+
 namespace {
 
 // The weight of a piece: the sum over the ring segments it is part of
@@ -24,7 +37,7 @@ namespace {
 struct SumWeights {
   int32_t operator()(int32_t a, int32_t b) const { return a + b; }
 };
-using WTraits = CGAL::Arr_curve_data_traits_2<Traits, int32_t, SumWeights>;
+using WTraits = CGAL::Arr_curve_data_traits_2<XTraits, int32_t, SumWeights>;
 // vertex: unused; halfedge: walked (chains); face: polygons covering it
 using WDcel = CGAL::Arr_extended_dcel<WTraits, int8_t, uint8_t, int32_t>;
 using WArr = CGAL::Arrangement_2<WTraits, WDcel>;
@@ -37,7 +50,7 @@ double ccb_area(WArr::Ccb_halfedge_const_circulator first) {
   double a = 0;
   auto c = first;
   do {
-    const XY p = approx_xy(c->source()->point()), q = approx_xy(c->target()->point());
+    const XY p = xapprox_xy(c->source()->point()), q = xapprox_xy(c->target()->point());
     a += p.x * q.y - q.x * p.y;
   } while (++c != first);
   return a / 2;
@@ -77,27 +90,36 @@ struct PixHash {
 struct LSeg {
   int64_t x0, y0, x1, y1;  // local grid units, (x0, y0) < (x1, y1)
   int32_t w;
+  uint8_t rigid = 0;  // never moves (the extent's segments, snap_round_segments)
+};
+
+// A piece of a rounded segment: its ends are grid points, or points on a
+// rigid segment that are no grid point (doubles, exact).
+struct DPiece {
+  double x0, y0, x1, y1;
+  int32_t w;
+  int32_t of;  // the segment it is a piece of
 };
 
 // The pixel holding an exact coordinate: the grid point g with
 // g - 0.5 <= v < g + 0.5.
 // The pixel holding an exact coordinate: the grid point g with
 // g - 0.5 <= v < g + 0.5.
-int64_t pixel_of(const Kernel::FT& v) {
+int64_t pixel_of(const XK::FT& v) {
   const auto& a = v.approx();
   int64_t g = static_cast<int64_t>(std::floor((a.inf() + a.sup()) / 2 + 0.5));
-  while (v < Kernel::FT(double(g) - 0.5)) --g;
-  while (!(v < Kernel::FT(double(g) + 0.5))) ++g;
+  while (v < XK::FT(double(g) - 0.5)) --g;
+  while (!(v < XK::FT(double(g) + 0.5))) ++g;
   return g;
 }
 
 // Whether an exact point is a grid point. (A constructed crossing can be a
 // double that is no integer, and an integer whose interval is not a point.)
-bool on_grid(const Point& p) {
+bool on_grid(const XPoint& p) {
   const auto& a = p.approx();
   if (a.x().is_point() && a.y().is_point())
     return std::floor(a.x().inf()) == a.x().inf() && std::floor(a.y().inf()) == a.y().inf();
-  return p.x() == Kernel::FT(double(pixel_of(p.x()))) && p.y() == Kernel::FT(double(pixel_of(p.y())));
+  return p.x() == XK::FT(double(pixel_of(p.x()))) && p.y() == XK::FT(double(pixel_of(p.y())));
 }
 
 // Whether the segment meets the closed pixel of p (exact: half-integers and
@@ -135,6 +157,17 @@ class SnapRounder {
     double total = 0;
     for (const LSeg& s : segs) total += std::hypot(double(s.x1 - s.x0), double(s.y1 - s.y0));
     cell_ = std::max<int64_t>(64, static_cast<int64_t>(2 * total / double(std::max<size_t>(1, segs.size()))));
+    // points on rigid segments with 24 fraction bits where the coordinates
+    // leave room in a double's 53 (below 2^27 units: 134 km at 1 mm); with
+    // fewer than 8, rigid segments are rounded like the others
+    int64_t big = 0;
+    bool rigid = false;
+    for (const LSeg& s : segs)
+      big = std::max({big, std::abs(s.x0), std::abs(s.y0), std::abs(s.x1), std::abs(s.y1)}), rigid = rigid || s.rigid;
+    int bits = 0;
+    while (bits < 62 && (int64_t(1) << bits) <= big) ++bits;
+    dyadic_ = rigid ? std::min(24, 51 - bits) : 0;
+    if (dyadic_ < 8) dyadic_ = 0;
     for (size_t i = 0; i < segs.size(); ++i) {
       if ((i & 4095) == 0) m.poll();
       const LSeg& s = segs[i];
@@ -160,7 +193,7 @@ class SnapRounder {
           if (std::max(s.x0, s.x1) < std::min(t.x0, t.x1) || std::max(t.x0, t.x1) < std::min(s.x0, s.x1) ||
               std::max(s.y0, s.y1) < std::min(t.y0, t.y1) || std::max(t.y0, t.y1) < std::min(s.y0, s.y1))
             continue;
-          cross(s, t);
+          cross(members[a], members[b]);
         }
     }
     std::sort(start_.begin(), start_.end(), [](const Pix& a, const Pix& b) { return std::tie(a.x, a.y) < std::tie(b.x, b.y); });
@@ -172,12 +205,19 @@ class SnapRounder {
   struct Result {
     size_t moved = 0;       // segments replaced by paths
     size_t hot_active = 0;  // hot pixels they bend in
-    std::vector<WCurve> curves;
+    size_t split = 0;       // segments split, unmoved, at crossings on the grid (split_on_grid)
+    size_t fine = 0;        // crossings with rigid segments (each bends the other segment there)
+    // the pieces, in the order of the segments and along each, in the
+    // segment's direction, with its weight and index
+    std::vector<DPiece> pieces;
   };
   // The closure: a pixel where a segment bends is active; every segment
   // that meets an active pixel off its centre moves, and bends at every
-  // hot pixel it meets. The crossings off the grid start it.
-  Result round() {
+  // hot pixel it meets. The crossings off the grid start it. With
+  // split_on_grid, a segment that a crossing on the grid lies inside is
+  // split there too (it stays where it is): then no two pieces cross
+  // between their end points, for a kernel that must not construct one.
+  Result round(bool split_on_grid = false) {
     Result out;
     std::unordered_map<Pix, std::vector<Pix>, PixHash> hot_cells;
     for (const Pix& p : hot_) hot_cells[{cdiv(p.x), cdiv(p.y)}].push_back(p);
@@ -196,9 +236,10 @@ class SnapRounder {
       if (it == cells_.end()) continue;
       for (int32_t i : it->second) {
         const LSeg& s = segs_[i];
-        if (moves[i] || !meets_pixel(s, p) || through_centre(s, p)) continue;
+        if (moves[i] || (s.rigid && dyadic_ > 0) || !meets_pixel(s, p) || through_centre(s, p)) continue;
         moves[i] = true;
         ++out.moved;
+        bends[i].clear();
         for_cells(s, [&](const Pix& c) {
           auto h = hot_cells.find(c);
           if (h == hot_cells.end()) return;
@@ -208,34 +249,56 @@ class SnapRounder {
       }
     }
     out.hot_active = active.size();
+    if (split_on_grid) {
+      for (const Pix& q : on_grid_) {
+        auto it = cells_.find({cdiv(q.x), cdiv(q.y)});
+        if (it == cells_.end()) continue;
+        for (int32_t i : it->second) {
+          const LSeg& s = segs_[i];
+          if (moves[i] || (s.rigid && dyadic_ > 0) || (q.x == s.x0 && q.y == s.y0) || (q.x == s.x1 && q.y == s.y1) ||
+              !through_centre(s, q))
+            continue;
+          if (bends[i].empty()) ++out.split;
+          bends[i].push_back(q);
+        }
+      }
+    }
     m_.poll();
-    // the paths: the centres in order along the segment (ties by
-    // position); a weight belongs to the left-to-right direction, so a
-    // piece of a path that runs right to left carries the opposite one
-    out.curves.reserve(segs_.size() + 4 * out.moved);
-    auto add = [&](int64_t x0, int64_t y0, int64_t x1, int64_t y1, int32_t w) {
+    // points on rigid segments
+    std::vector<std::vector<XY>> fine(segs_.size());
+    for (const auto& [i, q] : fine_) fine[i].push_back(q);
+    out.fine = fine_.size();
+    // the paths: the centres (and points on rigid segments) in order along
+    // the segment (ties by position)
+    out.pieces.reserve(segs_.size() + 4 * (out.moved + out.split) + 2 * out.fine);
+    auto add = [&](double x0, double y0, double x1, double y1, int32_t w, size_t i) {
       if (x0 == x1 && y0 == y1) return;
-      if (std::tie(x1, y1) < std::tie(x0, y0)) std::swap(x0, x1), std::swap(y0, y1), w = -w;
-      out.curves.emplace_back(Segment(Point(double(x0), double(y0)), Point(double(x1), double(y1))), w);
+      out.pieces.push_back(DPiece{x0, y0, x1, y1, w, static_cast<int32_t>(i)});
     };
+    std::vector<std::pair<long double, XY>> along;
     for (size_t i = 0; i < segs_.size(); ++i) {
       const LSeg& s = segs_[i];
-      if (!moves[i]) {
-        add(s.x0, s.y0, s.x1, s.y1, s.w);
+      if (bends[i].empty() && fine[i].empty()) {
+        add(double(s.x0), double(s.y0), double(s.x1), double(s.y1), s.w, i);
         continue;
       }
-      std::vector<std::pair<__int128, Pix>> along;
-      const __int128 dx = s.x1 - s.x0, dy = s.y1 - s.y0;
-      for (const Pix& q : bends[i]) along.push_back({(q.x - s.x0) * dx + (q.y - s.y0) * dy, q});
+      along.clear();
+      const long double dx = static_cast<long double>(s.x1 - s.x0), dy = static_cast<long double>(s.y1 - s.y0);
+      for (const Pix& q : bends[i])
+        along.push_back({static_cast<long double>(q.x - s.x0) * dx + static_cast<long double>(q.y - s.y0) * dy,
+                         XY{double(q.x), double(q.y)}});
+      for (const XY& q : fine[i])
+        along.push_back({(static_cast<long double>(q.x) - s.x0) * dx + (static_cast<long double>(q.y) - s.y0) * dy, q});
       std::sort(along.begin(), along.end(), [](const auto& a, const auto& b) {
         return std::tie(a.first, a.second.x, a.second.y) < std::tie(b.first, b.second.x, b.second.y);
       });
-      int64_t px = s.x0, py = s.y0;
+      double px = double(s.x0), py = double(s.y0);
       for (const auto& a : along) {
-        add(px, py, a.second.x, a.second.y, s.w);
+        if (a.second.x == px && a.second.y == py) continue;
+        add(px, py, a.second.x, a.second.y, s.w, i);
         px = a.second.x, py = a.second.y;
       }
-      add(px, py, s.x1, s.y1, s.w);
+      add(px, py, double(s.x1), double(s.y1), s.w, i);
     }
     return out;
   }
@@ -265,20 +328,48 @@ class SnapRounder {
   }
   // a proper crossing of s and t (each strictly on both sides of the
   // other): its pixel is hot; off the grid it starts the rounding
-  void cross(const LSeg& s, const LSeg& t) {
+  void cross(int32_t is, int32_t it) {
+    const LSeg &s = segs_[is], &t = segs_[it];
     const EK::Point_2 a(double(s.x0), double(s.y0)), b(double(s.x1), double(s.y1)), c(double(t.x0), double(t.y0)),
         d(double(t.x1), double(t.y1));
     const auto oc = CGAL::orientation(a, b, c), od = CGAL::orientation(a, b, d);
     if (oc == CGAL::COLLINEAR || od == CGAL::COLLINEAR || oc == od) return;
     const auto oa = CGAL::orientation(c, d, a), ob = CGAL::orientation(c, d, b);
     if (oa == CGAL::COLLINEAR || ob == CGAL::COLLINEAR || oa == ob) return;
-    const auto x = CGAL::intersection(Kernel::Segment_2(Point(a.x(), a.y()), Point(b.x(), b.y())),
-                                      Kernel::Segment_2(Point(c.x(), c.y()), Point(d.x(), d.y())));
-    const Point* p = x ? boost::get<Point>(&*x) : nullptr;
+    const auto x = CGAL::intersection(XK::Segment_2(XPoint(a.x(), a.y()), XPoint(b.x(), b.y())),
+                                      XK::Segment_2(XPoint(c.x(), c.y()), XPoint(d.x(), d.y())));
+    const XPoint* p = x ? boost::get<XPoint>(&*x) : nullptr;
     if (p == nullptr) throw std::logic_error("snap rounding: a proper crossing without a point");
+    if (dyadic_ > 0 && s.rigid != t.rigid && !on_grid(*p)) {
+      // a crossing with a rigid segment: the other one bends at a point of
+      // the rigid one instead of at the pixel's centre
+      const LSeg& r = s.rigid ? s : t;
+      fine_.push_back({s.rigid ? it : is, on_rigid(r, *p)});
+      return;
+    }
     const Pix q{pixel_of(p->x()), pixel_of(p->y())};
     hot_.insert(q);
-    if (!on_grid(*p)) start_.push_back(q);
+    if (!on_grid(*p))
+      start_.push_back(q);
+    else
+      on_grid_.push_back(q);
+  }
+  // The point of rigid segment r nearest the exact point p (on r) among
+  // r.a + (k / 2^dyadic_) (r.b - r.a), k an integer: a double pair that
+  // lies exactly on r (dyadic_ is small enough for the sums to be exact).
+  XY on_rigid(const LSeg& r, const XPoint& p) const {
+    const XK::FT dx = XK::FT(double(r.x1 - r.x0)), dy = XK::FT(double(r.y1 - r.y0));
+    const XK::FT t = std::abs(r.x1 - r.x0) >= std::abs(r.y1 - r.y0) ? (p.x() - XK::FT(double(r.x0))) / dx
+                                                                    : (p.y() - XK::FT(double(r.y0))) / dy;
+    const double scale = std::ldexp(1.0, dyadic_);
+    const XK::FT ts = t * XK::FT(scale);
+    int64_t k = static_cast<int64_t>(std::floor(CGAL::to_double(ts) + 0.5));
+    while (XK::FT(double(k) - 0.5) > ts) --k;
+    while (!(XK::FT(double(k) + 0.5) > ts)) ++k;
+    k = std::clamp<int64_t>(k, 0, static_cast<int64_t>(scale));
+    const __int128 nx = static_cast<__int128>(r.x0) * static_cast<__int128>(scale) + static_cast<__int128>(k) * (r.x1 - r.x0);
+    const __int128 ny = static_cast<__int128>(r.y0) * static_cast<__int128>(scale) + static_cast<__int128>(k) * (r.y1 - r.y0);
+    return {std::ldexp(static_cast<double>(nx), -dyadic_), std::ldexp(static_cast<double>(ny), -dyadic_)};
   }
 
   const Model& m_;
@@ -287,9 +378,41 @@ class SnapRounder {
   std::unordered_map<Pix, std::vector<int32_t>, PixHash> cells_;
   std::unordered_set<Pix, PixHash> hot_;
   std::vector<Pix> start_;
+  std::vector<Pix> on_grid_;  // crossings on a grid point (with repeats)
+  std::vector<std::pair<int32_t, XY>> fine_;  // a segment and where it crosses a rigid one
+  int dyadic_ = 0;  // the fraction bits of points on rigid segments (0: no rigid segments)
 };
 
 }  // namespace
+
+SnappedSegments snap_round_segments(const Model& m, const std::vector<std::array<int64_t, 4>>& segs,
+                                    const std::vector<char>& rigid, int64_t ox, int64_t oy) {
+  std::vector<LSeg> local;
+  local.reserve(segs.size());
+  for (size_t i = 0; i < segs.size(); ++i) {
+    const auto& s = segs[i];
+    local.push_back(LSeg{s[0] - ox, s[1] - oy, s[2] - ox, s[3] - oy, 1, uint8_t(i < rigid.size() && rigid[i] ? 1 : 0)});
+  }
+  SnapRounder sr(m, local);
+  sr.find_crossings();
+  SnappedSegments out;
+  out.crossings_off_grid = sr.crossings_off_grid();
+  SnapRounder::Result r = sr.round(true);
+  out.moved = r.moved, out.split = r.split, out.pixels = r.hot_active, out.rigid_crossings = r.fine;
+  out.pieces.reserve(r.pieces.size());
+  out.of.reserve(r.pieces.size());
+  for (const DPiece& q : r.pieces) {
+    if (std::floor(q.x0) == q.x0 && std::floor(q.y0) == q.y0 && std::floor(q.x1) == q.x1 && std::floor(q.y1) == q.y1) {
+      out.pieces.push_back({static_cast<int64_t>(q.x0), static_cast<int64_t>(q.y0), static_cast<int64_t>(q.x1),
+                            static_cast<int64_t>(q.y1)});
+      out.of.push_back(q.of);
+    } else {
+      out.fine.push_back({q.x0, q.y0, q.x1, q.y1});
+      out.fine_of.push_back(q.of);
+    }
+  }
+  return out;
+}
 
 void PolygonEdges::add(const uint8_t* wkb, size_t len, const std::string& rowref) {
   WkbGeometry g = read_wkb_row(wkb, len, [&] { return "polygon at " + rowref; });
@@ -396,11 +519,17 @@ PolygonEdgesResult PolygonEdges::run() {
       SnapRounder::Result r = sr.round();
       res.segments_rounded = r.moved;
       res.pixels_rounded = r.hot_active;
-      curves = std::move(r.curves);
+      curves.reserve(r.pieces.size());
+      // a weight belongs to the left-to-right direction: a piece of a path
+      // that runs right to left carries the opposite one
+      for (DPiece q : r.pieces) {
+        if (std::tie(q.x1, q.y1) < std::tie(q.x0, q.y0)) std::swap(q.x0, q.x1), std::swap(q.y0, q.y1), q.w = -q.w;
+        curves.emplace_back(XSegment(XPoint(q.x0, q.y0), XPoint(q.x1, q.y1)), q.w);
+      }
     } else {
       curves.reserve(local.size());
       for (const LSeg& s : local)
-        curves.emplace_back(Segment(Point(double(s.x0), double(s.y0)), Point(double(s.x1), double(s.y1))), s.w);
+        curves.emplace_back(XSegment(XPoint(double(s.x0), double(s.y0)), XPoint(double(s.x1), double(s.y1))), s.w);
     }
     m.poll();
     insert_polled_into(m, arr, curves.begin(), curves.end());
@@ -457,8 +586,8 @@ PolygonEdgesResult PolygonEdges::run() {
   // ST_LineMerge joins them), a ring of such vertices one closed line
   for (auto h = arr.halfedges_begin(); h != arr.halfedges_end(); ++h) h->set_data(0);
   auto passes = [](H h) { return h->target()->degree() == 2; };
-  auto grid_xy = [&](const Point& p) {
-    const XY a = approx_xy(p);  // a grid point: exact
+  auto grid_xy = [&](const XPoint& p) {
+    const XY a = xapprox_xy(p);  // a grid point: exact
     return XY{(a.x + double(m.ox)) * m.snap, (a.y + double(m.oy)) * m.snap};
   };
   std::vector<H> chain;

@@ -17,6 +17,7 @@
 // unbounded face.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -38,6 +39,28 @@ struct PolygonEdgesResult {
   double gap_area = 0, overlap_area = 0;  // square units of the SRID
   size_t inconsistent = 0;  // faces whose count differed by the way it was reached (0 for valid polygons)
 };
+
+// Snap rounding of segments (grid units) so that no two cross between
+// their end points: the arrangement's kernel (model.h) must not construct
+// such a crossing. A crossing off the grid becomes a hot pixel that the
+// segments through it bend at (and, by the closure, every segment through
+// a pixel where another bends); a segment that a crossing on the grid lies
+// inside is split there. Rigid segments (the extent's) never move: a
+// segment crossing one bends at a point exactly on it, a double pair with
+// up to 24 fraction bits, within 2^-25 of the segment's length of the
+// crossing (`fine`). Coordinates are relative to (ox, oy), and so are the
+// pieces; a piece runs in its segment's direction; `of` names its segment.
+struct SnappedSegments {
+  std::vector<std::array<int64_t, 4>> pieces;  // between grid points
+  std::vector<int32_t> of;
+  std::vector<std::array<double, 4>> fine;     // with an end on a rigid segment
+  std::vector<int32_t> fine_of;
+  size_t crossings_off_grid = 0;  // distinct pixels
+  size_t rigid_crossings = 0;     // crossings with rigid segments
+  size_t moved = 0, split = 0, pixels = 0;
+};
+SnappedSegments snap_round_segments(const Model& m, const std::vector<std::array<int64_t, 4>>& segs,
+                                    const std::vector<char>& rigid, int64_t ox, int64_t oy);
 
 class PolygonEdges {
  public:

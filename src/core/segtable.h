@@ -81,8 +81,8 @@ class SegmentTable {
   static constexpr uint32_t kEmpty = 0xffffffffu;
 
   static bool is_double(const Point& p) {
-    const auto& a = p.approx();
-    return a.x().is_point() && a.y().is_point();
+    (void)p;
+    return true;
   }
   static Key key(const Point& a, const Point& b) {
     const XY p = key_xy(a), q = key_xy(b);

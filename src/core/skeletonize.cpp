@@ -112,9 +112,7 @@ struct CutTable {
 
 // The doubles of an exact point, when it is exactly that double pair.
 bool exact_doubles(const Point& p, P2& out) {
-  const auto& a = p.approx();
-  if (!a.x().is_point() || !a.y().is_point()) return false;
-  out = {a.x().inf(), a.y().inf()};
+  out = {p.x(), p.y()};
   return true;
 }
 

@@ -195,9 +195,7 @@ using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
 
 // A point as its doubles, when the exact point is exactly that double pair.
 bool exact_double(const Point& p, XY& out) {
-  const auto& a = p.approx();  // (p.x() would allocate a lazy number)
-  if (!a.x().is_point() || !a.y().is_point()) return false;
-  out = {a.x().inf(), a.y().inf()};
+  out = {p.x(), p.y()};
   return true;
 }
 

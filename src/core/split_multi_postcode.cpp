@@ -105,19 +105,6 @@ double area_below(const std::vector<EdgeRing>& rings, XY c, XY u, double t) {
   return a2 / 2;
 }
 
-// Strictly inside the face (exact predicates; a point on its boundary is not).
-bool strictly_inside(const std::vector<Arrangement::Halfedge_const_handle>& hes, const Point& p) {
-  bool in = false;
-  for (auto h : hes) {
-    const Point &a = h->source()->point(), &b = h->target()->point();
-    CGAL::Orientation o = CGAL::orientation(a, b, p);
-    if (o == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(a, p, b)) return false;
-    bool a_up = CGAL::compare_y(a, p) == CGAL::LARGER, b_up = CGAL::compare_y(b, p) == CGAL::LARGER;
-    if (a_up != b_up && ((b_up && o == CGAL::LEFT_TURN) || (a_up && o == CGAL::RIGHT_TURN))) in = !in;
-  }
-  return in;
-}
-
 struct Plan {
   int32_t face = -1;
   XY c, u;
@@ -203,8 +190,65 @@ std::vector<double> cut_positions(const std::vector<EdgeRing>& rings, const Plan
   return out;
 }
 
+using XK = ExactKernel;
+
+// Strictly inside the face (exact predicates; a point on its boundary is not).
+bool strictly_inside_exact(const std::vector<Arrangement::Halfedge_const_handle>& hes, const XK::Point_2& p) {
+  bool in = false;
+  for (auto h : hes) {
+    const XK::Point_2 a(h->source()->point().x(), h->source()->point().y()),
+        b(h->target()->point().x(), h->target()->point().y());
+    CGAL::Orientation o = CGAL::orientation(a, b, p);
+    if (o == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(a, p, b)) return false;
+    bool a_up = CGAL::compare_y(a, p) == CGAL::LARGER, b_up = CGAL::compare_y(b, p) == CGAL::LARGER;
+    if (a_up != b_up && ((b_up && o == CGAL::LEFT_TURN) || (a_up && o == CGAL::RIGHT_TURN))) in = !in;
+  }
+  return in;
+}
+
+// A double point exactly on segment ab near the exact point x of it:
+// a + (k / 2^d) (b - a) for the nearest k, with the most fraction bits d
+// (24 down to 8) at which that point is a double pair. False when none is.
+bool on_edge_near(const Point& a, const Point& b, const XK::Point_2& x, Point& out) {
+  const XK::Point_2 ea(a.x(), a.y()), eb(b.x(), b.y());
+  if (x == ea) return out = a, true;
+  if (x == eb) return out = b, true;
+  const bool by_x = std::abs(b.x() - a.x()) >= std::abs(b.y() - a.y());
+  const XK::FT t = by_x ? (x.x() - ea.x()) / (eb.x() - ea.x()) : (x.y() - ea.y()) / (eb.y() - ea.y());
+  for (int d = 24; d >= 8; d -= 4) {
+    const double scale = std::ldexp(1.0, d);
+    const double k = std::floor(CGAL::to_double(t * XK::FT(scale)) + 0.5);
+    if (!(k > 0 && k < scale)) continue;
+    const XK::FT f = XK::FT(k) / XK::FT(scale);
+    const XK::FT px = ea.x() + f * (eb.x() - ea.x()), py = ea.y() + f * (eb.y() - ea.y());
+    const double dx = CGAL::to_double(px), dy = CGAL::to_double(py);
+    if (XK::FT(dx) == px && XK::FT(dy) == py) return out = Point(dx, dy), true;
+  }
+  return false;
+}
+
+// Whether segment pq meets the face's boundary only at its ends (exact).
+bool clear_of_boundary(const std::vector<Arrangement::Halfedge_const_handle>& hes, const Point& p, const Point& q) {
+  const Kernel::Segment_2 pq(p, q);
+  const XK::Point_2 ep(p.x(), p.y()), eq(q.x(), q.y());
+  const XK::Segment_2 epq(ep, eq);
+  for (auto h : hes) {
+    const Point &a = h->source()->point(), &b = h->target()->point();
+    if (!CGAL::do_intersect(pq, Kernel::Segment_2(a, b))) continue;
+    auto x = CGAL::intersection(epq, XK::Segment_2(XK::Point_2(a.x(), a.y()), XK::Point_2(b.x(), b.y())));
+    if (!x) continue;
+    const XK::Point_2* at = boost::get<XK::Point_2>(&*x);
+    if (at == nullptr || (*at != ep && *at != eq)) return false;
+  }
+  return true;
+}
+
 // Each cut line of the plan clipped exactly to the face: the pieces inside
-// it, appended to cuts. False when a cut line has no piece inside.
+// it, appended to cuts. The hits of a cut line with the face's edges are
+// exact; each becomes a double point exactly on its edge (on_edge_near:
+// the arrangement's points are doubles), and a piece is kept only when it
+// meets the boundary at its ends alone. False when a cut line has no piece
+// inside or a hit has no such point.
 bool clip_cuts(Arrangement::Face_handle f, const Plan& plan, double wlo, double whi,
                std::vector<Model::NewSegment>& cuts) {
   const XY w{-plan.u.y, plan.u.x};
@@ -216,32 +260,44 @@ bool clip_cuts(Arrangement::Face_handle f, const Plan& plan, double wlo, double 
   };
   if (f->has_outer_ccb()) collect(f->outer_ccb());
   for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) collect(*h);
+  struct Hit {
+    XK::Point_2 x;  // exact
+    Point p;        // on the edge
+  };
   for (double t : plan.cuts) {
     XY base{plan.c.x + t * plan.u.x, plan.c.y + t * plan.u.y};
-    Point p0(base.x + (wlo - 1) * w.x, base.y + (wlo - 1) * w.y);
-    Point p1(base.x + (whi + 1) * w.x, base.y + (whi + 1) * w.y);
-    Kernel::Segment_2 chord(p0, p1);
-    std::vector<Point> hits;
+    const XK::Point_2 p0(base.x + (wlo - 1) * w.x, base.y + (wlo - 1) * w.y);
+    const XK::Point_2 p1(base.x + (whi + 1) * w.x, base.y + (whi + 1) * w.y);
+    const XK::Segment_2 chord(p0, p1);
+    std::vector<Hit> hits;
     for (auto h : hes) {
-      Kernel::Segment_2 e(h->source()->point(), h->target()->point());
+      const Point &a = h->source()->point(), &b = h->target()->point();
+      const XK::Segment_2 e(XK::Point_2(a.x(), a.y()), XK::Point_2(b.x(), b.y()));
       if (!CGAL::do_intersect(chord, e)) continue;
       auto x = CGAL::intersection(chord, e);
       if (!x) continue;
-      if (const Point* p = boost::get<Point>(&*x)) {
-        hits.push_back(*p);
-      } else if (const Kernel::Segment_2* s = boost::get<Kernel::Segment_2>(&*x)) {
-        hits.push_back(s->source());
-        hits.push_back(s->target());
+      if (const XK::Point_2* q = boost::get<XK::Point_2>(&*x)) {
+        Point on;
+        if (!on_edge_near(a, b, *q, on)) return false;
+        hits.push_back({*q, on});
+      } else if (const XK::Segment_2* sg = boost::get<XK::Segment_2>(&*x)) {
+        // an overlap ends at the edge's end points (the chord's lie outside the face)
+        for (const XK::Point_2& q : {sg->source(), sg->target()}) {
+          Point on;
+          if (!on_edge_near(a, b, q, on)) return false;
+          hits.push_back({q, on});
+        }
       }
     }
-    std::sort(hits.begin(), hits.end(), [&](const Point& a, const Point& b) {
-      return CGAL::compare_distance_to_point(p0, a, b) == CGAL::SMALLER;
+    std::sort(hits.begin(), hits.end(), [&](const Hit& a, const Hit& b) {
+      return CGAL::compare_distance_to_point(p0, a.x, b.x) == CGAL::SMALLER;
     });
-    hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
+    hits.erase(std::unique(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.x == b.x; }), hits.end());
     size_t pieces = 0;
     for (size_t j = 0; j + 1 < hits.size(); ++j)
-      if (strictly_inside(hes, CGAL::midpoint(hits[j], hits[j + 1]))) {
-        cuts.push_back({hits[j], hits[j + 1], plan.face, EdgeKind::Split});
+      if (strictly_inside_exact(hes, CGAL::midpoint(hits[j].x, hits[j + 1].x))) {
+        if (hits[j].p == hits[j + 1].p || !clear_of_boundary(hes, hits[j].p, hits[j + 1].p)) return false;
+        cuts.push_back({hits[j].p, hits[j + 1].p, plan.face, EdgeKind::Split});
         ++pieces;
       }
     if (pieces == 0) return false;

@@ -58,11 +58,19 @@ class PollingVisitor : public CGAL::Arr_construction_ss_visitor<Helper, PollingV
 
   bool after_handle_event(typename Base::Event* event, typename Base::Status_line_iterator iter, bool flag) {
     bool release = Base::after_handle_event(event, iter, flag);
+    if (crossed != nullptr && *crossed && !poller.error) {
+      // a proper crossing was constructed while handling this event: its
+      // point is in the queue, not yet used; stop before it is
+      poller.error = std::make_exception_ptr(ConstructedCrossing());
+      this->surface_sweep()->stop_sweep();
+      return release;
+    }
     poller.tick(this->surface_sweep());
     return release;
   }
 
   SweepPoller poller;
+  const bool* crossed = nullptr;  // the traits' flag (ppc::Traits), or null
 };
 
 // The construction sweep with its initialisation polled too: CGAL first
@@ -179,9 +187,15 @@ void insert_polled_into(const Model& m, Arr2& a, It first, It last) {
   using Visitor = detail::PollingVisitor<Helper>;
   static_assert(std::is_same<typename Visitor::Geometry_traits_2, Tr>::value, "sweep traits differ");
   Visitor visitor(&a, m);
+  if constexpr (std::is_same<Tr, Traits>::value) {
+    a.geometry_traits()->crossed = false;
+    visitor.crossed = &a.geometry_traits()->crossed;
+  }
   detail::PollingSweep<CGAL::Ss2::Surface_sweep_2<Visitor>> sweep(a.geometry_traits(), &visitor);
   sweep.sweep_polled(first, last, m);
   if (visitor.poller.error) std::rethrow_exception(visitor.poller.error);
+  if constexpr (std::is_same<Tr, Traits>::value)
+    if (a.geometry_traits()->crossed) throw ConstructedCrossing();  // (in the last event)
 }
 
 template <class It>

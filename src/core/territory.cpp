@@ -75,9 +75,7 @@ std::vector<Arrangement::Halfedge_handle> Loader::follow_extent() {
     size_t seen = 0;
     for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
       if ((++seen & 4095) == 0) m.poll();
-      const auto& ap = v->point().approx();
-      if (!ap.x().is_point() || !ap.y().is_point()) continue;
-      const double x = ap.x().inf(), y = ap.y().inf();
+      const double x = v->point().x(), y = v->point().y();
       if (x != std::floor(x) || y != std::floor(y)) continue;
       const GridPoint k{static_cast<int64_t>(x), static_cast<int64_t>(y)};
       if (wanted.count(k)) at.emplace(k, v);

@@ -48,12 +48,7 @@ int point_in_face(Arrangement::Face_const_handle f, const Point& q) {
     auto walk = [&](Arrangement::Ccb_halfedge_const_circulator c) {
       auto e = c;
       do {
-        const auto &aa = c->source()->point().approx(), &bb = c->target()->point().approx();
-        if (!aa.x().is_point() || !aa.y().is_point() || !bb.x().is_point() || !bb.y().is_point()) {
-          exact = false;
-          return;
-        }
-        const EK::Point_2 a(aa.x().inf(), aa.y().inf()), b(bb.x().inf(), bb.y().inf());
+        const EK::Point_2 a = c->source()->point(), b = c->target()->point();
         const auto o = CGAL::orientation(a, b, pq);
         if (o == CGAL::COLLINEAR && std::min(a.x(), b.x()) <= p.x && p.x <= std::max(a.x(), b.x()) &&
             std::min(a.y(), b.y()) <= p.y && p.y <= std::max(a.y(), b.y()))
