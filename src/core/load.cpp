@@ -242,6 +242,22 @@ void Loader::snap_round_input() {
     }
     in_.extent = std::move(extent);
   }
+  // the pieces of each segment, for the removal of dangling segments
+  in_.originals = segs;
+  in_.rounded_first.assign(segs.size() + 1, 0);
+  for (int32_t o : r.of) ++in_.rounded_first[static_cast<size_t>(o) + 1];
+  for (int32_t o : r.fine_of) ++in_.rounded_first[static_cast<size_t>(o) + 1];
+  for (size_t i = 0; i < segs.size(); ++i) in_.rounded_first[i + 1] += in_.rounded_first[i];
+  in_.rounded_pieces.assign(r.of.size() + r.fine_of.size(), {0, 0, 0, 0});
+  {
+    std::vector<size_t> next(in_.rounded_first.begin(), in_.rounded_first.end() - 1);
+    for (size_t k = 0; k < r.of.size(); ++k) {
+      std::array<int64_t, 4> g{r.pieces[k][0] + m.ox, r.pieces[k][1] + m.oy, r.pieces[k][2] + m.ox, r.pieces[k][3] + m.oy};
+      if (std::make_pair(g[2], g[3]) < std::make_pair(g[0], g[1])) g = {g[2], g[3], g[0], g[1]};
+      in_.rounded_pieces[next[r.of[k]]++] = g;
+    }
+    for (size_t k = 0; k < r.fine_of.size(); ++k) next[r.fine_of[k]]++;  // stays {0,0,0,0}
+  }
   segs.clear();
   segs.reserve(r.pieces.size());
   for (const auto& q : r.pieces) {
@@ -260,11 +276,16 @@ void Loader::snap_round_input() {
   in_.fine.erase(std::unique(in_.fine.begin(), in_.fine.end()), in_.fine.end());
   in_.fine_ox = m.ox, in_.fine_oy = m.oy;
   m.poll();
-  m.stat("crossings_snap_rounded", double(r.crossings_off_grid));
-  m.stat("crossings_on_the_extent", double(r.rigid_crossings));
-  m.stat("segments_snap_rounded", double(r.moved));
-  m.stat("segments_split_at_grid_crossings", double(r.split));
-  m.stat("seconds_snap_rounding", sw.seconds());
+  // the input's counts (a second rounding, without dangling segments,
+  // keeps them); the seconds of both
+  const double before = m.stat_or("seconds_snap_rounding", 0);
+  if (before == 0) {
+    m.set_stat("crossings_snap_rounded", double(r.crossings_off_grid));
+    m.set_stat("crossings_on_the_extent", double(r.rigid_crossings));
+    m.set_stat("segments_snap_rounded", double(r.moved));
+    m.set_stat("segments_split_at_grid_crossings", double(r.split));
+  }
+  m.set_stat("seconds_snap_rounding", before + std::max(sw.seconds(), 1e-9));
 }
 
 // Crossings that the input did not node: vertices that are no input end point.
@@ -372,6 +393,43 @@ size_t Loader::remove_dangling_without_trace(const WkbWriter& w) {
   const size_t n = remove_dangling(w, removed, true);
   if (n == 0) return 0;
   std::vector<char> gone = gone_segments(removed);
+  if (!in_.originals.empty()) {
+    // Snap-rounded: a removed segment's crossings bent the others. The
+    // input segments whose pieces all went (none on the extent) are left
+    // out and the rest rounded again, as if they had never been there.
+    std::vector<std::array<int64_t, 4>> kept;
+    kept.reserve(in_.originals.size());
+    bool any = false;
+    for (size_t i = 0; i < in_.originals.size(); ++i) {
+      if ((i & 4095) == 0) m.poll();
+      bool all = in_.rounded_first[i] < in_.rounded_first[i + 1];
+      for (size_t k = in_.rounded_first[i]; all && k < in_.rounded_first[i + 1]; ++k) {
+        const auto& q = in_.rounded_pieces[k];
+        if (q == std::array<int64_t, 4>{0, 0, 0, 0}) {
+          all = false;
+          break;
+        }
+        auto it = std::lower_bound(in_.segments.begin(), in_.segments.end(), q);
+        all = it != in_.segments.end() && *it == q && gone[static_cast<size_t>(it - in_.segments.begin())];
+      }
+      if (all)
+        any = true;
+      else
+        kept.push_back(in_.originals[i]);
+    }
+    if (any) {
+      in_.segments = std::move(kept);
+      in_.fine.clear();
+      in_.originals.clear(), in_.rounded_first.clear(), in_.rounded_pieces.clear();
+      m.arr.clear();
+      LoadCounts again;
+      prepare_segments(again);
+      (void)insert_segments();
+      removed.clear();
+      remove_dangling(w, removed, false);
+      gone = gone_segments(removed);
+    }
+  }
   int64_t minx = INT64_MAX, miny = INT64_MAX;
   for (size_t i = 0; i < gone.size(); ++i)
     if (!gone[i]) {

@@ -52,6 +52,13 @@ struct LoadInput {
   // segment that is no grid point, relative to (fine_ox, fine_oy).
   std::vector<std::array<double, 4>> fine;
   int64_t fine_ox = 0, fine_oy = 0;
+  // The segments before snap rounding, and the pieces of each (CSR:
+  // pieces of original i are rounded_pieces[rounded_first[i] ..
+  // rounded_first[i + 1]), global; a piece on the extent is {0,0,0,0}).
+  // Empty when nothing was rounded.
+  std::vector<std::array<int64_t, 4>> originals;
+  std::vector<size_t> rounded_first;
+  std::vector<std::array<int64_t, 4>> rounded_pieces;
 };
 
 class Loader {

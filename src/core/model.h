@@ -212,6 +212,17 @@ class Model {
   // cancel can wait), then sends the line to the progress callback.
   void note(const std::string& msg);
   void stat(const std::string& name, double v) { stats.emplace_back(name, v); }
+  double stat_or(const std::string& name, double otherwise) const {
+    for (const auto& s : stats)
+      if (s.first == name) return s.second;
+    return otherwise;
+  }
+  // (replacing an earlier value of the same name)
+  void set_stat(const std::string& name, double v) {
+    for (auto& s : stats)
+      if (s.first == name) return void(s.second = v);
+    stats.emplace_back(name, v);
+  }
   // " in 1.23 s" or "" when timings are not reported
   std::string secs(double s) const;
 

@@ -157,16 +157,17 @@ class SnapRounder {
     double total = 0;
     for (const LSeg& s : segs) total += std::hypot(double(s.x1 - s.x0), double(s.y1 - s.y0));
     cell_ = std::max<int64_t>(64, static_cast<int64_t>(2 * total / double(std::max<size_t>(1, segs.size()))));
-    // points on rigid segments with 24 fraction bits where the coordinates
-    // leave room in a double's 53 (below 2^27 units: 134 km at 1 mm); with
-    // fewer than 8, rigid segments are rounded like the others
+    // points on rigid segments with as many fraction bits as the
+    // coordinates leave in a double's 53, at most 40 (24 for coordinates
+    // below 2^27 units, 134 km at 1 mm); with fewer than 8, rigid segments
+    // are rounded like the others
     int64_t big = 0;
     bool rigid = false;
     for (const LSeg& s : segs)
       big = std::max({big, std::abs(s.x0), std::abs(s.y0), std::abs(s.x1), std::abs(s.y1)}), rigid = rigid || s.rigid;
     int bits = 0;
     while (bits < 62 && (int64_t(1) << bits) <= big) ++bits;
-    dyadic_ = rigid ? std::min(24, 51 - bits) : 0;
+    dyadic_ = rigid ? std::min(40, 51 - bits) : 0;
     if (dyadic_ < 8) dyadic_ = 0;
     for (size_t i = 0; i < segs.size(); ++i) {
       if ((i & 4095) == 0) m.poll();

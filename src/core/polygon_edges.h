@@ -47,8 +47,8 @@ struct PolygonEdgesResult {
 // a pixel where another bends); a segment that a crossing on the grid lies
 // inside is split there. Rigid segments (the extent's) never move: a
 // segment crossing one bends at a point exactly on it, a double pair with
-// up to 24 fraction bits, within 2^-25 of the segment's length of the
-// crossing (`fine`). Coordinates are relative to (ox, oy), and so are the
+// up to 40 fraction bits (24 in a municipality at 1 mm), within 2^-(bits+1)
+// of the rigid segment's length of the crossing (`fine`). Coordinates are relative to (ox, oy), and so are the
 // pieces; a piece runs in its segment's direction; `of` names its segment.
 struct SnappedSegments {
   std::vector<std::array<int64_t, 4>> pieces;  // between grid points

@@ -208,14 +208,14 @@ bool strictly_inside_exact(const std::vector<Arrangement::Halfedge_const_handle>
 
 // A double point exactly on segment ab near the exact point x of it:
 // a + (k / 2^d) (b - a) for the nearest k, with the most fraction bits d
-// (24 down to 8) at which that point is a double pair. False when none is.
+// (40 down to 8) at which that point is a double pair. False when none is.
 bool on_edge_near(const Point& a, const Point& b, const XK::Point_2& x, Point& out) {
   const XK::Point_2 ea(a.x(), a.y()), eb(b.x(), b.y());
   if (x == ea) return out = a, true;
   if (x == eb) return out = b, true;
   const bool by_x = std::abs(b.x() - a.x()) >= std::abs(b.y() - a.y());
   const XK::FT t = by_x ? (x.x() - ea.x()) / (eb.x() - ea.x()) : (x.y() - ea.y()) / (eb.y() - ea.y());
-  for (int d = 24; d >= 8; d -= 4) {
+  for (int d = 40; d >= 8; d -= 4) {
     const double scale = std::ldexp(1.0, d);
     const double k = std::floor(CGAL::to_double(t * XK::FT(scale)) + 0.5);
     if (!(k > 0 && k < scale)) continue;

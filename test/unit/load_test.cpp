@@ -242,3 +242,102 @@ TEST(Load, CancelIsHonoured) {
   add_parcel(l, "x", 0.5, 0.5);
   EXPECT_THROW(l.build(), Cancelled);
 }
+
+// The arrangement's points are doubles (Epick): a crossing between grid
+// points is snap-rounded before the sweep (the traits flag it, the sweep
+// stops), so every vertex is a grid point and the arrangement is valid.
+TEST(Load, CrossingsBetweenGridPointsAreSnapRounded) {
+  Model m;
+  Loader l(m);
+  add_rect(l, 0, 0, 3, 0.007);
+  add_edge(l, {{0, 0}, {3, 0.007}});  // the diagonals cross at (1.5, 0.0035): half a grid unit off
+  add_edge(l, {{0, 0.007}, {3, 0}});
+  add_parcel(l, "far", 100, 100);
+  l.build();
+  EXPECT_TRUE(m.arr.is_valid());
+  EXPECT_EQ(stat(m, "crossings_snap_rounded"), 1);
+  EXPECT_EQ(stat(m, "crossings_noded"), 1);
+  EXPECT_EQ(m.faces.size(), 4u);
+  for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
+    EXPECT_EQ(v->point().x(), std::floor(v->point().x()));
+    EXPECT_EQ(v->point().y(), std::floor(v->point().y()));
+  }
+  // the crossing went to the centre of its pixel (1500, 3) or (1500, 4) mm
+  size_t at_crossing = 0;
+  for (auto v = m.arr.vertices_begin(); v != m.arr.vertices_end(); ++v) {
+    const XY g = m.to_global(v->point());
+    if (std::abs(g.x - 1.5) < 1e-9 && std::abs(g.y - 0.0035) <= 0.0005 + 1e-12) ++at_crossing;
+  }
+  EXPECT_EQ(at_crossing, 1u);
+}
+
+// Crossings with the extent: the extent does not move. An edge crossing it
+// bends at a double point exactly on it, so the faces inside cover the
+// extent exactly (a slanted extent side, crossings off the grid).
+TEST(Load, TheExtentStaysExactWhereEdgesCrossIt) {
+  Model m;
+  Loader l(m);
+  add_rect(l, -5, -5, 25, 25);
+  for (double y : {3.0001, 7.0003, 11.0007}) add_edge(l, {{-5, y}, {25, y + 0.0011}});
+  add_edge(l, {{4.0003, -5}, {4.0017, 25}});
+  // a triangle with a slanted side
+  auto clip = WkbWriter(28992).polygon({{{0, 0}, {20, 0}, {0, 13}, {0, 0}}, {}});
+  l.add_extent(clip.data(), clip.size(), "clip");
+  add_parcel(l, "p", 1, 1, {"1111AA"});
+  l.build();
+  EXPECT_TRUE(m.arr.is_valid());
+  EXPECT_GE(stat(m, "crossings_on_the_extent"), 6);
+  const Point a(0 - double(m.ox), 0 - double(m.oy)), b(20000 - double(m.ox), 0 - double(m.oy)),
+      c(0 - double(m.ox), 13000 - double(m.oy));
+  double area = 0;
+  size_t on_slant = 0;
+  for (auto e = m.arr.halfedges_begin(); e != m.arr.halfedges_end(); ++e) {
+    if (!e->data().extent) continue;
+    const Point &p = e->source()->point(), &q = e->target()->point();
+    // every extent edge lies exactly on a side of the triangle
+    const bool ok = (CGAL::collinear(a, b, p) && CGAL::collinear(a, b, q)) ||
+                    (CGAL::collinear(b, c, p) && CGAL::collinear(b, c, q)) ||
+                    (CGAL::collinear(c, a, p) && CGAL::collinear(c, a, q));
+    EXPECT_TRUE(ok) << p << " " << q;
+    if (CGAL::collinear(b, c, p) && p != b && p != c) ++on_slant;
+  }
+  EXPECT_GE(on_slant, 3u);  // the three lines meet the slanted side between grid points
+  for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
+    if (!f->is_unbounded() && f->data().info >= 0) {
+      auto h = f->outer_ccb(), e = h;
+      double s = 0;
+      do s += h->source()->point().x() * h->target()->point().y() - h->target()->point().x() * h->source()->point().y();
+      while (++h != e);
+      area += s / 2;
+    }
+  EXPECT_NEAR(area, 20000.0 * 13000.0 / 2, 1e-3);  // grid units squared
+}
+
+// A dangling segment that crosses a slanted edge between grid points makes
+// snap rounding bend that edge; removing it rounds the rest again, as if it
+// had never been there: the faces are byte for byte those without it.
+TEST(Load, ADanglingSegmentsSnapRoundingLeavesNoTrace) {
+  auto run = [](bool dirty) {
+    Model m;
+    Loader l(m);
+    add_rect(l, 0, 0, 10, 10);
+    add_edge(l, {{0, 3}, {10, 3.007}});
+    add_edge(l, {{0, 7.001}, {10, 7.004}});  // crosses the one below at (5, 7.0025): between grid points
+    add_edge(l, {{0, 7.004}, {10, 7.001}});
+    if (dirty) add_edge(l, {{5.001, 2}, {5.004, 3.5}});  // crosses y = 3 + 0.0007 x between grid points
+    add_parcel(l, "s", 1, 1, {"1111AA"});
+    add_parcel(l, "n", 5, 5, {"1111AB"});
+    l.build();
+    EXPECT_TRUE(m.arr.is_valid());
+    assign_face_ids(m);
+    std::vector<std::vector<uint8_t>> out;
+    for (auto& r : face_rows(m)) out.push_back(r.wkb.bytes());
+    return std::make_tuple(out, stat(m, "dangling_edges_removed"), stat(m, "crossings_snap_rounded"));
+  };
+  const auto clean = run(false), dirty = run(true);
+  EXPECT_EQ(std::get<1>(clean), 0);
+  EXPECT_EQ(std::get<1>(dirty), 2);  // (edges: its two pieces)
+  EXPECT_EQ(std::get<2>(clean), 1);  // the pair at y = 7
+  EXPECT_EQ(std::get<2>(dirty), 2);
+  EXPECT_EQ(std::get<0>(dirty), std::get<0>(clean));
+}

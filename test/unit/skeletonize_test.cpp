@@ -195,8 +195,9 @@ TEST(Skeletonize, InPlaceRefusesSegmentsThatAreNotNoded) {
     Model::SplitOutcome out;
     EXPECT_FALSE(m.split_faces_in_place({seg(m, {0, 0}, {10, 10}), seg(m, {10, 0}, {0, 10})}, out));
     EXPECT_EQ(m.arr.number_of_edges(), 4u);
-    out = m.split_faces({seg(m, {0, 0}, {10, 10}), seg(m, {10, 0}, {0, 10})});
-    EXPECT_EQ(m.arr.number_of_faces(), 5u);
+    // nor does the sweep: the arrangement's points are doubles, and it
+    // does not construct a crossing (M2's segments never cross)
+    EXPECT_THROW(m.split_faces({seg(m, {0, 0}, {10, 10}), seg(m, {10, 0}, {0, 10})}), ConstructedCrossing);
   }
   {
     // a segment ending inside a boundary edge, one along a boundary edge
