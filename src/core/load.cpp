@@ -718,6 +718,12 @@ void Loader::build() {
   }
   c.dangling = remove_dangling_without_trace(w);
   classify_extent(c);
+  // the segments are in the arrangement now (32 bytes each, 3.4 per parcel)
+  std::vector<std::array<int64_t, 4>>().swap(in_.segments);
+  std::vector<std::array<double, 4>>().swap(in_.fine);
+  std::vector<std::array<int64_t, 4>>().swap(in_.originals);
+  std::vector<size_t>().swap(in_.rounded_first);
+  std::vector<std::array<int64_t, 4>>().swap(in_.rounded_pieces);
   const double t_l1 = sw.seconds();
   number_faces();
   sort_parcels();

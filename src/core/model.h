@@ -3,9 +3,14 @@
 //
 // Coordinates. Every input coordinate is snapped to a grid of `snap` metres
 // (default 1 mm) and stored as an integer number of grid units relative to an
-// origin that is a multiple of 10^6 units, as a double (exact). Predicates are
-// exact (Epeck); the only constructed points are true crossings of input edges
-// (exact rationals) and skeleton points (doubles, chosen inside triangles).
+// origin that is a multiple of 10^6 units, as a double (exact). The
+// arrangement's points are doubles (Epick) and its predicates exact (static
+// filters, exact fallback). Nothing it holds is a constructed point that
+// doubles cannot hold: M1 snap-rounds input that crosses between end points
+// (load.cpp), keeping the extent where it is (a crossing on it becomes a
+// double point exactly on it); skeleton points are doubles chosen inside
+// triangles; split_multi's cut ends are double points exactly on their
+// edges. The traits below refuse any other crossing a sweep would construct.
 #pragma once
 
 #include <CGAL/Arr_extended_dcel.h>
