@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "geometry.h"
+#include "pool.h"
 
 namespace ppc {
 
@@ -111,7 +112,26 @@ struct FaceData {
   int32_t info = -1;  // index into Model::faces, -1 for the unbounded face
 };
 
-using Dcel = CGAL::Arr_extended_dcel<Traits, VertexData, HalfedgeData, FaceData>;
+// Arr_extended_dcel with its records drawn from a RecordPool (pool.h).
+template <class Traits_, class VData, class HData, class FData>
+class PooledDcel
+    : public CGAL::Arr_dcel_base<CGAL::Arr_extended_vertex<CGAL::Arr_vertex_base<typename Traits_::Point_2>, VData>,
+                                 CGAL::Arr_extended_halfedge<
+                                     CGAL::Arr_halfedge_base<typename Traits_::X_monotone_curve_2>, HData>,
+                                 CGAL::Arr_extended_face<CGAL::Arr_face_base, FData>, PoolAllocator<int>> {
+ public:
+  using Vertex_data = VData;
+  using Halfedge_data = HData;
+  using Face_data = FData;
+  template <typename T>
+  class rebind {
+   public:
+    using other = PooledDcel<T, VData, HData, FData>;
+  };
+  PooledDcel() {}
+  virtual ~PooledDcel() {}
+};
+using Dcel = PooledDcel<Traits, VertexData, HalfedgeData, FaceData>;
 using Arrangement = CGAL::Arrangement_2<Traits, Dcel>;
 
 // How a face came to be.
@@ -177,7 +197,12 @@ class Model {
   bool locate_parcels = true;
 
   // ---- state ----
+  // The arrangement's records come from pool_ (pool.h): the pool is
+  // declared before it (destroyed after it) and current while it is made.
+  RecordPool pool_;
+  PoolScope pool_scope_{&pool_};
   Arrangement arr;
+  PoolScopeEnd pool_scope_end_{pool_scope_};
   std::vector<Parcel> parcels;
   std::vector<FaceInfo> faces;
   std::vector<std::vector<std::string>> codes;  // interned postcode sets

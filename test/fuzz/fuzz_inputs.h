@@ -273,6 +273,8 @@ inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolyg
 //       bits 6-7 == 3: cancel (the interrupt callback says stop at poll b3)
 //   b3  with cancel: the poll that cancels; else bit 0: fine coordinates,
 //       bit 1: split_multi (ppc_build_map modes: split faces with several postcodes)
+//       bit 2: probe dangling (below), bit 3: an extent, the triangle of
+//       the next three points (then the faces must cover it exactly)
 // Then records until the bytes run out; op = first byte, op & 7:
 //   0, 1  polyline of 2 + (op>>3 & 3) points (2 bytes each)
 //   2     closed ring of 3 + (op>>3 & 3) points
@@ -326,6 +328,7 @@ struct Case {
   bool cancel = false;
   int cancel_at = 0;
   bool probe_dangling = false;  // b3 bit 2: run again with a dangling line added, demand the same map
+  std::vector<ppc::XY> extent;  // b3 bit 3: a triangle (empty: no extent)
   std::vector<EdgeIn> edges;
   std::vector<ParcelIn> parcels;
 };
@@ -365,7 +368,9 @@ inline Case decode(const uint8_t* data, size_t size) {
   c.cancel_at = b3;
   const bool fine = !c.cancel && (b3 & 1);
   c.split_multi = !c.cancel && (b3 & 2) && c.mode != 2 && !c.faces_only;
-  c.probe_dangling = !c.cancel && (b3 & 4);
+  // (not with an extent: a line dangling among the edges can cut the
+  // extent's corner off)
+  c.probe_dangling = !c.cancel && (b3 & 4) && !(b3 & 8);
 
   auto coord = [&]() {
     if (fine) {
@@ -380,6 +385,8 @@ inline Case decode(const uint8_t* data, size_t size) {
     double y = coord();
     return ppc::XY{x, y};
   };
+  if (!c.cancel && (b3 & 8))
+    for (int i = 0; i < 3; ++i) c.extent.push_back(point());
   size_t segments = 0;
   auto keep = [&](EdgeIn e) {
     size_t n = 0;
@@ -626,6 +633,13 @@ inline Run run_case(const Case& c, bool reversed) {
       return finish();
   }
 
+  if (!c.extent.empty()) {
+    ppc::Polygon tri;
+    tri.shell = {c.extent[0], c.extent[1], c.extent[2], c.extent[0]};
+    std::vector<uint8_t> w = ppc::WkbWriter(kSrid).polygon(tri);
+    if (!ok(ppc_add_extent(ctx, w.data(), w.size(), "the extent"), "ppc_add_extent")) return finish();
+  }
+
   // ---- the steps, as src/pg runs them (src/core/pipeline.cpp) ----
   ppc_pipeline pl;
   ppc_pipeline_init(&pl, c.faces_only ? PPC_UNTIL_FACES : c.mode == 2 ? PPC_UNTIL_SKELETON : PPC_UNTIL_MAP);
@@ -728,6 +742,27 @@ inline Run run_case(const Case& c, bool reversed) {
   }
   if (n_faces != static_cast<size_t>(m1_faces) && !c.skeletonize && !c.split_multi)
     return fail("faces appeared without M2 or a split", n_faces);
+  if (!c.extent.empty()) {
+    // the faces cover the extent (snapped to the grid) exactly: it never
+    // moves, whatever crosses it
+    int64_t gx[3], gy[3];
+    for (int i = 0; i < 3; ++i) gx[i] = std::llround(c.extent[i].x / c.snap), gy[i] = std::llround(c.extent[i].y / c.snap);
+    const double twice = std::fabs(double((gx[1] - gx[0]) * (gy[2] - gy[0]) - (gx[2] - gx[0]) * (gy[1] - gy[0])));
+    const double want = twice / 2 * c.snap * c.snap;
+    // The faces' areas are doubles of shoelace sums in local coordinates
+    // (below 10^6 units plus the span from the origin): where an edge meets
+    // the extent between grid points its vertex has fraction bits, and each
+    // product rounds. A moved extent would miss by about half a grid unit
+    // times its length, far more.
+    double span = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        span = std::max({span, std::fabs(c.extent[i].x - c.extent[j].x), std::fabs(c.extent[i].y - c.extent[j].y)});
+    const double mag = 2e6 * c.snap + span;
+    const double tol = 1e-9 * std::max(1.0, want) + 64.0 * double(n_faces + 1) * mag * mag * std::ldexp(1.0, -52);
+    if (!(std::fabs(face_area - want) <= tol))
+      return fail("the faces do not cover the extent: " + std::to_string(face_area) + " of " + std::to_string(want) + " m²", 0);
+  }
 
   // ---- edges ----
   if (map) {

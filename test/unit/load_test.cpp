@@ -2,6 +2,10 @@
 
 #include "helpers.h"
 #include "output.h"
+#include "pool.h"
+
+#include <algorithm>
+#include <cstring>
 
 using namespace ppc;
 using namespace ppc::test;
@@ -340,4 +344,41 @@ TEST(Load, ADanglingSegmentsSnapRoundingLeavesNoTrace) {
   EXPECT_EQ(std::get<2>(clean), 1);  // the pair at y = 7
   EXPECT_EQ(std::get<2>(dirty), 2);
   EXPECT_EQ(std::get<0>(dirty), std::get<0>(clean));
+}
+
+// The DCEL's record pool (pool.h): records of one size come from its
+// blocks, freed ones are reused last in first out, sizes do not mix, and
+// an allocator carries its pool. (Under ASan the arrangement does not use
+// it; this tests it directly.)
+TEST(Pool, RecordsAreCarvedReusedAndKeptApartBySize) {
+  RecordPool pool;
+  std::vector<void*> a;
+  for (int i = 0; i < 10000; ++i) a.push_back(pool.allocate(48));
+  std::vector<void*> sorted(a);
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_TRUE(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end());
+  EXPECT_EQ(pool.blocks(), 1u);  // 480,000 bytes in one 1 MiB block
+  for (void* p : a) std::memset(p, 0xab, 48);
+  pool.deallocate(a[5], 48);
+  pool.deallocate(a[7], 48);
+  void* other = pool.allocate(80);  // another size: not a freed 48-byte record
+  EXPECT_NE(other, a[5]);
+  EXPECT_NE(other, a[7]);
+  EXPECT_EQ(pool.allocate(48), a[7]);
+  EXPECT_EQ(pool.allocate(48), a[5]);
+  for (int i = 0; i < 30000; ++i) (void)pool.allocate(96);
+  EXPECT_GE(pool.blocks(), 3u);
+  PoolScope scope(&pool);
+  PoolAllocator<double[8]> alloc;  // 64 bytes
+  PoolScopeEnd end(scope);
+  EXPECT_EQ(alloc.pool(), &pool);
+  EXPECT_EQ(RecordPool::current(), nullptr);
+  PoolAllocator<double[8]> plain;
+  EXPECT_EQ(plain.pool(), nullptr);
+  EXPECT_FALSE(alloc == plain);
+  auto* p = alloc.allocate(1);
+  auto* q = plain.allocate(1);
+  (*p)[7] = 1, (*q)[7] = 2;
+  alloc.deallocate(p, 1);
+  plain.deallocate(q, 1);
 }
