@@ -35,7 +35,7 @@ void _PG_init(void) {
   DefineCustomIntVariable("ppc.max_memory", "Memory one ppc call may allocate before it stops with an ERROR.",
                           "The growth of the backend's private resident memory (RssAnon: CGAL, GMP and palloc "
                           "together) since the call started, checked every 10 ms; 0 means no limit. A build "
-                          "needs roughly 4 to 6 kB per parcel (docs/performance.md).",
+                          "needs about 4 kB per parcel from 100,000 parcels up (docs/performance.md).",
                           &ppc_max_memory_kb, 4 * 1024 * 1024, 0, INT_MAX, PGC_USERSET, GUC_UNIT_KB, NULL, NULL,
                           NULL);
   MarkGUCPrefixReserved("ppc");
