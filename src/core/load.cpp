@@ -333,7 +333,7 @@ size_t Loader::remove_dangling(const WkbWriter& w, std::vector<std::pair<Point, 
 namespace {
 using KeyXY = std::pair<double, double>;
 KeyXY key_of(const Point& p) {
-  const XY a = key_xy(p);
+  const XY a = approx_xy(p);
   return {a.x, a.y};
 }
 // the removed edges by their end points

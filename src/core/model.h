@@ -88,9 +88,9 @@ struct ConstructedCrossing : std::runtime_error {
   ConstructedCrossing() : std::runtime_error("the segments cross between their end points") {}
 };
 
-// The doubles of a point (exact: the arrangement's points are doubles).
+// The doubles of a point (exact: the arrangement's points are doubles; the
+// name is from the exact kernel, whose points this approximated).
 inline XY approx_xy(const Point& p) { return {p.x(), p.y()}; }
-inline XY key_xy(const Point& p) { return {p.x(), p.y()}; }
 
 // What an arrangement edge is.
 enum class EdgeKind : int8_t { Boundary = 0, Skeleton = 1, Branch = 2, Split = 3 };

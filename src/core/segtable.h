@@ -2,13 +2,10 @@
 // small value, for tracing the edges of a rebuilt arrangement back to the
 // segments they came from (S2.5).
 //
-// Keys are the doubles of the two ends (key_xy). A point whose interval is a
-// single double is that double exactly, so for two such ends equal keys are
-// equal points and no exact comparison is needed; only constructed points
-// (true crossings, rare) keep their exact Points for the comparison. One
-// array of records and one of slots (open addressing, linear probing): no
-// node allocation per entry, which made the std:: maps of the first version
-// 30 % of S2.5.
+// Keys are the doubles of the two ends: the arrangement's points are
+// doubles (model.h), so equal keys are equal points. One array of records
+// and one of slots (open addressing, linear probing): no node allocation
+// per entry, which made the std:: maps of the first version 30 % of S2.5.
 #pragma once
 
 #include <cstdint>
@@ -32,11 +29,6 @@ class SegmentTable {
     Rec r;
     r.k = key(a, b);
     r.value = v;
-    r.exact = -1;
-    if (!is_double(a) || !is_double(b)) {
-      r.exact = static_cast<int32_t>(points_.size());
-      points_.emplace_back(a, b);
-    }
     recs_.push_back(std::move(r));
   }
 
@@ -57,13 +49,11 @@ class SegmentTable {
   const Value* find(const Point& a, const Point& b) const {
     if (slots_.empty()) return nullptr;
     const Key k = key(a, b);
-    const bool plain = is_double(a) && is_double(b);
     const Value* found = nullptr;
     uint32_t found_at = 0;
     for (size_t s = hash(k) & mask_; slots_[s] != kEmpty; s = (s + 1) & mask_) {
       const Rec& r = recs_[slots_[s]];
       if (std::memcmp(&r.k, &k, sizeof k) != 0) continue;
-      if (r.exact < 0 ? !plain : (points_[r.exact].first != a || points_[r.exact].second != b)) continue;
       if (!found || slots_[s] > found_at) found = &r.value, found_at = slots_[s];
     }
     return found;
@@ -76,16 +66,11 @@ class SegmentTable {
   struct Rec {
     Key k;
     Value value;
-    int32_t exact;  // index into points_, -1 when both ends are doubles
   };
   static constexpr uint32_t kEmpty = 0xffffffffu;
 
-  static bool is_double(const Point& p) {
-    (void)p;
-    return true;
-  }
   static Key key(const Point& a, const Point& b) {
-    const XY p = key_xy(a), q = key_xy(b);
+    const XY p = approx_xy(a), q = approx_xy(b);
     Key k;
     // +0.0 for -0.0, so that memcmp agrees with ==
     k.v[0] = p.x + 0.0, k.v[1] = p.y + 0.0, k.v[2] = q.x + 0.0, k.v[3] = q.y + 0.0;
@@ -103,7 +88,6 @@ class SegmentTable {
   }
 
   std::vector<Rec> recs_;
-  std::vector<std::pair<Point, Point>> points_;
   std::vector<uint32_t> slots_;
   size_t mask_ = 0;
 };

@@ -179,7 +179,7 @@ void Loader::classify_extent(LoadCounts& c) {
   };
   using Piece = std::pair<std::pair<double, double>, std::pair<double, double>>;
   auto piece = [](Arrangement::Halfedge_handle h) {
-    const XY a = key_xy(h->source()->point()), b = key_xy(h->target()->point());
+    const XY a = approx_xy(h->source()->point()), b = approx_xy(h->target()->point());
     return Piece{{a.x, a.y}, {b.x, b.y}};
   };
   std::set<Piece> clipped;

@@ -36,48 +36,22 @@ void add_edge_crossing(double Y, const XY& a, const XY& b, std::vector<double>& 
 }
 
 // 1: q lies inside bounded face f, 0: on its boundary, -1: outside
-// (exact: the parity of the boundary edges a ray to the left crosses).
+// (exact predicates on the arrangement's double points: the parity of the
+// boundary edges a ray to the left crosses).
 int point_in_face(Arrangement::Face_const_handle f, const Point& q) {
-  // doubles with exact predicates where every vertex is a double (the
-  // cells' own vertices); the exact kernel where the clip made crossings
-  {
-    using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
-    bool in = false, on = false, exact = true;
-    const XY p = approx_xy(q);
-    const EK::Point_2 pq(p.x, p.y);
-    auto walk = [&](Arrangement::Ccb_halfedge_const_circulator c) {
-      auto e = c;
-      do {
-        const EK::Point_2 a = c->source()->point(), b = c->target()->point();
-        const auto o = CGAL::orientation(a, b, pq);
-        if (o == CGAL::COLLINEAR && std::min(a.x(), b.x()) <= p.x && p.x <= std::max(a.x(), b.x()) &&
-            std::min(a.y(), b.y()) <= p.y && p.y <= std::max(a.y(), b.y()))
-          on = true;
-        const bool a_below = a.y() < p.y, b_below = b.y() < p.y;
-        if (a_below != b_below && o == (a_below ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN)) in = !in;
-      } while (++c != e);
-    };
-    for (auto o = f->outer_ccbs_begin(); exact && o != f->outer_ccbs_end(); ++o) walk(*o);
-    for (auto h = f->inner_ccbs_begin(); exact && h != f->inner_ccbs_end(); ++h) walk(*h);
-    if (exact) return on ? 0 : in ? 1 : -1;
-  }
-  bool in = false;
-  bool on = false;
+  bool in = false, on = false;
   auto walk = [&](Arrangement::Ccb_halfedge_const_circulator c) {
     auto e = c;
     do {
       const Point &a = c->source()->point(), &b = c->target()->point();
-      const bool a_below = CGAL::compare_y(a, q) == CGAL::SMALLER, b_below = CGAL::compare_y(b, q) == CGAL::SMALLER;
       const auto o = CGAL::orientation(a, b, q);
-      const bool a_first = CGAL::compare_xy(a, b) == CGAL::SMALLER;
-      if (o == CGAL::COLLINEAR && CGAL::compare_xy(q, a_first ? a : b) != CGAL::SMALLER &&
-          CGAL::compare_xy(q, a_first ? b : a) != CGAL::LARGER)
+      if (o == CGAL::COLLINEAR && std::min(a.x(), b.x()) <= q.x() && q.x() <= std::max(a.x(), b.x()) &&
+          std::min(a.y(), b.y()) <= q.y() && q.y() <= std::max(a.y(), b.y()))
         on = true;
-      if (a_below != b_below) {
-        // the edge spans q's height (half-open below); q right of it when
-        // the turn from its lower to its upper end towards q is clockwise
-        if (o == (a_below ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN)) in = !in;
-      }
+      // the edge spans q's height (half-open below); q right of it when
+      // the turn from its lower to its upper end towards q is clockwise
+      const bool a_below = a.y() < q.y(), b_below = b.y() < q.y();
+      if (a_below != b_below && o == (a_below ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN)) in = !in;
     } while (++c != e);
   };
   for (auto o = f->outer_ccbs_begin(); o != f->outer_ccbs_end(); ++o) walk(*o);
