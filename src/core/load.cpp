@@ -393,6 +393,17 @@ size_t Loader::remove_dangling_without_trace(const WkbWriter& w) {
   const size_t n = remove_dangling(w, removed, true);
   if (n == 0) return 0;
   std::vector<char> gone = gone_segments(removed);
+  // builds the arrangement again from in_.segments; what still dangles then
+  // (a part of a segment) is removed unreported
+  auto rebuild = [&] {
+    m.arr.clear();
+    LoadCounts again;
+    prepare_segments(again);
+    (void)insert_segments();
+    removed.clear();
+    remove_dangling(w, removed, false);
+    gone = gone_segments(removed);
+  };
   if (!in_.originals.empty()) {
     // Snap-rounded: a removed segment's crossings bent the others. The
     // input segments whose pieces all went (none on the extent) are left
@@ -421,13 +432,7 @@ size_t Loader::remove_dangling_without_trace(const WkbWriter& w) {
       in_.segments = std::move(kept);
       in_.fine.clear();
       in_.originals.clear(), in_.rounded_first.clear(), in_.rounded_pieces.clear();
-      m.arr.clear();
-      LoadCounts again;
-      prepare_segments(again);
-      (void)insert_segments();
-      removed.clear();
-      remove_dangling(w, removed, false);
-      gone = gone_segments(removed);
+      rebuild();
     }
   }
   int64_t minx = INT64_MAX, miny = INT64_MAX;
@@ -441,13 +446,7 @@ size_t Loader::remove_dangling_without_trace(const WkbWriter& w) {
     for (size_t i = 0; i < gone.size(); ++i)
       if (!gone[i]) in_.segments[k++] = in_.segments[i];
     in_.segments.resize(k);
-    m.arr.clear();
-    LoadCounts again;
-    prepare_segments(again);
-    (void)insert_segments();
-    removed.clear();
-    remove_dangling(w, removed, false);
-    gone = gone_segments(removed);
+    rebuild();
   }
   merge_traces(removed, gone);
   return n;
