@@ -38,8 +38,8 @@
 namespace ppc {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-// exact constructions, where a step constructs crossings (the noding of
-// polygons, Voronoi cells' point tests)
+// exact constructions, where a step constructs crossings on purpose (the
+// noding of polygons before snap rounding, split_multi's exact cut hits)
 using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
 using Point = Kernel::Point_2;
 
