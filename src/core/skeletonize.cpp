@@ -110,12 +110,6 @@ struct CutTable {
   std::unordered_map<const void*, int32_t> of_halfedge;  // both halfedges of each opened edge
 };
 
-// The doubles of an exact point, when it is exactly that double pair.
-bool exact_doubles(const Point& p, P2& out) {
-  out = {p.x(), p.y()};
-  return true;
-}
-
 // Infrastructure on both sides of h: 0 no, 1 of the same kind (the same
 // culture code: a cut), 2 of different kinds (a bridge side, a quay).
 int infra_pair(const Model& m, Arrangement::Halfedge_const_handle h) {
@@ -227,8 +221,8 @@ CutTable find_cuts(Model& m, const std::vector<Arrangement::Face_handle>& infra)
         size_t pick = 0;
         for (double run = 0; pick + 1 < chain.size() && run + len[pick] < total / 2; ++pick) run += len[pick];
         Arrangement::Halfedge_handle e = chain[pick];
-        P2 a, b;
-        if (!exact_doubles(e->source()->point(), a) || !exact_doubles(e->target()->point(), b)) continue;
+        const P2 a{e->source()->point().x(), e->source()->point().y()},
+            b{e->target()->point().x(), e->target()->point().y()};
         const P2 p = mid(a, b);
         const Point pe(p.x, p.y);
         if (!CGAL::collinear(e->source()->point(), pe, e->target()->point()) ||

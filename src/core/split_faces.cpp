@@ -193,12 +193,6 @@ namespace {
 
 using EK = CGAL::Exact_predicates_inexact_constructions_kernel;
 
-// A point as its doubles, when the exact point is exactly that double pair.
-bool exact_double(const Point& p, XY& out) {
-  out = {p.x(), p.y()};
-  return true;
-}
-
 // Open-addressing tables reused from face to face (no node allocations).
 class FlatU64Set {
  public:
@@ -474,8 +468,7 @@ class FacePlanner {
       cycles_.emplace_back();
       auto c = first;
       do {
-        XY a;
-        if (!exact_double(c->source()->point(), a)) return false;
+        const XY a = approx_xy(c->source()->point());
         bool fresh;
         cycles_.back().push_back(index_.node_of(a, c->source(), ccb, fresh));
       } while (++c != first);
@@ -508,9 +501,7 @@ class FacePlanner {
       int32_t end[2];
       for (int e = 0; e < 2; ++e) {
         const Arrangement::Vertex_handle v = e == 0 ? s.va : s.vb;
-        XY p;
-        if (!exact_double(v != Arrangement::Vertex_handle() ? v->point() : (e == 0 ? s.a : s.b), p))
-          return why = "a segment end is no double", false;
+        const XY p = approx_xy(v != Arrangement::Vertex_handle() ? v->point() : (e == 0 ? s.a : s.b));
         bool fresh;
         end[e] = index_.node_of(p, Arrangement::Vertex_handle(), -1, fresh);
         if (fresh && v != Arrangement::Vertex_handle())
@@ -826,20 +817,8 @@ void Model::insert_plan(FacePlan& plan, SplitOutcome& out, size_t& done) {
 bool Model::split_faces_in_place(const std::vector<NewSegment>& segs, SplitOutcome& out) {
   out = SplitOutcome{};
   Stopwatch sw;
-  // Only on an arrangement whose every vertex is a pair of doubles: with a
-  // constructed crossing point anywhere (M1 noded crossings) the sweep is
-  // used, which rebuilds and traces everything exactly.
-  {
-    size_t k = 0;
-    XY p;
-    for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
-      if ((++k & 4095) == 0) poll();
-      if (!exact_double(v->point(), p)) {
-        out.refused = "the arrangement has constructed crossing points";
-        return false;
-      }
-    }
-  }
+  // (The arrangement's points are doubles, model.h: the nodes of a face's
+  // plan are keyed by them exactly.)
   // Every face is planned before anything changes: a refusal leaves the
   // arrangement untouched.
   std::vector<FacePlan> plans;
