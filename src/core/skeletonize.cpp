@@ -381,6 +381,42 @@ class FaceSkeleton {
     };
     if (f_->has_outer_ccb()) walk(f_->outer_ccb());
     for (auto h = f_->inner_ccbs_begin(); h != f_->inner_ccbs_end(); ++h) walk(*h);
+    canonical_order();
+  }
+
+  // The face's vertices numbered in (x, y) order and its boundary edges
+  // sorted by those numbers, so that everything after (the insertion order
+  // of the triangulation, which decides among cocircular points; the order
+  // of the skeleton's segments; every tie broken by a vertex number) is a
+  // function of the face's geometry alone. The walk above starts at the
+  // halfedges CGAL keeps for the face's boundaries, which depend on how the
+  // arrangement was built: without this, an edge far away could change a
+  // face's skeleton (measured with bench/partition_locality.sh; the
+  // partitioned build needs each face's skeleton to be its own).
+  void canonical_order() {
+    const size_t n = pts_.size();
+    std::vector<int32_t> by_xy(n);
+    std::iota(by_xy.begin(), by_xy.end(), 0);
+    std::sort(by_xy.begin(), by_xy.end(), [&](int32_t a, int32_t b) {
+      return pts_[a].x < pts_[b].x || (pts_[a].x == pts_[b].x && pts_[a].y < pts_[b].y);
+    });
+    std::vector<int32_t> rank(n);
+    for (size_t i = 0; i < n; ++i) rank[by_xy[i]] = static_cast<int32_t>(i);
+    std::vector<Arrangement::Vertex_handle> verts(n);
+    std::vector<P2> pts(n);
+    for (size_t i = 0; i < n; ++i) verts[i] = verts_[by_xy[i]], pts[i] = pts_[by_xy[i]];
+    verts_.swap(verts);
+    pts_.swap(pts);
+    for (auto& [v, i] : index_) i = rank[i];
+    std::vector<size_t> order(edges_.size());
+    std::iota(order.begin(), order.end(), size_t(0));
+    for (auto& e : edges_) e = {rank[e.first], rank[e.second]};
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return edges_[a] < edges_[b]; });
+    std::vector<std::pair<int32_t, int32_t>> edges(edges_.size());
+    std::vector<int32_t> cut(edges_.size());
+    for (size_t k = 0; k < order.size(); ++k) edges[k] = edges_[order[k]], cut[k] = edge_cut_[order[k]];
+    edges_.swap(edges);
+    edge_cut_.swap(cut);
   }
 
   // Every long loop of one face polls through this (a face can have

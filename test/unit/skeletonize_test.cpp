@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <string>
+#include <tuple>
 
 #include "assign.h"
 #include "merge.h"
@@ -223,5 +225,70 @@ TEST(Skeletonize, InPlaceRefusesSegmentsThatAreNotNoded) {
     EXPECT_EQ(m.arr.number_of_edges(), 8u);
     EXPECT_EQ(m.faces.size(), 3u);
     EXPECT_EQ(out.part_of, (std::vector<int32_t>{0, 0, 0}));
+  }
+}
+
+// A face's skeleton is a function of the face alone: the triangulation's
+// insertion order (which decides among cocircular points, plentiful on a
+// grid of square blocks with Steiner points) follows the face's vertices
+// in (x, y) order, not the halfedges CGAL keeps for its boundaries, which
+// depend on everything else in the arrangement. Here the same road face is
+// built with other parcels beside it, placed to change the sweep's order;
+// its parts must not change (the partitioned build, docs/partitioned.md,
+// relies on this).
+TEST(Skeletonize, AFaceSkeletonDoesNotDependOnTheRestOfTheArrangement) {
+  auto road_parts = [](int variant) {
+    Model m;
+    Loader l(m);
+    // (everything in one block of the local origin, model.h: the same
+    // origin for every variant, as the partitioned build arranges)
+    const double o = 500;
+    add_rect(l, o, o, o + 130, o + 130);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) add_rect(l, o + 10 + 30 * i, o + 10 + 30 * j, o + 30 + 30 * i, o + 30 + 30 * j);
+    add_parcel(l, "road", o + 5, o + 5, {}, true, "41");
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        add_parcel(l, "b" + std::to_string(i * 4 + j), o + 20 + 30 * i, o + 20 + 30 * j, {"1000AA"});
+    // other land, apart from the road's face: left of it (earlier in the
+    // sweep), right of it, and a dangling line inside a block
+    for (int k = 0; k < variant; ++k) {
+      // (some at the x of the road's own vertices: events of one x)
+      const double x = k % 4 == 3 ? o + 10 + 30 * (k % 5) : (k % 2 ? 100.0 : 700.0) + 37 * k;
+      const double y = k % 4 == 3 ? (k % 8 == 3 ? o - 40.0 - k : o + 140.0 + k) : (k % 3 ? 150.0 : 600.0) + 11 * k;
+      add_rect(l, x, y, x + 20 + k, y + 15);
+      add_parcel(l, "x" + std::to_string(k), x + 1, y + 1, {"2000AA"});
+      if (k % 2) add_edge(l, {{o + 11.0 + k % 8, o + 11.0}, {o + 11.0 + k % 8, o + 28.0 - k % 8}});
+    }
+    l.build();
+    assign_face_ids(m);
+    freeze_source_ids(m);
+    SkeletonOptions opt;
+    opt.steiner_spacing = 5;
+    skeletonize(m, opt);
+    std::vector<std::vector<XY>> parts;
+    for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+      if (f->data().info < 0 || !m.faces[f->data().info].infrastructure) continue;
+      for (const Polygon& p : m.face_polygons(f)) parts.push_back(p.shell);
+    }
+    std::sort(parts.begin(), parts.end(), [](const std::vector<XY>& a, const std::vector<XY>& b) {
+      return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(), [](const XY& p, const XY& q) {
+        return std::tie(p.x, p.y) < std::tie(q.x, q.y);
+      });
+    });
+    return parts;
+  };
+  const auto alone = road_parts(0);
+  ASSERT_GT(alone.size(), 16u);
+  for (int variant = 1; variant <= 24; ++variant) {
+    const auto with = road_parts(variant);
+    ASSERT_EQ(with.size(), alone.size()) << "variant " << variant;
+    for (size_t i = 0; i < alone.size(); ++i) {
+      ASSERT_EQ(with[i].size(), alone[i].size()) << "variant " << variant << " part " << i;
+      for (size_t k = 0; k < alone[i].size(); ++k) {
+        EXPECT_EQ(with[i][k].x, alone[i][k].x) << "variant " << variant << " part " << i;
+        EXPECT_EQ(with[i][k].y, alone[i][k].y) << "variant " << variant << " part " << i;
+      }
+    }
   }
 }
