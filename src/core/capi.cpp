@@ -7,6 +7,7 @@
 #include <thread>
 #include <new>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "assign.h"
@@ -15,6 +16,7 @@
 #include "merge.h"
 #include "model.h"
 #include "output.h"
+#include "partition.h"
 #include "polygon_edges.h"
 #include "skeletonize.h"
 #include "split_multi_postcode.h"
@@ -43,6 +45,12 @@ struct ppc_ctx {
   std::vector<std::vector<const char*>> region_postcodes;
   std::vector<int32_t> region_of_code;  // postcode set + 1 -> region id (1-based), 0 none
   ppc::RegionLocator locator;
+  // a partition of a partitioned build (partition.h)
+  std::unordered_set<std::string> own;
+  std::vector<ppc::FaceKey> m1_keys;
+  ppc::PartitionResult partition;
+  ppc::FaceRows partition_rows;  // the owned faces' rows, in partition.faces order
+  std::vector<std::string> partition_m1_parcels;
   // ppc_edges_from_polygons
   ppc::PolygonEdges polygons{model};
   ppc::RowSet<ppc::WkbRef> polygon_edges;
@@ -56,6 +64,7 @@ void freeze_m1_ids(ppc_ctx* ctx) {
   if (ctx->ids_frozen) return;
   ppc::assign_face_ids(ctx->model);
   ppc::freeze_source_ids(ctx->model);
+  if (ctx->model.frame.on) ctx->m1_keys = ppc::m1_face_keys(ctx->model);
   ctx->ids_frozen = true;
 }
 
@@ -206,6 +215,96 @@ int ppc_set_territory_options(ppc_ctx* ctx, double gap_area, int keep_stray_poin
     ctx->model.gap_area = gap_area;
     ctx->model.keep_stray_points = keep_stray_points != 0;
   });
+}
+
+int ppc_set_origin_below(ppc_ctx* ctx, double min_x, double min_y) {
+  return guarded(ctx, [&] {
+    ppc::Model& m = ctx->model;
+    m.ox = ppc::grid_origin(ppc::snap_to_grid(min_x, m.snap));
+    m.oy = ppc::grid_origin(ppc::snap_to_grid(min_y, m.snap));
+    m.origin_fixed = true;
+  });
+}
+
+int ppc_set_partition_frame(ppc_ctx* ctx, double x0, double y0, double x1, double y1, int open_sides) {
+  return guarded(ctx, [&] {
+    ppc::Model& m = ctx->model;
+    if (!(x0 < x1) || !(y0 < y1) || !std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) ||
+        !std::isfinite(y1) || open_sides < 0 || open_sides > 15)
+      throw ppc::InputError("the partition's frame must be a box with x0 < x1 and y0 < y1 and open sides 0 to 15",
+                            "This is an internal argument of the partitioned build (docs/partitioned.md).");
+    m.frame.on = true;
+    m.frame.x0 = ppc::snap_to_grid(x0, m.snap), m.frame.y0 = ppc::snap_to_grid(y0, m.snap);
+    m.frame.x1 = ppc::snap_to_grid(x1, m.snap), m.frame.y1 = ppc::snap_to_grid(y1, m.snap);
+    m.frame.open = open_sides;
+  });
+}
+
+int ppc_add_own_parcel(ppc_ctx* ctx, const char* parcel_id) {
+  return guarded(ctx, [&] { ctx->own.insert(parcel_id ? parcel_id : ""); });
+}
+
+int ppc_run_partition(ppc_ctx* ctx) {
+  return guarded(ctx, [&] {
+    ppc::Model& m = ctx->model;
+    freeze_m1_ids(ctx);  // (a partition without M2: the faces are the M1 faces)
+    ctx->partition = ppc::partition_select(m, ctx->m1_keys, ctx->own);
+    ppc::assign_face_ids(m);  // (ids of this partition: the rows are found by them)
+    ppc::FaceRows all = ppc::face_rows(m);
+    ctx->partition_rows = ppc::FaceRows();
+    ctx->partition_m1_parcels.clear();
+    for (const ppc::PartitionFace& pf : ctx->partition.faces) {
+      const ppc::FaceRow& r = all[static_cast<size_t>(m.faces[static_cast<size_t>(pf.face)].id - 1)];
+      ppc::FaceRow copy = r;
+      copy.wkb = ctx->partition_rows.store.add(r.wkb.bytes());
+      ctx->partition_rows.rows.push_back(std::move(copy));
+    }
+    m.stat("partition_complete_m1_faces", double(ctx->partition.complete_m1_faces));
+    m.stat("partition_owned_m1_faces", double(ctx->partition.owned_m1_faces));
+    m.stat("partition_shared_faces", double(ctx->partition.shared_faces));
+    m.stat("partition_needs", double(ctx->partition.needs.size()));
+    const auto& codes = m.codes;
+    ctx->code_postcodes.assign(codes.size(), {});
+    for (size_t k = 0; k < codes.size(); ++k)
+      for (const std::string& pc : codes[k]) ctx->code_postcodes[k].push_back(pc.c_str());
+  });
+}
+
+size_t ppc_partition_face_count(const ppc_ctx* ctx) { return ctx->partition_rows.size(); }
+
+void ppc_partition_face_get(const ppc_ctx* ctx, size_t i, ppc_partition_face* out) {
+  const ppc::FaceRow& r = ctx->partition_rows[i];
+  const ppc::PartitionFace& pf = ctx->partition.faces[i];
+  out->parcel_id = r.parcel_id.empty() ? nullptr : r.parcel_id.c_str();
+  out->culture = r.culture.empty() ? nullptr : r.culture.c_str();
+  if (r.code >= 0) {
+    const std::vector<const char*>& pcs = ctx->code_postcodes[static_cast<size_t>(r.code)];
+    out->n_postcodes = static_cast<int32_t>(pcs.size());
+    out->postcodes = pcs.data();
+  } else {
+    out->n_postcodes = 0;
+    out->postcodes = nullptr;
+  }
+  out->is_infrastructure = r.infrastructure ? 1 : 0;
+  out->origin = ppc::face_origin_name(r.origin);
+  out->area = r.area;
+  for (int k = 0; k < 2; ++k) {
+    const ppc::FaceKey& key = k == 0 ? pf.key : pf.m1_key;
+    double* d = k == 0 ? out->key : out->m1_key;
+    d[0] = key.minx, d[1] = key.miny, d[2] = key.area, d[3] = key.nx, d[4] = key.ny;
+  }
+  out->wkb = r.wkb.data();
+  out->wkb_len = r.wkb.size();
+}
+
+size_t ppc_partition_need_count(const ppc_ctx* ctx) { return ctx->partition.needs.size(); }
+
+void ppc_partition_need_get(const ppc_ctx* ctx, size_t i, ppc_partition_need* out) {
+  const ppc::PartitionNeed& n = ctx->partition.needs[i];
+  const ppc::Model& m = ctx->model;
+  out->parcel_id = n.parcel_id.c_str();
+  out->x0 = double(n.x0) * m.snap, out->y0 = double(n.y0) * m.snap;
+  out->x1 = double(n.x1) * m.snap, out->y1 = double(n.y1) * m.snap;
 }
 
 int ppc_run_load(ppc_ctx* ctx) { return ppc_run_load_located(ctx, 1); }

@@ -136,6 +136,9 @@ void Loader::prepare_segments(LoadCounts& c) {
   segs.erase(std::unique(segs.begin(), segs.end()), segs.end());
   c.duplicates = c.segments - segs.size();
 
+  // (a partition: the whole input's origin; only its dangling edges, or
+  // the frame, can reach below it, docs/partitioned.md)
+  if (m.origin_fixed) return;
   int64_t minx = segs[0][0], miny = segs[0][1];
   for (const auto& s : segs) minx = std::min({minx, s[0], s[2]}), miny = std::min({miny, s[1], s[3]});
   m.ox = floor_block(minx);
@@ -441,7 +444,7 @@ size_t Loader::remove_dangling_without_trace(const WkbWriter& w) {
       const auto& s = in_.segments[i];
       minx = std::min({minx, s[0], s[2]}), miny = std::min({miny, s[1], s[3]});
     }
-  if (minx != INT64_MAX && (floor_block(minx) != m.ox || floor_block(miny) != m.oy)) {
+  if (!m.origin_fixed && minx != INT64_MAX && (floor_block(minx) != m.ox || floor_block(miny) != m.oy)) {
     size_t k = 0;
     for (size_t i = 0; i < gone.size(); ++i)
       if (!gone[i]) in_.segments[k++] = in_.segments[i];
@@ -494,8 +497,23 @@ void Loader::number_faces() {
   Model& m = m_;
   m.faces.clear();
   const bool extent = !in_.extent.empty();
+  // a partition's frame: a face with a vertex on an open side is the outside
+  const Model::Frame& fr = m.frame;
+  const double fx0 = double(fr.x0 - m.ox), fy0 = double(fr.y0 - m.oy), fx1 = double(fr.x1 - m.ox),
+               fy1 = double(fr.y1 - m.oy);
+  auto on_open_side = [&](Arrangement::Face_handle f) {
+    if (!fr.on || !fr.open || !f->has_outer_ccb()) return false;
+    auto c = f->outer_ccb(), e = c;
+    do {
+      const XY p = approx_xy(c->source()->point());
+      if (((fr.open & 1) && p.x == fx0) || ((fr.open & 2) && p.y == fy0) || ((fr.open & 4) && p.x == fx1) ||
+          ((fr.open & 8) && p.y == fy1))
+        return true;
+    } while (++c != e);
+    return false;
+  };
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
-    if (f->is_unbounded() || (extent && f->data().info != 1)) {
+    if (f->is_unbounded() || (extent && f->data().info != 1) || on_open_side(f)) {
       f->data().info = -1;
       continue;
     }

@@ -195,6 +195,18 @@ class Model {
   // false: M1 does not locate the parcels' points (L2); ppc_voronoi_map's
   // faces take their nearest site instead (voronoi_cells.h)
   bool locate_parcels = true;
+  // The local origin is given (a partition of a partitioned build takes the
+  // whole input's, docs/partitioned.md): M1 keeps ox, oy as set.
+  bool origin_fixed = false;
+  // A partition's halo box (global grid units, inclusive) when on: its
+  // sides flagged open lie beyond every edge of the whole input, so a face
+  // reaching one is the outside of the whole map and M1 numbers it as
+  // outside (info -1). Bit 0 west, 1 south, 2 east, 3 north.
+  struct Frame {
+    bool on = false;
+    int64_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int open = 0;
+  } frame;
 
   // ---- state ----
   // The arrangement's records come from pool_ (pool.h): the pool is

@@ -31,14 +31,7 @@ WkbRef WkbStore::add(const std::vector<uint8_t>& wkb) {
   return {at, n};
 }
 
-void assign_face_ids(Model& m) {
-  struct Key {
-    bool no_parcel;
-    int32_t parcel;  // the parcel's rank in parcel id order (ids are unique)
-    double minx, miny, area;
-    double nx, ny;  // the vertex after (minx, miny) on the outer boundary: two faces never share both
-    int32_t info;
-  };
+std::vector<int32_t> parcel_ranks(const Model& m) {
   // Ranks instead of the ids themselves: comparing strings through
   // pointers made the sort 20 % of everything between M1 and M4 at 1M
   // parcels (a cache miss per comparison). L2 leaves the parcels sorted by
@@ -52,33 +45,40 @@ void assign_face_ids(Model& m) {
     std::sort(order.begin(), order.end(), by_id);
     for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
   }
-  std::vector<Key> keys;
+  return rank;
+}
+
+FaceKey face_key(const Model& m, Arrangement::Face_const_handle f, const std::vector<int32_t>& rank) {
+  const FaceInfo& info = m.faces[f->data().info];
+  FaceKey k;
+  k.no_parcel = info.parcel < 0;
+  k.parcel = info.parcel >= 0 ? rank[info.parcel] : 0;
+  bool first = true;
+  if (f->has_outer_ccb()) {
+    auto c = f->outer_ccb(), e = c;
+    do {
+      const XY a = approx_xy(c->source()->point()), b = approx_xy(c->target()->point());
+      if (first || std::tie(a.x, a.y, b.x, b.y) < std::tie(k.minx, k.miny, k.nx, k.ny))
+        k.minx = a.x, k.miny = a.y, k.nx = b.x, k.ny = b.y, first = false;
+    } while (++c != e);
+  }
+  k.area = m.face_area(f);
+  k.info = f->data().info;
+  return k;
+}
+
+void assign_face_ids(Model& m) {
+  const std::vector<int32_t> rank = parcel_ranks(m);
+  std::vector<FaceKey> keys;
   keys.reserve(m.faces.size());
   size_t seen = 0;
   for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
     if ((++seen & 1023) == 0) m.poll();
-    int32_t fi = f->data().info;
-    if (fi < 0) continue;
-    const FaceInfo& info = m.faces[fi];
-    double minx = 0, miny = 0, nx = 0, ny = 0;
-    bool first = true;
-    if (f->has_outer_ccb()) {
-      auto c = f->outer_ccb(), e = c;
-      do {
-        const XY a = approx_xy(c->source()->point()), b = approx_xy(c->target()->point());
-        if (first || std::tie(a.x, a.y, b.x, b.y) < std::tie(minx, miny, nx, ny))
-          minx = a.x, miny = a.y, nx = b.x, ny = b.y, first = false;
-      } while (++c != e);
-    }
-    const int32_t pr = info.parcel >= 0 ? rank[info.parcel] : 0;
-    const double area = m.face_area(f);
-    m.faces[fi].area = area;
-    keys.push_back({info.parcel < 0, pr, minx, miny, area, nx, ny, fi});
+    if (f->data().info < 0) continue;
+    keys.push_back(face_key(m, f, rank));
+    m.faces[keys.back().info].area = keys.back().area;
   }
-  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-    return std::tie(a.no_parcel, a.parcel, a.minx, a.miny, a.area, a.nx, a.ny, a.info) <
-           std::tie(b.no_parcel, b.parcel, b.minx, b.miny, b.area, b.nx, b.ny, b.info);
-  });
+  std::sort(keys.begin(), keys.end());
   m.poll();
   for (size_t i = 0; i < keys.size(); ++i) m.faces[keys[i].info].id = static_cast<int32_t>(i + 1);
 }

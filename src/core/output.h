@@ -7,6 +7,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "model.h"
@@ -94,6 +95,25 @@ EdgeRows edge_rows(const Model& m);
 // geometry and the parcel ids: by parcel id (faces without a parcel last),
 // then by lowest-leftmost vertex, then by area. Sets FaceInfo::id.
 void assign_face_ids(Model& m);
+
+// What assign_face_ids orders the faces by: without parcel last, then the
+// parcel's rank in id order, the lowest boundary halfedge (its source,
+// then its target: two faces never share both; local grid units) and the
+// area (square metres). The partitioned build sorts the faces of all its
+// partitions by the same keys (docs/partitioned.md).
+struct FaceKey {
+  bool no_parcel = true;
+  int32_t parcel = 0;  // rank in parcel id order (parcel_ranks)
+  double minx = 0, miny = 0, area = 0;
+  double nx = 0, ny = 0;
+  int32_t info = -1;  // the face's index (Model::faces)
+  friend bool operator<(const FaceKey& a, const FaceKey& b) {
+    return std::tie(a.no_parcel, a.parcel, a.minx, a.miny, a.area, a.nx, a.ny, a.info) <
+           std::tie(b.no_parcel, b.parcel, b.minx, b.miny, b.area, b.nx, b.ny, b.info);
+  }
+};
+std::vector<int32_t> parcel_ranks(const Model& m);
+FaceKey face_key(const Model& m, Arrangement::Face_const_handle f, const std::vector<int32_t>& rank);
 
 // Freezes the current ids as the M1 ids (FaceInfo::source_id); call after M1.
 void freeze_source_ids(Model& m);

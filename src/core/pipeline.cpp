@@ -34,9 +34,12 @@ const Step kSteps[] = {
        // after phase 1, branch only where the merged areas' postcodes differ
        if (p.two_phase && p.until >= PPC_UNTIL_ASSIGN) o.branches_at_postcode_boundaries_only = 1;
        // a build that goes on to the map has the split faces: no skeleton rows
-       if (p.until >= PPC_UNTIL_ASSIGN) o.no_rows = 1, o.keep_triangles = 0;
+       if (p.until >= PPC_UNTIL_ASSIGN || p.partition) o.no_rows = 1, o.keep_triangles = 0;
        return ppc_run_skeletonize(c, &o);
      }},
+    // a partition of a partitioned build: its faces instead of M3 and M4
+    {"partition faces", PPC_UNTIL_SKELETON, [](const ppc_pipeline& p) { return p.partition != 0; },
+     [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_partition(c); }},
     {"M3 assign", PPC_UNTIL_ASSIGN, always, [](ppc_ctx* c, const ppc_pipeline& p) { return ppc_run_assign(c, !p.unreachable_null); }},
     {"face rows", PPC_UNTIL_FACES, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_prepare_faces(c); }},
     {"edge rows", PPC_UNTIL_MAP, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_prepare_edges(c); }},

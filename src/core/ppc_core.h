@@ -68,6 +68,42 @@ int ppc_add_extent(ppc_ctx *ctx, const uint8_t *wkb, size_t len, const char *row
  * reported as point_in_infrastructure). */
 int ppc_set_territory_options(ppc_ctx *ctx, double gap_area, int keep_stray_points);
 
+/* A partition of a partitioned build (docs/partitioned.md; before
+ * ppc_run_load). The local origin: the 1 km block below (min_x, min_y), the
+ * smallest coordinates of the whole input, so that every partition builds
+ * with the serial build's origin. The frame: the partition's halo box, in
+ * the edges' units; open_sides (bit 0 west, 1 south, 2 east, 3 north) are
+ * sides beyond every edge of the whole input: a face reaching one is the
+ * map's outside. Own parcels: the partition's parcel ids (the others read
+ * only classify the halo's faces). */
+int ppc_set_origin_below(ppc_ctx *ctx, double min_x, double min_y);
+int ppc_set_partition_frame(ppc_ctx *ctx, double x0, double y0, double x1, double y1, int open_sides);
+int ppc_add_own_parcel(ppc_ctx *ctx, const char *parcel_id);
+/* After M1 (and M2): the faces the partition owns, and the own parcels
+ * whose faces reach the frame (the halo must grow past the box given). */
+int ppc_run_partition(ppc_ctx *ctx);
+typedef struct ppc_partition_face {
+  const char *parcel_id; /* NULL: none */
+  const char *culture;   /* NULL: none */
+  int32_t n_postcodes;
+  const char *const *postcodes;
+  int is_infrastructure;
+  const char *origin;
+  double area;
+  double key[5];    /* the face's id key: minx, miny, area, nx, ny (local grid units; area m2) */
+  double m1_key[5]; /* the same for the M1 face it is (a part of) */
+  const uint8_t *wkb;
+  size_t wkb_len;
+} ppc_partition_face;
+typedef struct ppc_partition_need {
+  const char *parcel_id;
+  double x0, y0, x1, y1; /* the box the halo must grow past */
+} ppc_partition_need;
+size_t ppc_partition_face_count(const ppc_ctx *ctx);
+void ppc_partition_face_get(const ppc_ctx *ctx, size_t i, ppc_partition_face *out);
+size_t ppc_partition_need_count(const ppc_ctx *ctx);
+void ppc_partition_need_get(const ppc_ctx *ctx, size_t i, ppc_partition_need *out);
+
 /* M1: build the arrangement and attach parcels to faces. */
 int ppc_run_load(ppc_ctx *ctx);
 /* The same; locate 0: the parcels' points are not located (ppc_voronoi_map). */
@@ -218,6 +254,7 @@ typedef struct ppc_pipeline {
   int split_multi; /* recommendation 3 (from PPC_UNTIL_ASSIGN) */
   int unreachable_null; /* 1: faces region growing cannot reach keep no postcode (default 0: the nearest face's) */
   int voronoi;          /* 1: the input is Voronoi cells and their sites (ppc_run_voronoi_cells after M1) */
+  int partition;        /* 1: a partition's build (ppc_run_partition after M2; until PPC_UNTIL_SKELETON) */
   ppc_skeleton_options skeleton;
   int next; /* the next step: set by ppc_pipeline_init, advanced by ppc_pipeline_step */
 } ppc_pipeline;
