@@ -58,11 +58,10 @@ static int ppc_interrupted(void *arg) {
 static void ppc_progress(void *arg, const char *line) {
   MemoryContext old = CurrentMemoryContext;
   uint32 holdoff = InterruptHoldoffCount;
-  (void)arg;
   HOLD_INTERRUPTS();
   PG_TRY();
   {
-    ereport(NOTICE, (errmsg("ppc: %s", line)));
+    ereport(arg ? DEBUG1 : NOTICE, (errmsg("ppc: %s", line)));
   }
   PG_CATCH();
   {
@@ -145,6 +144,8 @@ PpcHandle *ppc_handle_new(double snap) {
   ppc_ctx_set_memory_limit(h->ctx, (int64_t)ppc_max_memory_kb * 1024);
   return h;
 }
+
+void ppc_handle_quiet(PpcHandle *h) { ppc_ctx_set_callbacks(h->ctx, ppc_interrupted, ppc_progress, h); }
 
 void ppc_handle_free(PpcHandle *h) {
   if (h->ctx) {

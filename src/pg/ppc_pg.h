@@ -36,6 +36,9 @@ typedef struct PpcHandle {
 } PpcHandle;
 
 PpcHandle *ppc_handle_new(double snap);
+/* The steps' progress lines at DEBUG1 instead of NOTICE (a partition's
+ * build: its caller reports per partition). */
+void ppc_handle_quiet(PpcHandle *h);
 void ppc_handle_free(PpcHandle *h);
 
 /* Reports a failed core call (status != PPC_OK) as an ERROR, after
