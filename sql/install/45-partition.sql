@@ -96,7 +96,9 @@ BEGIN
 
   ox := d.x0;
   oy := d.y0;
-  DROP TABLE IF EXISTS pg_temp._ppc_part_rows;
+  IF pg_catalog.to_regclass('pg_temp._ppc_part_rows') IS NOT NULL THEN
+    DROP TABLE pg_temp._ppc_part_rows;
+  END IF;
   CREATE TEMP TABLE _ppc_part_rows(part text, attempt integer, kind text, parcel_id text, culture_code text,
                                    postcodes text[], is_infrastructure boolean, origin text, area float8,
                                    key float8[], m1_key float8[], geom geometry);
@@ -137,11 +139,14 @@ BEGIN
             USING HINT = 'Please report this with the input that causes it.';
         END IF;
         DELETE FROM pg_temp._ppc_part_rows r WHERE r.part = v AND r.attempt = n_attempt;
-        -- past every face it missed, by the halo again, and at least doubled
-        b := ARRAY[least(b[1] - (b[3] - b[1]) / 2, nb.x0 - halo),
-                   least(b[2] - (b[4] - b[2]) / 2, nb.y0 - halo),
-                   greatest(b[3] + (b[3] - b[1]) / 2, nb.x1 + halo),
-                   greatest(b[4] + (b[4] - b[2]) / 2, nb.y1 + halo)];
+        -- The faces it missed reach the frame (their boxes end there): the
+        -- sides they reach move out by half the box or the halo, whichever
+        -- is more (a face far longer than the box is reached in a few
+        -- steps); the other sides stay.
+        b := ARRAY[CASE WHEN nb.x0 <= b[1] + 2 * snap THEN b[1] - greatest(halo, (b[3] - b[1]) / 2) ELSE b[1] END,
+                   CASE WHEN nb.y0 <= b[2] + 2 * snap THEN b[2] - greatest(halo, (b[4] - b[2]) / 2) ELSE b[2] END,
+                   CASE WHEN nb.x1 >= b[3] - 2 * snap THEN b[3] + greatest(halo, (b[3] - b[1]) / 2) ELSE b[3] END,
+                   CASE WHEN nb.y1 >= b[4] - 2 * snap THEN b[4] + greatest(halo, (b[4] - b[2]) / 2) ELSE b[4] END];
       END LOOP;
       n_parts := n_parts + 1;
       RAISE NOTICE 'ppc: partition % (% of %) built: % face%, halo %x% m after % attempt% (% s; ETA % s)', v,
@@ -228,7 +233,9 @@ BEGIN
              pg_catalog.round(b[3] / snap) * snap, pg_catalog.round(b[4] / snap) * snap];
   box := ST_MakeEnvelope(b[1], b[2], b[3], b[4], srid);
   ext := CASE WHEN extent IS NULL THEN box ELSE ST_Intersection(extent, box) END;
-  DROP VIEW IF EXISTS pg_temp._ppc_part_edges, pg_temp._ppc_part_parcels;
+  IF pg_catalog.to_regclass('pg_temp._ppc_part_edges') IS NOT NULL THEN
+    DROP VIEW pg_temp._ppc_part_edges, pg_temp._ppc_part_parcels;
+  END IF;
   EXECUTE pg_catalog.format('CREATE TEMP VIEW _ppc_part_edges AS SELECT * FROM %s WHERE %I && %L::geometry',
                             edges, edge_geom_column, box::text);
   EXECUTE pg_catalog.format('CREATE TEMP VIEW _ppc_part_parcels AS SELECT * FROM %s WHERE %I && %L::geometry',
