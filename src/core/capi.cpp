@@ -247,6 +247,15 @@ int ppc_add_own_parcel(ppc_ctx* ctx, const char* parcel_id) {
 int ppc_run_partition(ppc_ctx* ctx) {
   return guarded(ctx, [&] {
     ppc::Model& m = ctx->model;
+    // Snap rounding depends on every crossing's hot pixel: not shown local
+    // yet (docs/partitioned.md), so a partition refuses input that needs it.
+    const double crossings = m.stat_or("crossings_snap_rounded", 0);
+    if (crossings > 0)
+      throw ppc::InputError("the edges cross between grid points " + std::to_string(static_cast<long long>(crossings)) +
+                                (crossings == 1 ? " time" : " times") +
+                                " in this partition's halo; a partitioned build needs noded edges",
+                            "Node the edges first (ppc_edges_from_polygons for polygon parcels, or ST_Node), or "
+                            "build without partition_column.");
     freeze_m1_ids(ctx);  // (a partition without M2: the faces are the M1 faces)
     ctx->partition = ppc::partition_select(m, ctx->m1_keys, ctx->own);
     ppc::assign_face_ids(m);  // (ids of this partition: the rows are found by them)

@@ -2,7 +2,7 @@
 -- partition on their halos and stitched are the serial build's faces, byte
 -- for byte, for partitions of any shape; bad input gets clear errors.
 BEGIN;
-SELECT plan(26);
+SELECT plan(27);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -109,6 +109,15 @@ SELECT throws_ok($$SELECT * FROM _ppc_partition_faces('town_edges', 'town_p', AR
                    NULL, 1000, 'ignore', 'nearest', ARRAY[1, 0, 0, 1]::float8[], 0, 0, 0)$$, '22023',
                  'ppc: the partition''s frame must be a box with x0 < x1 and y0 < y1 and open sides 0 to 15',
                  'a frame that is no box');
+CREATE TEMP TABLE town_crossing AS
+  SELECT edge_id, geom FROM town_edges
+  UNION ALL SELECT -1, ST_SetSRID(ST_MakeLine(ST_Point(c.x, c.y), ST_Point(c.x + 10, c.y + 3)), 28992) FROM
+    (SELECT ST_X(ST_Centroid(ST_Extent(geom))) AS x, ST_Y(ST_Centroid(ST_Extent(geom))) AS y FROM town_edges) c
+  UNION ALL SELECT -2, ST_SetSRID(ST_MakeLine(ST_Point(c.x, c.y + 3), ST_Point(c.x + 10, c.y + 0.001)), 28992) FROM
+    (SELECT ST_X(ST_Centroid(ST_Extent(geom))) AS x, ST_Y(ST_Centroid(ST_Extent(geom))) AS y FROM town_edges) c;
+SELECT throws_like($$SELECT * FROM ppc_partition_faces('town_crossing', 'town_p', 'c7')$$,
+                   '%the edges cross between grid points % in this partition''s halo; a partitioned build needs noded edges',
+                   'edges that cross between grid points are refused');
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'part_after')$$,
                 'the backend lives on');
 
