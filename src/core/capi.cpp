@@ -107,6 +107,32 @@ int guarded(ppc_ctx* c, F&& f) noexcept {
   }
 }
 
+// A face row for the C side (ppc_face_get, ppc_partition_face_get).
+void face_row_out(const ppc_ctx* ctx, const ppc::FaceRow& r, ppc_face_row* out) {
+  out->face_id = r.id;
+  out->parcel_id = r.parcel_id.empty() ? nullptr : r.parcel_id.c_str();
+  out->culture = r.culture.empty() ? nullptr : r.culture.c_str();
+  if (r.code >= 0) {
+    const std::vector<const char*>& pcs = ctx->code_postcodes[static_cast<size_t>(r.code)];
+    out->n_postcodes = static_cast<int32_t>(pcs.size());
+    out->postcodes = pcs.data();
+  } else {
+    out->n_postcodes = 0;
+    out->postcodes = nullptr;
+  }
+  out->is_infrastructure = r.infrastructure;
+  out->origin = ppc::face_origin_name(r.origin);
+  out->iteration = r.iteration;
+  out->parent = r.parent;
+  out->source_face_id = r.source_id;
+  out->q = r.q;
+  out->area = r.area;
+  out->wkb = r.wkb.data();
+  out->wkb_len = r.wkb.size();
+  const size_t c = static_cast<size_t>(r.code + 1);
+  out->region_id = c < ctx->region_of_code.size() ? ctx->region_of_code[c] : 0;
+}
+
 }  // namespace
 
 extern "C" {
@@ -282,28 +308,13 @@ int ppc_run_partition(ppc_ctx* ctx) {
 size_t ppc_partition_face_count(const ppc_ctx* ctx) { return ctx->partition_rows.size(); }
 
 void ppc_partition_face_get(const ppc_ctx* ctx, size_t i, ppc_partition_face* out) {
-  const ppc::FaceRow& r = ctx->partition_rows[i];
   const ppc::PartitionFace& pf = ctx->partition.faces[i];
-  out->parcel_id = r.parcel_id.empty() ? nullptr : r.parcel_id.c_str();
-  out->culture = r.culture.empty() ? nullptr : r.culture.c_str();
-  if (r.code >= 0) {
-    const std::vector<const char*>& pcs = ctx->code_postcodes[static_cast<size_t>(r.code)];
-    out->n_postcodes = static_cast<int32_t>(pcs.size());
-    out->postcodes = pcs.data();
-  } else {
-    out->n_postcodes = 0;
-    out->postcodes = nullptr;
-  }
-  out->is_infrastructure = r.infrastructure ? 1 : 0;
-  out->origin = ppc::face_origin_name(r.origin);
-  out->area = r.area;
+  face_row_out(ctx, ctx->partition_rows[i], &out->face);
   for (int k = 0; k < 2; ++k) {
     const ppc::FaceKey& key = k == 0 ? pf.key : pf.m1_key;
     double* d = k == 0 ? out->key : out->m1_key;
     d[0] = key.minx, d[1] = key.miny, d[2] = key.area, d[3] = key.nx, d[4] = key.ny;
   }
-  out->wkb = r.wkb.data();
-  out->wkb_len = r.wkb.size();
 }
 
 size_t ppc_partition_need_count(const ppc_ctx* ctx) { return ctx->partition.needs.size(); }
@@ -469,31 +480,7 @@ int ppc_prepare_faces(ppc_ctx* ctx) {
 
 size_t ppc_face_count(const ppc_ctx* ctx) { return ctx->faces.size(); }
 
-void ppc_face_get(const ppc_ctx* ctx, size_t i, ppc_face_row* out) {
-  const ppc::FaceRow& r = ctx->faces[i];
-  out->face_id = r.id;
-  out->parcel_id = r.parcel_id.empty() ? nullptr : r.parcel_id.c_str();
-  out->culture = r.culture.empty() ? nullptr : r.culture.c_str();
-  if (r.code >= 0) {
-    const std::vector<const char*>& pcs = ctx->code_postcodes[static_cast<size_t>(r.code)];
-    out->n_postcodes = static_cast<int32_t>(pcs.size());
-    out->postcodes = pcs.data();
-  } else {
-    out->n_postcodes = 0;
-    out->postcodes = nullptr;
-  }
-  out->is_infrastructure = r.infrastructure;
-  out->origin = ppc::face_origin_name(r.origin);
-  out->iteration = r.iteration;
-  out->parent = r.parent;
-  out->source_face_id = r.source_id;
-  out->q = r.q;
-  out->area = r.area;
-  out->wkb = r.wkb.data();
-  out->wkb_len = r.wkb.size();
-  const size_t c = static_cast<size_t>(r.code + 1);
-  out->region_id = c < ctx->region_of_code.size() ? ctx->region_of_code[c] : 0;
-}
+void ppc_face_get(const ppc_ctx* ctx, size_t i, ppc_face_row* out) { face_row_out(ctx, ctx->faces[i], out); }
 
 int ppc_add_polygon(ppc_ctx* ctx, const uint8_t* wkb, size_t len, const char* rowref) {
   return guarded(ctx, [&] { ctx->polygons.add(wkb, len, rowref ? rowref : "?"); });

@@ -82,19 +82,9 @@ int ppc_add_own_parcel(ppc_ctx *ctx, const char *parcel_id);
 /* After M1 (and M2): the faces the partition owns, and the own parcels
  * whose faces reach the frame (the halo must grow past the box given). */
 int ppc_run_partition(ppc_ctx *ctx);
-typedef struct ppc_partition_face {
-  const char *parcel_id; /* NULL: none */
-  const char *culture;   /* NULL: none */
-  int32_t n_postcodes;
-  const char *const *postcodes;
-  int is_infrastructure;
-  const char *origin;
-  double area;
-  double key[5];    /* the face's id key: minx, miny, area, nx, ny (local grid units; area m2) */
-  double m1_key[5]; /* the same for the M1 face it is (a part of) */
-  const uint8_t *wkb;
-  size_t wkb_len;
-} ppc_partition_face;
+/* ppc_face_row (below) with the keys the stitch orders the faces by; its
+ * ids, parent and region are the partition build's own. */
+typedef struct ppc_partition_face ppc_partition_face;
 typedef struct ppc_partition_need {
   const char *parcel_id;
   double x0, y0, x1, y1; /* the box the halo must grow past */
@@ -213,6 +203,12 @@ typedef struct ppc_anomaly_row {
   const uint8_t *wkb; /* NULL: none */
   size_t wkb_len;
 } ppc_anomaly_row;
+
+struct ppc_partition_face {
+  ppc_face_row face;
+  double key[5];    /* the face's id key: minx, miny, area, nx, ny (local grid units; area m2) */
+  double m1_key[5]; /* the same for the M1 face it is (a part of) */
+};
 
 int ppc_prepare_faces(ppc_ctx *ctx);
 size_t ppc_face_count(const ppc_ctx *ctx);

@@ -97,15 +97,15 @@ Datum ppc_partition_faces(PG_FUNCTION_ARGS) {
     if ((k & 1023) == 0) CHECK_FOR_INTERRUPTS();
     ppc_partition_face_get(h->ctx, k, &r);
     values[0] = CStringGetTextDatum("face");
-    if (r.parcel_id) values[1] = CStringGetTextDatum(r.parcel_id); else nulls[1] = true;
-    if (r.culture) values[2] = CStringGetTextDatum(r.culture); else nulls[2] = true;
-    if (r.n_postcodes > 0) values[3] = ppc_text_array(r.postcodes, r.n_postcodes); else nulls[3] = true;
-    values[4] = BoolGetDatum(r.is_infrastructure != 0);
-    values[5] = CStringGetTextDatum(r.origin);
-    values[6] = Float8GetDatum(r.area);
+    if (r.face.parcel_id) values[1] = CStringGetTextDatum(r.face.parcel_id); else nulls[1] = true;
+    if (r.face.culture) values[2] = CStringGetTextDatum(r.face.culture); else nulls[2] = true;
+    if (r.face.n_postcodes > 0) values[3] = ppc_text_array(r.face.postcodes, r.face.n_postcodes); else nulls[3] = true;
+    values[4] = BoolGetDatum(r.face.is_infrastructure != 0);
+    values[5] = CStringGetTextDatum(r.face.origin);
+    values[6] = Float8GetDatum(r.face.area);
     values[7] = float8_array(r.key, 5);
     values[8] = float8_array(r.m1_key, 5);
-    values[9] = ppc_geom_from_wkb(&g, r.wkb, r.wkb_len);
+    values[9] = ppc_geom_from_wkb(&g, r.face.wkb, r.face.wkb_len);
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   n = ppc_partition_need_count(h->ctx);
