@@ -123,6 +123,9 @@ PartitionResult partition_select(const Model& m, const std::vector<FaceKey>& m1_
         ok = false, bad.add(bad_box[g]);
       } else if (!complete[g]) {
         ok = false, bad.add(box[g]);
+      } else if (infra[g] && !ring_ok[g]) {
+        // (a gap split like infrastructure: its neighbours must be complete too)
+        ok = false, bad.add(ring_box[g]);
       } else {
         reached[g] = 1, queue.push_back(g);
       }

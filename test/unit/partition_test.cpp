@@ -55,16 +55,26 @@ struct Built {
   PartitionResult r;
 };
 
+// The road grid, a field without parcel east of it (a gap: 10,000 m2, split
+// like infrastructure) and a parcel g [200, 300] x [0, 100] east of that.
+void grid_gap_and_parcel(Loader& l) {
+  grid(l);
+  add_edge(l, {{100, 0}, {200, 0}, {200, 100}, {100, 100}});
+  add_edge(l, {{200, 0}, {300, 0}, {300, 100}, {200, 100}});
+  add_parcel(l, "g", 220, 50, {"3000AB"});
+}
+
 // A partition build in the frame [-10, x1] x [-10, 110] (metres), all of
-// the parcels its own; the sides past the input (0..200 x 0..100) open.
-void build_partition(Built& b, double x1) {
+// the parcels its own; the sides past the input (0..200 x 0..100, or
+// 0..300 with the gap) open.
+void build_partition(Built& b, double x1, void (*town)(Loader&) = grid_and_field, double east = 200) {
   Model& m = b.m;
   m.origin_fixed = true;  // the serial build's origin: the block below (0, 0)
   m.frame.on = true;
   m.frame.x0 = -10000, m.frame.y0 = -10000, m.frame.x1 = static_cast<int64_t>(x1 * 1000), m.frame.y1 = 110000;
-  m.frame.open = 1 | 2 | 8 | (x1 > 200 ? 4 : 0);
+  m.frame.open = 1 | 2 | 8 | (x1 > east ? 4 : 0);
   Loader l(m);
-  grid_and_field(l);
+  town(l);
   Polygon box;
   box.shell = {{-10, -10}, {x1, -10}, {x1, 110}, {-10, 110}, {-10, -10}};
   const std::vector<uint8_t> w = WkbWriter(28992).polygon(box);
@@ -74,7 +84,7 @@ void build_partition(Built& b, double x1) {
   freeze_source_ids(m);
   const std::vector<FaceKey> keys = m1_face_keys(m);
   skeletonize(m, SkeletonOptions{});
-  b.r = partition_select(m, keys, {"road", "a1", "a2", "b", "c", "d", "f"});
+  b.r = partition_select(m, keys, {"road", "a1", "a2", "b", "c", "d", "f", "g"});
 }
 
 }  // namespace
@@ -116,4 +126,26 @@ TEST(Partition, WhatAPartitionOwnsIsTheSerialBuildsFacesByteForByte) {
   }
   EXPECT_EQ(compared, serial.size());
   EXPECT_GT(compared, 8u);  // the road's parts too
+}
+
+// A face without parcel that M2 splits (a gap) is built by the partitions
+// whose faces reach it; it too needs every face touching it complete.
+TEST(Partition, AGapNextToAnOwnFaceWaitsForItsNeighboursToo) {
+  Built b;
+  build_partition(b, 250, grid_gap_and_parcel, 300);  // the gap is complete, g beyond it is cut
+  bool gap_owned = false;
+  std::set<std::string> needed;
+  for (const PartitionFace& pf : b.r.faces)
+    if (b.m.faces[static_cast<size_t>(pf.face)].parcel < 0) gap_owned = true;
+  for (const PartitionNeed& n : b.r.needs) needed.insert(n.parcel_id);
+  EXPECT_FALSE(gap_owned);
+  EXPECT_TRUE(needed.count("road")) << "the road reaches the gap, the gap reaches g";
+  EXPECT_TRUE(needed.count("g"));
+  Built all;
+  build_partition(all, 310, grid_gap_and_parcel, 300);
+  EXPECT_TRUE(all.r.needs.empty());
+  gap_owned = false;
+  for (const PartitionFace& pf : all.r.faces)
+    if (all.m.faces[static_cast<size_t>(pf.face)].parcel < 0) gap_owned = true;
+  EXPECT_TRUE(gap_owned);
 }
