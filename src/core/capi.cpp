@@ -49,8 +49,8 @@ struct ppc_ctx {
   std::unordered_set<std::string> own;
   std::vector<ppc::FaceKey> m1_keys;
   ppc::PartitionResult partition;
-  ppc::FaceRows partition_rows;  // the owned faces' rows, in partition.faces order
-  std::vector<std::string> partition_m1_parcels;
+  ppc::FaceRows partition_rows;        // every face's row, by the partition's face id
+  std::vector<size_t> partition_row_of;  // per owned face (partition.faces): its row
   // ppc_edges_from_polygons
   ppc::PolygonEdges polygons{model};
   ppc::RowSet<ppc::WkbRef> polygon_edges;
@@ -285,15 +285,10 @@ int ppc_run_partition(ppc_ctx* ctx) {
     freeze_m1_ids(ctx);  // (a partition without M2: the faces are the M1 faces)
     ctx->partition = ppc::partition_select(m, ctx->m1_keys, ctx->own);
     ppc::assign_face_ids(m);  // (ids of this partition: the rows are found by them)
-    ppc::FaceRows all = ppc::face_rows(m);
-    ctx->partition_rows = ppc::FaceRows();
-    ctx->partition_m1_parcels.clear();
-    for (const ppc::PartitionFace& pf : ctx->partition.faces) {
-      const ppc::FaceRow& r = all[static_cast<size_t>(m.faces[static_cast<size_t>(pf.face)].id - 1)];
-      ppc::FaceRow copy = r;
-      copy.wkb = ctx->partition_rows.store.add(r.wkb.bytes());
-      ctx->partition_rows.rows.push_back(std::move(copy));
-    }
+    ctx->partition_rows = ppc::face_rows(m);
+    ctx->partition_row_of.clear();
+    for (const ppc::PartitionFace& pf : ctx->partition.faces)
+      ctx->partition_row_of.push_back(static_cast<size_t>(m.faces[static_cast<size_t>(pf.face)].id - 1));
     m.stat("partition_complete_m1_faces", double(ctx->partition.complete_m1_faces));
     m.stat("partition_owned_m1_faces", double(ctx->partition.owned_m1_faces));
     m.stat("partition_shared_faces", double(ctx->partition.shared_faces));
@@ -305,11 +300,11 @@ int ppc_run_partition(ppc_ctx* ctx) {
   });
 }
 
-size_t ppc_partition_face_count(const ppc_ctx* ctx) { return ctx->partition_rows.size(); }
+size_t ppc_partition_face_count(const ppc_ctx* ctx) { return ctx->partition_row_of.size(); }
 
 void ppc_partition_face_get(const ppc_ctx* ctx, size_t i, ppc_partition_face* out) {
   const ppc::PartitionFace& pf = ctx->partition.faces[i];
-  face_row_out(ctx, ctx->partition_rows[i], &out->face);
+  face_row_out(ctx, ctx->partition_rows[ctx->partition_row_of[i]], &out->face);
   for (int k = 0; k < 2; ++k) {
     const ppc::FaceKey& key = k == 0 ? pf.key : pf.m1_key;
     double* d = k == 0 ? out->key : out->m1_key;
