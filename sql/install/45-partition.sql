@@ -14,16 +14,28 @@ CREATE FUNCTION _ppc_partition_faces(
   extent geometry, gap_area float8, stray_points text, unreachable text,
   frame float8[], open_sides integer, origin_x float8, origin_y float8)
 RETURNS TABLE(kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
-              origin text, area float8, key float8[], m1_key float8[], geom geometry)
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
 AS 'MODULE_PATHNAME', 'ppc_partition_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
--- The faces of M1 and M2 built per partition and stitched: the serial
--- build's faces (ids, parcels, M1 face ids, geometry byte for byte), with
--- the partition that built each. No partition build holds more than its
--- parcels' halo: the box around its parcels' points grown by `halo` metres
--- and further, where a face of its own reaches out of the box (for an
--- infrastructure face: until every face touching it lies inside too).
-CREATE FUNCTION ppc_partition_faces(
+-- The stitch's M3 and M4 (src/pg/stitch.c): the stitched faces of a table
+-- (face_id, source_face_id, parcel_id, postcodes, is_infrastructure, walk)
+-- with the whole input's SRID, snap and origin coordinates. Rows: 'face'
+-- (id, postcodes, iteration, q, region_id) and 'region' (id, postcodes, q,
+-- the counts, area, geom).
+CREATE FUNCTION _ppc_stitch_map(faces regclass, srid integer, snap float8, origin_x float8, origin_y float8,
+                                unreachable text)
+RETURNS TABLE(kind text, id integer, postcodes text[], iteration integer, q float8, region_id integer,
+              n_faces integer, n_addressed integer, n_assigned integer, n_parts integer, area float8, geom geometry)
+AS 'MODULE_PATHNAME', 'ppc_stitch_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+
+-- M1 and M2 per partition, stitched into pg_temp._ppc_stitched: the
+-- serial build's faces (ids, parcels, M1 face ids, geometry byte for byte)
+-- with the partition that built each and their walks. No partition build
+-- holds more than its parcels' halo: the box around its parcels' points
+-- grown by `halo` metres and further, where a face of its own reaches out
+-- of the box (for an infrastructure face: until every face touching it
+-- lies inside too). Returns the origin's coordinates and the SRID.
+CREATE FUNCTION _ppc_partition_build(
   edges regclass, parcels regclass, partition_column name, halo float8 DEFAULT 100,
   edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
   location_column name DEFAULT 'geom', culture_column name DEFAULT 'culture_code',
@@ -33,8 +45,7 @@ CREATE FUNCTION ppc_partition_faces(
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
   skeletonize boolean DEFAULT true,
   extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore')
-RETURNS TABLE(face_id integer, parcel_id text, source_face_id integer, origin text, culture_code text,
-              postcodes text[], is_infrastructure boolean, area float8, partition_value text, geom geometry)
+RETURNS TABLE(out_x float8, out_y float8, out_srid integer)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   d record;          -- the whole input's box
@@ -101,7 +112,7 @@ BEGIN
   END IF;
   CREATE TEMP TABLE _ppc_part_rows(part text, attempt integer, kind text, parcel_id text, culture_code text,
                                    postcodes text[], is_infrastructure boolean, origin text, area float8,
-                                   key float8[], m1_key float8[], geom geometry);
+                                   key float8[], m1_key float8[], geom geometry, walk float8[]);
 
   EXECUTE pg_catalog.format('SELECT pg_catalog.count(DISTINCT %I) FROM %s', partition_column, parcels) INTO n_total;
   LOOP
@@ -181,7 +192,10 @@ BEGIN
   -- build that had it complete, the same bytes), numbered in the order of
   -- assign_face_ids (src/core/output.cpp): the M1 faces by their keys, the
   -- faces and parts by theirs.
-  RETURN QUERY
+  IF pg_catalog.to_regclass('pg_temp._ppc_stitched') IS NOT NULL THEN
+    DROP TABLE pg_temp._ppc_stitched;
+  END IF;
+  CREATE TEMP TABLE _ppc_stitched AS
   WITH f AS (
     SELECT DISTINCT ON (r.parcel_id, r.key) r.*
       FROM pg_temp._ppc_part_rows r WHERE r.kind = 'face'
@@ -193,17 +207,98 @@ BEGIN
       FROM (SELECT DISTINCT f.parcel_id, f.m1_key FROM f) k
   )
   SELECT pg_catalog.row_number() OVER (ORDER BY f.parcel_id IS NULL, f.parcel_id COLLATE "C",
-                                       f.key[1], f.key[2], f.key[3], f.key[4], f.key[5])::integer,
-         f.parcel_id, m1.id::integer, f.origin, f.culture_code, f.postcodes, f.is_infrastructure, f.area,
-         f.part, f.geom
-    FROM f JOIN m1 ON m1.parcel_id IS NOT DISTINCT FROM f.parcel_id AND m1.m1_key = f.m1_key
-   ORDER BY 1;
+                                       f.key[1], f.key[2], f.key[3], f.key[4], f.key[5])::integer AS face_id,
+         f.parcel_id, m1.id::integer AS source_face_id, f.origin, f.culture_code, f.postcodes, f.is_infrastructure,
+         f.area, f.part AS partition_value, f.geom, f.walk
+    FROM f JOIN m1 ON m1.parcel_id IS NOT DISTINCT FROM f.parcel_id AND m1.m1_key = f.m1_key;
+  TRUNCATE pg_temp._ppc_part_rows;
+  RETURN QUERY SELECT ox, oy, srid;
+END
+$ppc$;
+
+-- The faces of M1 and M2 built per partition and stitched: the serial
+-- build's faces (ids, parcels, M1 face ids, geometry byte for byte), with
+-- the partition that built each (_ppc_partition_build).
+CREATE FUNCTION ppc_partition_faces(
+  edges regclass, parcels regclass, partition_column name, halo float8 DEFAULT 100,
+  edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
+  location_column name DEFAULT 'geom', culture_column name DEFAULT 'culture_code',
+  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001, arc_tolerance float8 DEFAULT 0.01,
+  infrastructure_codes text[] DEFAULT NULL,
+  steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
+  branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
+  skeletonize boolean DEFAULT true,
+  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore')
+RETURNS TABLE(face_id integer, parcel_id text, source_face_id integer, origin text, culture_code text,
+              postcodes text[], is_infrastructure boolean, area float8, partition_value text, geom geometry)
+LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
+BEGIN
+  PERFORM _ppc_partition_build(edges, parcels, partition_column, halo, edge_geom_column, parcel_id_column,
+                               location_column, culture_column, postcode_column, snap, arc_tolerance,
+                               infrastructure_codes, steiner_spacing, false2_max_area, junctions, branches,
+                               branches_at_postcode_boundaries_only, skeletonize, extent, gap_area, stray_points);
+  RETURN QUERY SELECT s.face_id, s.parcel_id, s.source_face_id, s.origin, s.culture_code, s.postcodes,
+                      s.is_infrastructure, s.area, s.partition_value, s.geom
+                 FROM pg_temp._ppc_stitched s ORDER BY s.face_id;
 END
 $ppc$;
 COMMENT ON FUNCTION ppc_partition_faces(regclass, regclass, name, float8, name, name, name, name, name, float8,
                                         float8, text[], float8, float8, text, text, boolean, boolean, geometry,
                                         float8, text) IS
 'M1 and M2 per partition of the parcels (partition_column), each on its halo of edges, stitched into the faces of the serial build (docs/partitioned.md)';
+
+-- M1 to M4 per partition and over the seams: the map of ppc_build_map with
+-- the same arguments, its regions byte for byte (docs/partitioned.md). The
+-- stitch (_ppc_stitch_map) matches the stitched faces' halfedges into one
+-- face graph and runs M3 and M4 on it; it holds the faces' boundaries, no
+-- arrangement. Not stored yet: it returns the regions.
+CREATE FUNCTION ppc_partition_map(
+  edges regclass, parcels regclass, partition_column name, halo float8 DEFAULT 100,
+  edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
+  location_column name DEFAULT 'geom', culture_column name DEFAULT 'culture_code',
+  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001, arc_tolerance float8 DEFAULT 0.01,
+  infrastructure_codes text[] DEFAULT NULL,
+  steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
+  branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
+  skeletonize boolean DEFAULT true,
+  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
+  unreachable text DEFAULT 'nearest')
+RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+              n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
+LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
+DECLARE
+  o record;
+  t0 timestamptz;
+BEGIN
+  IF unreachable IS NULL OR NOT (unreachable OPERATOR(pg_catalog.=) ANY (ARRAY['nearest', 'null'])) THEN
+    RAISE EXCEPTION 'ppc: unreachable must be ''nearest'' or ''null'', got %', pg_catalog.quote_nullable(unreachable)
+      USING HINT = '''nearest'' (the default): faces region growing cannot reach take the postcode of the nearest face with one; ''null'': they keep none.',
+            ERRCODE = 'invalid_parameter_value';
+  END IF;
+  SELECT * INTO o FROM _ppc_partition_build(edges, parcels, partition_column, halo, edge_geom_column,
+                                            parcel_id_column, location_column, culture_column, postcode_column,
+                                            snap, arc_tolerance, infrastructure_codes, steiner_spacing,
+                                            false2_max_area, junctions, branches,
+                                            branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
+                                            stray_points);
+  t0 := pg_catalog.clock_timestamp();
+  IF pg_catalog.to_regclass('pg_temp._ppc_stitch_rows') IS NOT NULL THEN
+    DROP TABLE pg_temp._ppc_stitch_rows;
+  END IF;
+  CREATE TEMP TABLE _ppc_stitch_rows AS
+  SELECT * FROM _ppc_stitch_map('pg_temp._ppc_stitched'::regclass, o.out_srid, snap, o.out_x, o.out_y, unreachable);
+  RAISE NOTICE 'ppc: M3 and M4 over the seams: % regions (% s)',
+    (SELECT pg_catalog.count(*) FROM pg_temp._ppc_stitch_rows r WHERE r.kind = 'region'),
+    pg_catalog.round(EXTRACT(epoch FROM pg_catalog.clock_timestamp() - t0)::numeric, 2);
+  RETURN QUERY SELECT r.id, pg_catalog.array_to_string(r.postcodes, ','), r.postcodes, r.n_faces, r.n_addressed,
+                      r.n_assigned, r.n_parts, r.q, r.area, r.geom
+                 FROM pg_temp._ppc_stitch_rows r WHERE r.kind = 'region' ORDER BY r.id;
+END
+$ppc$;
+COMMENT ON FUNCTION ppc_partition_map(regclass, regclass, name, float8, name, name, name, name, name, float8,
+                                      float8, text[], float8, float8, text, text, boolean, boolean, geometry,
+                                      float8, text, text) IS
+'M1 to M4 per partition of the parcels (partition_column) and over the seams: the regions of the serial build''s map (docs/partitioned.md)';
 
 -- One build of a partition's halo box b (x0, y0, x1, y1; grown to the
 -- whole input's box d (x0, y0, x1, y1, then the coordinates whose block is

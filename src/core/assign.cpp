@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <tuple>
 #include <unordered_map>
 
+#include "output.h"
 #include "wkb.h"
 
 namespace ppc {
@@ -29,17 +31,23 @@ class CodedEdges {
     XY a, b;
     int32_t code;  // the better-ranked postcode set of its coded sides
   };
-  CodedEdges(const Model& m, const std::vector<int32_t>& rank) {
-    for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+  CodedEdges(const Model& m, const AssignTopology& topo, const std::vector<int32_t>& rank) {
+    // (each edge from its smaller end: the distance's last bits do not
+    // depend on which way round the topology keeps it)
+    topo.edges([&](int32_t fa, int32_t fb, const XY& p, const XY& q) {
       if ((segs_.size() & 4095) == 0) m.poll();
       int32_t best = -1;
-      for (int32_t fi : {e->face()->data().info, e->twin()->face()->data().info}) {
+      for (int32_t fi : {fa, fb}) {
         if (fi < 0 || m.faces[fi].code < 0) continue;
         const int32_t c = m.faces[fi].code;
         if (best < 0 || rank[c] < rank[best]) best = c;
       }
-      if (best >= 0) segs_.push_back({m.to_global(e->source()->point()), m.to_global(e->target()->point()), best});
-    }
+      if (best < 0) return;
+      if (std::tie(q.x, q.y) < std::tie(p.x, p.y))
+        segs_.push_back({q, p, best});
+      else
+        segs_.push_back({p, q, best});
+    });
     if (segs_.empty()) return;
     x0_ = x1_ = segs_[0].a.x, y0_ = y1_ = segs_[0].a.y;
     for (const Seg& g : segs_)
@@ -75,9 +83,12 @@ class CodedEdges {
   bool empty() const { return segs_.empty(); }
 
   // The nearest coded edge to any of the points (all inside [bx0, bx1] x
-  // [by0, by1]): its postcode set and distance; ties go to the better rank.
+  // [by0, by1]): its postcode set and distance; ties go to the better
+  // rank, then to the point that `first` puts first (*which: its index).
+  template <class First>
   std::pair<int32_t, double> nearest(const Model& m, const std::vector<XY>& pts, double bx0, double by0, double bx1,
-                                     double by1, const std::vector<int32_t>& rank, size_t* which) const {
+                                     double by1, const std::vector<int32_t>& rank, const First& first,
+                                     size_t* which) const {
     int32_t best = -1;
     double best_d = std::numeric_limits<double>::infinity();
     if (stamp_.size() != segs_.size()) stamp_.assign(segs_.size(), 0);
@@ -98,7 +109,9 @@ class CodedEdges {
           const Seg& g = segs_[static_cast<size_t>(s)];
           for (size_t k = 0; k < pts.size(); ++k) {
             const double d = point_segment(pts[k], g.a, g.b);
-            if (d < best_d || (d == best_d && rank[g.code] < rank[best])) best = g.code, best_d = d, *which = k;
+            if (d < best_d ||
+                (d == best_d && (rank[g.code] < rank[best] || (g.code == best && first(k, *which)))))
+              best = g.code, best_d = d, *which = k;
           }
         }
       };
@@ -138,10 +151,10 @@ class CodedEdges {
 // one: the shortest distance from the group's boundary vertices to that
 // face's boundary. The face seeded is the group's face at that vertex;
 // growing then fills the rest of the group from it.
-size_t seed_unreachable(Model& m, const std::vector<int32_t>& todo,
+size_t seed_unreachable(Model& m, const AssignTopology& topo, const std::vector<int32_t>& todo,
                         const std::vector<std::unordered_map<int32_t, int64_t>>& adj, const std::vector<int32_t>& rank,
                         int32_t iteration) {
-  CodedEdges coded(m, rank);
+  CodedEdges coded(m, topo, rank);
   if (coded.empty()) return 0;
   std::vector<int32_t> group(m.faces.size(), -1);
   for (int32_t f : todo) group[f] = -2;
@@ -150,9 +163,6 @@ size_t seed_unreachable(Model& m, const std::vector<int32_t>& todo,
   std::vector<int32_t> order = todo;
   std::stable_sort(order.begin(), order.end(),
                    [&](int32_t a, int32_t b) { return m.faces[a].source_id < m.faces[b].source_id; });
-  std::vector<Arrangement::Face_const_handle> handle(m.faces.size());
-  for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
-    if (f->data().info >= 0) handle[f->data().info] = f;
   size_t seeded = 0;
   WkbWriter w(m.srid);
   for (int32_t start : order) {
@@ -168,25 +178,21 @@ size_t seed_unreachable(Model& m, const std::vector<int32_t>& todo,
     double bx0 = 0, by0 = 0, bx1 = 0, by1 = 0;
     for (int32_t f : members) {
       m.poll();
-      auto fh = handle[f];
-      auto look = [&](Arrangement::Ccb_halfedge_const_circulator first) {
-        auto e = first;
-        do {
-          const int32_t other = e->twin()->face()->data().info;
-          if (other >= 0 && group[other] == start) continue;
-          const XY p = m.to_global(e->source()->point());
-          if (pts.empty()) bx0 = bx1 = p.x, by0 = by1 = p.y;
-          bx0 = std::min(bx0, p.x), bx1 = std::max(bx1, p.x), by0 = std::min(by0, p.y), by1 = std::max(by1, p.y);
-          pts.push_back(p);
-          at.push_back(f);
-        } while (++e != first);
-      };
-      if (fh->has_outer_ccb()) look(fh->outer_ccb());
-      for (auto h = fh->inner_ccbs_begin(); h != fh->inner_ccbs_end(); ++h) look(*h);
+      topo.boundary(f, [&](const XY& p, int32_t other) {
+        if (other >= 0 && group[other] == start) return;
+        if (pts.empty()) bx0 = bx1 = p.x, by0 = by1 = p.y;
+        bx0 = std::min(bx0, p.x), bx1 = std::max(bx1, p.x), by0 = std::min(by0, p.y), by1 = std::max(by1, p.y);
+        pts.push_back(p);
+        at.push_back(f);
+      });
     }
     if (pts.empty()) continue;
     size_t which = 0;
-    auto [code, dist] = coded.nearest(m, pts, bx0, by0, bx1, by1, rank, &which);
+    auto first = [&](size_t k, size_t j) {
+      if (pts[k].x != pts[j].x || pts[k].y != pts[j].y) return std::tie(pts[k].x, pts[k].y) < std::tie(pts[j].x, pts[j].y);
+      return at[k] != at[j] && topo.before(at[k], at[j]);
+    };
+    auto [code, dist] = coded.nearest(m, pts, bx0, by0, bx1, by1, rank, first, &which);
     if (code < 0) continue;
     FaceInfo& seed = m.faces[at[which]];
     seed.code = code;
@@ -205,7 +211,54 @@ size_t seed_unreachable(Model& m, const std::vector<int32_t>& todo,
   return seeded;
 }
 
+namespace {
+
+// The arrangement as M3's topology.
+class ArrangementTopology : public AssignTopology {
+ public:
+  explicit ArrangementTopology(const Model& m) : m_(m) {}
+  void edges(const std::function<void(int32_t, int32_t, const XY&, const XY&)>& fn) const override {
+    for (auto e = m_.arr.edges_begin(); e != m_.arr.edges_end(); ++e)
+      fn(e->face()->data().info, e->twin()->face()->data().info, m_.to_global(e->source()->point()),
+         m_.to_global(e->target()->point()));
+  }
+  void boundary(int32_t f, const std::function<void(const XY&, int32_t)>& fn) const override {
+    auto fh = handle(f);
+    auto look = [&](Arrangement::Ccb_halfedge_const_circulator first) {
+      auto e = first;
+      do fn(m_.to_global(e->source()->point()), e->twin()->face()->data().info);
+      while (++e != first);
+    };
+    if (fh->has_outer_ccb()) look(fh->outer_ccb());
+    for (auto h = fh->inner_ccbs_begin(); h != fh->inner_ccbs_end(); ++h) look(*h);
+  }
+  // by the keys the public ids will be given by (output.h)
+  bool before(int32_t a, int32_t b) const override {
+    if (rank_.empty()) rank_ = parcel_ranks(m_);
+    return face_key(m_, handle(a), rank_) < face_key(m_, handle(b), rank_);
+  }
+
+ private:
+  Arrangement::Face_const_handle handle(int32_t f) const {
+    if (handle_.empty()) {
+      handle_.resize(m_.faces.size());
+      for (auto h = m_.arr.faces_begin(); h != m_.arr.faces_end(); ++h)
+        if (h->data().info >= 0) handle_[static_cast<size_t>(h->data().info)] = h;
+    }
+    return handle_[static_cast<size_t>(f)];
+  }
+  const Model& m_;
+  mutable std::vector<Arrangement::Face_const_handle> handle_;
+  mutable std::vector<int32_t> rank_;
+};
+
+}  // namespace
+
 AssignStats assign(Model& m, bool skip_infrastructure, bool nearest) {
+  return assign(m, ArrangementTopology(m), skip_infrastructure, nearest);
+}
+
+AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructure, bool nearest) {
   Stopwatch sw;
   AssignStats st;
   const size_t n = m.faces.size();
@@ -216,15 +269,13 @@ AssignStats assign(Model& m, bool skip_infrastructure, bool nearest) {
   // was built.
   std::vector<std::unordered_map<int32_t, int64_t>> adj(n);
   size_t seen = 0;
-  for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
+  topo.edges([&](int32_t a, int32_t b, const XY& p, const XY& q) {
     if ((++seen & 4095) == 0) m.poll();
-    int32_t a = e->face()->data().info, b = e->twin()->face()->data().info;
-    if (a < 0 || b < 0 || a == b) continue;
-    XY p = m.to_global(e->source()->point()), q = m.to_global(e->target()->point());
+    if (a < 0 || b < 0 || a == b) return;
     const int64_t len = std::llround(std::hypot(p.x - q.x, p.y - q.y) * 1e9);
     adj[a][b] += len;
     adj[b][a] += len;
-  }
+  });
   m.poll();
   // Code order for ties: by the postcode set itself.
   std::vector<int32_t> rank(m.codes.size());
@@ -276,7 +327,7 @@ AssignStats assign(Model& m, bool skip_infrastructure, bool nearest) {
       // stuck: seed the unreachable groups (once) and grow on from them
       if (!nearest || skip_infrastructure || seeded_round > 0 || todo.empty()) break;
       seeded_round = offset + st.rounds + 1;
-      st.nearest = seed_unreachable(m, todo, adj, rank, seeded_round);
+      st.nearest = seed_unreachable(m, topo, todo, adj, rank, seeded_round);
       if (st.nearest == 0) break;
       ++st.rounds;
       st.assigned += st.nearest;

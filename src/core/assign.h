@@ -3,9 +3,27 @@
 // takes the postcode (set) with the largest summed shared boundary length.
 #pragma once
 
+#include <functional>
+
 #include "model.h"
 
 namespace ppc {
+
+// What M3 needs of the face map besides Model::faces: its edges and the
+// boundary of each face. The serial build reads them from the arrangement;
+// a partitioned build's stitch (stitch.h) from the faces the partitions
+// wrote. Face -1: the outside.
+class AssignTopology {
+ public:
+  virtual ~AssignTopology() = default;
+  // Every edge once: the faces on its two sides and its end points (global).
+  virtual void edges(const std::function<void(int32_t, int32_t, const XY&, const XY&)>& fn) const = 0;
+  // The halfedges around face f, every boundary cycle: each one's source
+  // (global) and the face across it.
+  virtual void boundary(int32_t f, const std::function<void(const XY&, int32_t)>& fn) const = 0;
+  // Whether face a comes before face b in the public face ids (ties).
+  virtual bool before(int32_t a, int32_t b) const = 0;
+};
 
 struct AssignStats {
   int rounds = 0;
@@ -17,7 +35,7 @@ struct AssignStats {
 
 // Rounds are synchronous: a face sees only the codes its neighbours had at
 // the start of the round, so the result does not depend on face order.
-// Ties (equal summed length, compared exactly on the doubles) go to the
+// Ties (equal summed length, in whole nanometres) go to the
 // lexicographically smallest postcode set.
 //
 // skip_infrastructure: infrastructure faces neither take nor pass on a
@@ -29,6 +47,11 @@ struct AssignStats {
 // parcels), each such group gets the postcode of the nearest face with one
 // at its face nearest to it, in one more round (FaceInfo::nearest, reported
 // as face_unreachable), and growing goes on. Off: those faces keep none.
+// The nearest is decided on the distance, then the postcode set's rank,
+// then the group's boundary point (x, y), then the face id: never on the
+// order the faces or edges happen to be visited in.
 AssignStats assign(Model& m, bool skip_infrastructure = false, bool nearest = true);
+// The same on another topology (the stitch of a partitioned build).
+AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructure, bool nearest);
 
 }  // namespace ppc

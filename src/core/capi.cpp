@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <thread>
+#include <memory>
 #include <new>
 #include <string>
 #include <unordered_set>
@@ -20,6 +21,7 @@
 #include "polygon_edges.h"
 #include "skeletonize.h"
 #include "split_multi_postcode.h"
+#include "stitch.h"
 #include "voronoi_cells.h"
 #include "wkb.h"
 #include "ppc_core.h"
@@ -51,6 +53,9 @@ struct ppc_ctx {
   ppc::PartitionResult partition;
   ppc::FaceRows partition_rows;        // every face's row, by the partition's face id
   std::vector<size_t> partition_row_of;  // per owned face (partition.faces): its row
+  std::vector<double> partition_walks;   // the owned faces' walks, one after the other
+  std::vector<size_t> partition_walk_at;  // per owned face: where its walk starts (and one past the last)
+  std::unique_ptr<ppc::Stitch> stitch;   // the stitch of a partitioned build
   // ppc_edges_from_polygons
   ppc::PolygonEdges polygons{model};
   ppc::RowSet<ppc::WkbRef> polygon_edges;
@@ -131,6 +136,27 @@ void face_row_out(const ppc_ctx* ctx, const ppc::FaceRow& r, ppc_face_row* out) 
   out->wkb_len = r.wkb.size();
   const size_t c = static_cast<size_t>(r.code + 1);
   out->region_id = c < ctx->region_of_code.size() ? ctx->region_of_code[c] : 0;
+}
+
+// The regions' rows (ppc_region_get) from ctx->merged.
+void region_rows(ppc_ctx* ctx) {
+  ppc::Stopwatch sw;
+  ppc::WkbWriter w(ctx->model.srid);
+  ctx->region_wkb.clear();
+  ctx->region_postcodes.clear();
+  ctx->region_of_code.assign(ctx->model.codes.size() + 1, 0);
+  for (size_t i = 0; i < ctx->merged.regions.size(); ++i)
+    ctx->region_of_code[static_cast<size_t>(ctx->merged.regions[i].code + 1)] = static_cast<int32_t>(i + 1);
+  size_t seen = 0;
+  for (ppc::Region& r : ctx->merged.regions) {
+    if ((++seen & 255) == 0) ctx->model.poll();
+    ctx->region_wkb.push_back(w.multipolygon(r.geom));
+    ctx->region_postcodes.emplace_back();
+    if (r.code >= 0)
+      for (const std::string& pc : ctx->model.codes[r.code]) ctx->region_postcodes.back().push_back(pc.c_str());
+    ppc::MultiPolygon().swap(r.geom);  // written as WKB
+  }
+  ctx->model.stat("seconds_rows_regions", sw.seconds());
 }
 
 }  // namespace
@@ -289,6 +315,34 @@ int ppc_run_partition(ppc_ctx* ctx) {
     ctx->partition_row_of.clear();
     for (const ppc::PartitionFace& pf : ctx->partition.faces)
       ctx->partition_row_of.push_back(static_cast<size_t>(m.faces[static_cast<size_t>(pf.face)].id - 1));
+    // the owned faces' boundaries for the stitch: each cycle as CGAL keeps
+    // it, the face on the left (the halfedges' next is M4's turn)
+    {
+      std::vector<ppc::Arrangement::Face_const_handle> handle(m.faces.size());
+      for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f)
+        if (f->data().info >= 0) handle[static_cast<size_t>(f->data().info)] = f;
+      std::vector<double>& w = ctx->partition_walks;
+      w.clear();
+      ctx->partition_walk_at.clear();
+      auto cycle = [&](ppc::Arrangement::Ccb_halfedge_const_circulator first) {
+        const size_t at = w.size();
+        w.push_back(0);
+        auto e = first;
+        do {
+          const ppc::XY p = ppc::approx_xy(e->source()->point());
+          w.push_back(p.x), w.push_back(p.y);
+        } while (++e != first);
+        w[at] = double((w.size() - at - 1) / 2);
+      };
+      for (const ppc::PartitionFace& pf : ctx->partition.faces) {
+        m.poll();
+        ctx->partition_walk_at.push_back(w.size());
+        auto fh = handle[static_cast<size_t>(pf.face)];
+        if (fh->has_outer_ccb()) cycle(fh->outer_ccb());
+        for (auto h = fh->inner_ccbs_begin(); h != fh->inner_ccbs_end(); ++h) cycle(*h);
+      }
+      ctx->partition_walk_at.push_back(w.size());
+    }
     m.stat("partition_complete_m1_faces", double(ctx->partition.complete_m1_faces));
     m.stat("partition_owned_m1_faces", double(ctx->partition.owned_m1_faces));
     m.stat("partition_shared_faces", double(ctx->partition.shared_faces));
@@ -310,6 +364,70 @@ void ppc_partition_face_get(const ppc_ctx* ctx, size_t i, ppc_partition_face* ou
     double* d = k == 0 ? out->key : out->m1_key;
     d[0] = key.minx, d[1] = key.miny, d[2] = key.area, d[3] = key.nx, d[4] = key.ny;
   }
+}
+
+const double* ppc_partition_face_walk(const ppc_ctx* ctx, size_t i, size_t* n) {
+  *n = ctx->partition_walk_at[i + 1] - ctx->partition_walk_at[i];
+  return ctx->partition_walks.data() + ctx->partition_walk_at[i];
+}
+
+int ppc_stitch_begin(ppc_ctx* ctx, int32_t srid, double min_x, double min_y) {
+  return guarded(ctx, [&] {
+    ppc::Model& m = ctx->model;
+    if (ctx->stitch || !m.faces.empty()) throw std::logic_error("ppc_stitch_begin: the context is in use");
+    m.srid = srid;
+    m.ox = ppc::grid_origin(ppc::snap_to_grid(min_x, m.snap));
+    m.oy = ppc::grid_origin(ppc::snap_to_grid(min_y, m.snap));
+    m.origin_fixed = true;
+    ctx->stitch = std::make_unique<ppc::Stitch>(m);
+  });
+}
+
+int ppc_stitch_add_face(ppc_ctx* ctx, int32_t face_id, int32_t source_face_id, const char* parcel_id,
+                        int32_t n_postcodes, const char* const* postcodes, int is_infrastructure, const double* walk,
+                        size_t n_walk) {
+  return guarded(ctx, [&] {
+    if (!ctx->stitch) throw std::logic_error("ppc_stitch_add_face before ppc_stitch_begin");
+    std::vector<std::string> pcs;
+    for (int32_t i = 0; i < n_postcodes; ++i)
+      if (postcodes[i]) pcs.emplace_back(postcodes[i]);
+    ctx->stitch->add_face(face_id, source_face_id, parcel_id ? parcel_id : "", std::move(pcs), is_infrastructure != 0,
+                          walk, n_walk);
+  });
+}
+
+int ppc_run_stitch(ppc_ctx* ctx, int nearest) {
+  return guarded(ctx, [&] {
+    if (!ctx->stitch) throw std::logic_error("ppc_run_stitch before ppc_stitch_begin");
+    if (ctx->stitch->faces() == 0)
+      throw ppc::InputError("the partitioned build has no face to stitch",
+                            "Check that the edges enclose faces and that the parcels' points lie in them.");
+    ctx->merged = ctx->stitch->run(nearest != 0);
+    region_rows(ctx);
+    const auto& codes = ctx->model.codes;
+    ctx->code_postcodes.assign(codes.size(), {});
+    for (size_t k = 0; k < codes.size(); ++k)
+      for (const std::string& pc : codes[k]) ctx->code_postcodes[k].push_back(pc.c_str());
+  });
+}
+
+size_t ppc_stitch_face_count(const ppc_ctx* ctx) { return ctx->stitch ? ctx->model.faces.size() : 0; }
+
+void ppc_stitch_face_get(const ppc_ctx* ctx, size_t i, ppc_stitch_face* out) {
+  const ppc::FaceInfo& f = ctx->model.faces[i];
+  out->face_id = f.id;
+  if (f.code >= 0) {
+    const std::vector<const char*>& pcs = ctx->code_postcodes[static_cast<size_t>(f.code)];
+    out->n_postcodes = static_cast<int32_t>(pcs.size());
+    out->postcodes = pcs.data();
+  } else {
+    out->n_postcodes = 0;
+    out->postcodes = nullptr;
+  }
+  out->iteration = f.iteration;
+  out->q = ppc::face_quality(f);
+  const size_t c = static_cast<size_t>(f.code + 1);
+  out->region_id = c < ctx->region_of_code.size() ? ctx->region_of_code[c] : 0;
 }
 
 size_t ppc_partition_need_count(const ppc_ctx* ctx) { return ctx->partition.needs.size(); }
@@ -391,26 +509,10 @@ int ppc_prepare_edges(ppc_ctx* ctx) {
 int ppc_run_merge(ppc_ctx* ctx) {
   return guarded(ctx, [&] {
     ctx->merged = ppc::merge(ctx->model);
-    ppc::Stopwatch sw;
-    ppc::WkbWriter w(ctx->model.srid);
-    ctx->region_wkb.clear();
-    ctx->region_postcodes.clear();
-    ctx->region_of_code.assign(ctx->model.codes.size() + 1, 0);
-    for (size_t i = 0; i < ctx->merged.regions.size(); ++i)
-      ctx->region_of_code[static_cast<size_t>(ctx->merged.regions[i].code + 1)] = static_cast<int32_t>(i + 1);
-    size_t seen = 0;
-    for (ppc::Region& r : ctx->merged.regions) {
-      if ((++seen & 255) == 0) ctx->model.poll();
-      ctx->region_wkb.push_back(w.multipolygon(r.geom));
-      ctx->region_postcodes.emplace_back();
-      if (r.code >= 0)
-        for (const std::string& pc : ctx->model.codes[r.code]) ctx->region_postcodes.back().push_back(pc.c_str());
-      ppc::MultiPolygon().swap(r.geom);  // written as WKB
-    }
+    region_rows(ctx);
     // The rows and regions are made: the arrangement is not needed any more.
     // Freeing it now keeps it out of the output's peak memory and out of the
     // free that follows a cancel during the output (0.3 s at 40,000 parcels).
-    ctx->model.stat("seconds_rows_regions", sw.seconds());
     ctx->model.poll();
     ppc::Stopwatch sw_free;
     ctx->model.arr.clear();

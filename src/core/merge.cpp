@@ -1,10 +1,14 @@
 #include "merge.h"
 
+#include "stitch.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
@@ -22,21 +26,41 @@ int32_t find(std::vector<int32_t>& p, int32_t x) {
   return x;
 }
 
+struct XYHash {
+  size_t operator()(const XY& p) const {
+    uint64_t a, b;
+    std::memcpy(&a, &p.x, 8), std::memcpy(&b, &p.y, 8);
+    return std::hash<uint64_t>()(a * 0x9E3779B97F4A7C15ull ^ b);
+  }
+};
+struct XYEq {
+  bool operator()(const XY& p, const XY& q) const { return p.x == q.x && p.y == q.y; }
+};
+
 // The ring walks of M4 are split into simple loops at repeated vertices
 // (where a region touches itself), as Model::face_polygons does for a CCB.
-void split_walk(const std::vector<Arrangement::Vertex_const_handle>& walk,
-                std::vector<std::vector<Arrangement::Vertex_const_handle>>& out) {
-  std::vector<Arrangement::Vertex_const_handle> stack;
-  std::unordered_map<const void*, size_t> pos;
-  for (auto v : walk) {
-    auto it = pos.find(&*v);
+// The walk is read from its smallest halfedge (source, then target, in
+// (x, y) order), so the loops do not depend on where the walk began.
+void split_walk(const std::vector<XY>& walk, std::vector<std::vector<XY>>& out) {
+  const size_t n = walk.size();
+  size_t s0 = 0;
+  auto less = [](const XY& p, const XY& q) { return std::tie(p.x, p.y) < std::tie(q.x, q.y); };
+  for (size_t i = 1; i < n; ++i) {
+    const XY &a = walk[i], &b = walk[(i + 1) % n], &c = walk[s0], &d = walk[(s0 + 1) % n];
+    if (less(a, c) || (XYEq()(a, c) && less(b, d))) s0 = i;
+  }
+  std::vector<XY> stack;
+  std::unordered_map<XY, size_t, XYHash, XYEq> pos;
+  for (size_t k = 0; k < n; ++k) {
+    const XY& v = walk[(s0 + k) % n];
+    auto it = pos.find(v);
     if (it != pos.end()) {
       size_t j = it->second;
       if (stack.size() - j >= 3) out.emplace_back(stack.begin() + static_cast<std::ptrdiff_t>(j), stack.end());
-      for (size_t i = j + 1; i < stack.size(); ++i) pos.erase(&*stack[i]);
+      for (size_t i = j + 1; i < stack.size(); ++i) pos.erase(stack[i]);
       stack.resize(j + 1);
     } else {
-      pos.emplace(&*v, stack.size());
+      pos.emplace(v, stack.size());
       stack.push_back(v);
     }
   }
@@ -49,9 +73,16 @@ namespace {
 // M4 in steps: join the faces across removed edges into parts, count and
 // rate each region, trace the rings of every part, assemble the regions'
 // polygons and areas, order them.
+//
+// Topo is the face map: the arrangement (ArrangementWalk below) or the
+// stitched faces of a partitioned build (stitch.h). It gives halfedges H
+// with face(h) (-1: outside), twin(h), next(h) around the face, source(h)
+// (local coordinates), a mark per edge, and visits every edge once
+// (each_edge) and every halfedge (each_halfedge).
+template <class Topo>
 class Merger {
  public:
-  explicit Merger(Model& m) : m_(m), n_(m.faces.size()) {}
+  Merger(Model& m, Topo& t) : m_(m), t_(t), n_(m.faces.size()) {}
 
   MergeResult run() {
     Stopwatch sw;
@@ -65,8 +96,7 @@ class Merger {
   }
 
  private:
-  using H = Arrangement::Halfedge_const_handle;
-  using V = Arrangement::Vertex_const_handle;
+  using H = typename Topo::H;
   struct Loop {
     Ring ring;    // global coordinates, from its smallest vertex
     double area;  // signed, local grid units: > 0 a shell, < 0 a hole
@@ -76,7 +106,7 @@ class Merger {
   // An edge is removed when the faces on its two sides have the same
   // postcode set.
   bool removed(H h) const {
-    int32_t a = h->face()->data().info, b = h->twin()->face()->data().info;
+    int32_t a = t_.face(h), b = t_.face(t_.twin(h));
     return a >= 0 && b >= 0 && code_of(a) == code_of(b);
   }
 
@@ -84,14 +114,14 @@ class Merger {
   void join_parts() {
     parent_.resize(n_);
     std::iota(parent_.begin(), parent_.end(), 0);
-    for (auto e = m_.arr.edges_begin(); e != m_.arr.edges_end(); ++e) {
+    t_.each_edge([&](H e) {
       if ((++seen_ & 4095) == 0) m_.poll();
-      e->data().mark = e->twin()->data().mark = 0;
-      if (!removed(e)) continue;
+      t_.unmark(e);
+      if (!removed(e)) return;
       ++res_.edges_removed;
-      int32_t ra = find(parent_, e->face()->data().info), rb = find(parent_, e->twin()->face()->data().info);
+      int32_t ra = find(parent_, t_.face(e)), rb = find(parent_, t_.face(t_.twin(e)));
       if (ra != rb) parent_[std::max(ra, rb)] = std::min(ra, rb);
-    }
+    });
     m_.poll();
   }
 
@@ -131,54 +161,56 @@ class Merger {
   // kept edges, swept anew, gave the same rings at 20 s of a 1M-parcel
   // build). The loops of each part (union-find root), in the order found.
   void trace_loops() {
-    std::vector<V> walk;
-    std::vector<std::vector<V>> loops;
-    const size_t max_steps = 2 * m_.arr.number_of_edges() + 1;
-    for (auto h0 = m_.arr.halfedges_begin(); h0 != m_.arr.halfedges_end(); ++h0) {
+    std::vector<XY> walk;
+    std::vector<std::vector<XY>> loops;
+    const size_t max_steps = 2 * t_.number_of_edges() + 1;
+    t_.each_halfedge([&](H h) {
       if ((++seen_ & 4095) == 0) m_.poll();
-      H h = h0;
-      if (h->data().mark || h->face()->data().info < 0 || removed(h)) continue;
+      if (t_.marked(h) || t_.face(h) < 0 || removed(h)) return;
       walk.clear();
       H g = h;
       size_t steps = 0;
       do {
-        g->data().mark = 1;
-        walk.push_back(g->source());
-        H nx = g->next();
+        t_.mark(g);
+        walk.push_back(t_.source(g));
+        H nx = t_.next(g);
         while (removed(nx)) {
-          nx = nx->twin()->next();
+          nx = t_.next(t_.twin(nx));
           if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
         }
         g = nx;
         if (++steps > max_steps) throw std::logic_error("M4: a region boundary does not close");
       } while (g != h);
-      const int32_t part = find(parent_, h->face()->data().info);
+      const int32_t part = find(parent_, t_.face(h));
       auto [it, fresh] = parts_.try_emplace(part);
       if (fresh) part_order_.push_back(part);
       loops.clear();
       split_walk(walk, loops);
-      for (const std::vector<V>& lp : loops) it->second.push_back(loop_of(lp));
-    }
+      for (const std::vector<XY>& lp : loops) it->second.push_back(loop_of(lp));
+    });
     m_.poll();
   }
 
   // A loop's ring from its smallest vertex, and its area summed from there.
-  Loop loop_of(const std::vector<V>& lp) const {
+  Loop loop_of(const std::vector<XY>& lp) const {
     Loop l;
     l.area = 0;
     size_t lo = 0;
-    XY lo_xy = approx_xy(lp[0]->point());
+    XY lo_xy = lp[0];
     for (size_t i = 1; i < lp.size(); ++i) {
-      const XY p = approx_xy(lp[i]->point());
+      const XY p = lp[i];
       if (p.x < lo_xy.x || (p.x == lo_xy.x && p.y < lo_xy.y)) lo = i, lo_xy = p;
     }
     for (size_t k = 0; k < lp.size(); ++k) {
-      const XY p = approx_xy(lp[(lo + k) % lp.size()]->point()), q = approx_xy(lp[(lo + k + 1) % lp.size()]->point());
+      const XY p = lp[(lo + k) % lp.size()], q = lp[(lo + k + 1) % lp.size()];
       l.area += p.x * q.y - q.x * p.y;
     }
     l.area /= 2;
     l.ring.reserve(lp.size() + 1);
-    for (size_t i = 0; i < lp.size(); ++i) l.ring.push_back(m_.to_global(lp[(lo + i) % lp.size()]->point()));
+    for (size_t i = 0; i < lp.size(); ++i) {
+      const XY& p = lp[(lo + i) % lp.size()];
+      l.ring.push_back(m_.to_global(p.x, p.y));
+    }
     l.ring.push_back(l.ring.front());
     return l;
   }
@@ -190,6 +222,11 @@ class Merger {
     std::unordered_map<Region*, std::vector<std::pair<XY, double>>> loop_areas;
     for (int32_t part : part_order_) {
       std::vector<Loop>& ls = parts_[part];
+      // (in the order of their first vertex, not of the walks: which shell
+      // a hole goes to on a tie must not depend on the face map's order)
+      std::sort(ls.begin(), ls.end(), [](const Loop& a, const Loop& b) {
+        return std::tie(a.ring[0].x, a.ring[0].y, a.area) < std::tie(b.ring[0].x, b.ring[0].y, b.area);
+      });
       Region& r = by_code_[m_.faces[part].code];
       ++r.parts;
       MultiPolygon shells;
@@ -260,6 +297,7 @@ class Merger {
   }
 
   Model& m_;
+  Topo& t_;
   const size_t n_;
   MergeResult res_;
   size_t seen_ = 0;
@@ -269,8 +307,35 @@ class Merger {
   std::vector<int32_t> part_order_;
 };
 
+// The arrangement as M4's face map.
+struct ArrangementWalk {
+  using H = Arrangement::Halfedge_const_handle;
+  const Model& m;
+  template <class F>
+  void each_edge(F&& f) const {
+    for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) f(H(e));
+  }
+  template <class F>
+  void each_halfedge(F&& f) const {
+    for (auto h = m.arr.halfedges_begin(); h != m.arr.halfedges_end(); ++h) f(H(h));
+  }
+  int32_t face(H h) const { return h->face()->data().info; }
+  H twin(H h) const { return h->twin(); }
+  H next(H h) const { return h->next(); }
+  XY source(H h) const { return approx_xy(h->source()->point()); }
+  size_t number_of_edges() const { return m.arr.number_of_edges(); }
+  void unmark(H e) const { e->data().mark = e->twin()->data().mark = 0; }
+  void mark(H h) const { h->data().mark = 1; }
+  bool marked(H h) const { return h->data().mark != 0; }
+};
+
 }  // namespace
 
-MergeResult merge(Model& m) { return Merger(m).run(); }
+MergeResult merge(Model& m) {
+  ArrangementWalk w{m};
+  return Merger<ArrangementWalk>(m, w).run();
+}
+
+MergeResult merge(Model& m, HalfedgeTable& t) { return Merger<HalfedgeTable>(m, t).run(); }
 
 }  // namespace ppc

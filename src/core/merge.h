@@ -32,4 +32,8 @@ struct MergeResult {
 // Call after M3. The face map (Model::arr) is left as it is.
 MergeResult merge(Model& m);
 
+// The same on the stitched faces of a partitioned build (stitch.h).
+struct HalfedgeTable;
+MergeResult merge(Model& m, HalfedgeTable& t);
+
 }  // namespace ppc

@@ -93,6 +93,30 @@ size_t ppc_partition_face_count(const ppc_ctx *ctx);
 void ppc_partition_face_get(const ppc_ctx *ctx, size_t i, ppc_partition_face *out);
 size_t ppc_partition_need_count(const ppc_ctx *ctx);
 void ppc_partition_need_get(const ppc_ctx *ctx, size_t i, ppc_partition_need *out);
+/* The boundary of owned face i as halfedge walks (stitch.h): per boundary
+ * cycle its number of vertices k, then k (x, y) pairs in local grid units
+ * of the shared origin, the face on the left. Valid until ppc_ctx_free. */
+const double *ppc_partition_face_walk(const ppc_ctx *ctx, size_t i, size_t *n);
+
+/* The stitch of a partitioned build (stitch.h): the stitched faces in id
+ * order with their walks, then M3 and M4 on them. Results: the regions
+ * (ppc_region_get) and per face its postcode, round and region. */
+int ppc_stitch_begin(ppc_ctx *ctx, int32_t srid, double min_x, double min_y);
+int ppc_stitch_add_face(ppc_ctx *ctx, int32_t face_id, int32_t source_face_id, const char *parcel_id,
+                        int32_t n_postcodes, const char *const *postcodes, int is_infrastructure, const double *walk,
+                        size_t n_walk);
+/* nearest: as ppc_run_assign's. */
+int ppc_run_stitch(ppc_ctx *ctx, int nearest);
+typedef struct ppc_stitch_face {
+  int32_t face_id;
+  int32_t n_postcodes;
+  const char *const *postcodes;
+  int32_t iteration; /* -1: none */
+  double q;
+  int32_t region_id;
+} ppc_stitch_face;
+size_t ppc_stitch_face_count(const ppc_ctx *ctx);
+void ppc_stitch_face_get(const ppc_ctx *ctx, size_t i, ppc_stitch_face *out);
 
 /* M1: build the arrangement and attach parcels to faces. */
 int ppc_run_load(ppc_ctx *ctx);

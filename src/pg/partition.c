@@ -4,7 +4,8 @@
  * and parcels it is given (the caller's views of a partition's halo box)
  * with the whole input's origin and the box as the frame, and returns the
  * faces the partition owns ('face' rows, with the keys the stitch orders
- * them by) and the own parcels whose faces reach the frame ('need' rows,
+ * them by and their boundaries as halfedge walks for the stitch's M3 and
+ * M4) and the own parcels whose faces reach the frame ('need' rows,
  * with the box the halo must grow past, in `key`). Its arguments are
  * ppc_build_map()'s, with the partition's parcel ids in place of the map
  * name and the frame, open sides and origin after them.
@@ -21,13 +22,28 @@
 
 PPC_FUNCTION(ppc_partition_faces);
 
-#define PARTITION_NATTS 10
+#define PARTITION_NATTS 11
 
-static Datum float8_array(const double *v, int n) {
-  Datum d[5];
-  int i;
-  for (i = 0; i < n; ++i) d[i] = Float8GetDatum(v[i]);
-  return PointerGetDatum(construct_array(d, n, FLOAT8OID, sizeof(float8), FLOAT8PASSBYVAL, TYPALIGN_DOUBLE));
+/* A float8[] of n doubles (n < 2^27: the walk of a face). */
+static Datum float8_array(const double *v, size_t n) {
+  ArrayType *a;
+  int dims[1], lbs[1] = {1};
+  size_t bytes;
+  if (n >= ((size_t)1 << 27))
+    ereport(ERROR, (errcode(ERRCODE_PROGRAM_LIMIT_EXCEEDED),
+                    errmsg("ppc: a face's boundary has %zu coordinates, more than a partition row can hold", n),
+                    errhint("Split the face's parcel, or build without partition_column.")));
+  dims[0] = (int)n;
+  bytes = ARR_OVERHEAD_NONULLS(1) + n * sizeof(float8);
+  a = (ArrayType *)palloc0(bytes);
+  SET_VARSIZE(a, bytes);
+  a->ndim = 1;
+  a->dataoffset = 0;
+  a->elemtype = FLOAT8OID;
+  memcpy(ARR_DIMS(a), dims, sizeof dims);
+  memcpy(ARR_LBOUND(a), lbs, sizeof lbs);
+  if (n) memcpy(ARR_DATA_PTR(a), v, n * sizeof(float8));
+  return PointerGetDatum(a);
 }
 
 static void bad_internal(const char *what) {
@@ -106,6 +122,11 @@ Datum ppc_partition_faces(PG_FUNCTION_ARGS) {
     values[7] = float8_array(r.key, 5);
     values[8] = float8_array(r.m1_key, 5);
     values[9] = ppc_geom_from_wkb(&g, r.face.wkb, r.face.wkb_len);
+    {
+      size_t nw;
+      const double *w = ppc_partition_face_walk(h->ctx, k, &nw);
+      values[10] = float8_array(w, nw);
+    }
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   n = ppc_partition_need_count(h->ctx);
@@ -118,7 +139,7 @@ Datum ppc_partition_faces(PG_FUNCTION_ARGS) {
     b[0] = r.x0, b[1] = r.y0, b[2] = r.x1, b[3] = r.y1;
     values[0] = CStringGetTextDatum("need");
     values[1] = CStringGetTextDatum(r.parcel_id);
-    nulls[2] = nulls[3] = nulls[4] = nulls[5] = nulls[6] = nulls[8] = nulls[9] = true;
+    nulls[2] = nulls[3] = nulls[4] = nulls[5] = nulls[6] = nulls[8] = nulls[9] = nulls[10] = true;
     values[7] = float8_array(b, 4);
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
