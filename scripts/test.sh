@@ -72,6 +72,7 @@ reliability "memory (1,000 calls)" test/reliability/memory.sh ppc_rel
 reliability "cancel and statement_timeout" test/reliability/cancel.sh ppc_rel
 reliability "two sessions on one map name" test/reliability/concurrent.sh ppc_rel
 reliability "lookups during rebuilds and drops" test/reliability/storage.sh ppc_rel
+reliability "partitioned builds with workers (dblink)" test/reliability/partition_workers.sh ppc_rel
 reliability "update 0.1.0 -> 0.2.0 with maps" test/reliability/upgrade.sh ppc_upgrade
 reliability "pg_dump / pg_restore of maps" test/reliability/dump_restore.sh ppc_dump
 

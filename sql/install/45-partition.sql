@@ -36,38 +36,50 @@ AS 'MODULE_PATHNAME', 'ppc_stitch_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 -- of the box (for an infrastructure face: until every face touching it
 -- lies inside too). Returns the origin's coordinates and the SRID.
 CREATE FUNCTION _ppc_partition_build(
-  edges regclass, parcels regclass, partition_column name, halo float8 DEFAULT 100,
-  edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
-  location_column name DEFAULT 'geom', culture_column name DEFAULT 'culture_code',
-  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001, arc_tolerance float8 DEFAULT 0.01,
-  infrastructure_codes text[] DEFAULT NULL,
-  steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
-  branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
-  skeletonize boolean DEFAULT true,
-  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore')
+  edges regclass, parcels regclass, partition_column name, halo float8,
+  edge_geom_column name, parcel_id_column name, location_column name, culture_column name,
+  postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[],
+  steiner_spacing float8, false2_max_area float8, junctions text,
+  branches text, branches_at_postcode_boundaries_only boolean, skeletonize boolean,
+  extent geometry, gap_area float8, stray_points text, workers integer, workers_conninfo text)
 RETURNS TABLE(out_x float8, out_y float8, out_srid integer)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   d record;          -- the whole input's box
   srid integer;
   v text;
-  own text[];
-  b float8[];        -- the halo box: x0, y0, x1, y1
   nb record;
-  open_sides integer;
-  n_attempt integer;
+  parts text[];      -- the partitions, in "C" order, and their parcels
+  counts bigint[];
   n_parts integer := 0;
   n_total integer;
+  i integer;
   pass integer := 0;
+  -- workers (dblink)
+  dbl name;          -- dblink's schema
+  conns text[];
+  busy integer[];    -- per connection: the partition it builds, 0 idle
+  sent timestamptz[];
+  nxt integer;
+  k integer;
+  queue integer[];  -- the partitions by size, largest first (the last to finish is small)
+  q text;
+  rowtype text;
   ox float8;         -- the coordinates whose block is the origin
   oy float8;
   t0 timestamptz := pg_catalog.clock_timestamp();
   t1 timestamptz;
+  isbusy integer;
   found_null boolean;
 BEGIN
   IF partition_column IS NULL THEN
     RAISE EXCEPTION 'ppc: partition_column must not be NULL'
       USING HINT = 'Name the column of the parcels that says which partition each parcel is in, e.g. ''gemeente''.';
+  END IF;
+  IF workers IS NULL OR workers < 1 OR workers > 64 THEN
+    RAISE EXCEPTION 'ppc: workers must be 1 to 64, got %', coalesce(workers::text, 'NULL')
+      USING HINT = 'The number of sessions that build partitions at once (dblink); 1, the default, builds them in this session.',
+            ERRCODE = 'invalid_parameter_value';
   END IF;
   IF halo IS NULL OR NOT halo > 0 OR halo = 'Infinity'::float8 OR halo = 'NaN'::float8 THEN
     RAISE EXCEPTION 'ppc: halo must be a positive number of metres' USING HINT = 'The default is 100.';
@@ -110,67 +122,126 @@ BEGIN
   IF pg_catalog.to_regclass('pg_temp._ppc_part_rows') IS NOT NULL THEN
     DROP TABLE pg_temp._ppc_part_rows;
   END IF;
-  CREATE TEMP TABLE _ppc_part_rows(part text, attempt integer, kind text, parcel_id text, culture_code text,
+  CREATE TEMP TABLE _ppc_part_rows(part text, kind text, parcel_id text, culture_code text,
                                    postcodes text[], is_infrastructure boolean, origin text, area float8,
                                    key float8[], m1_key float8[], geom geometry, walk float8[]);
 
-  EXECUTE pg_catalog.format('SELECT pg_catalog.count(DISTINCT %I) FROM %s', partition_column, parcels) INTO n_total;
+  EXECUTE pg_catalog.format(
+    'SELECT pg_catalog.array_agg(s.v ORDER BY s.v COLLATE "C"), pg_catalog.array_agg(s.n ORDER BY s.v COLLATE "C") '
+    'FROM (SELECT %I::text AS v, pg_catalog.count(*) AS n FROM %s GROUP BY 1) s', partition_column, parcels)
+    INTO parts, counts;
+  n_total := coalesce(pg_catalog.cardinality(parts), 0);
+  IF workers > 1 THEN
+    SELECT n.nspname INTO dbl FROM pg_catalog.pg_extension e JOIN pg_catalog.pg_namespace n ON n.oid = e.extnamespace
+     WHERE e.extname = 'dblink';
+    IF dbl IS NULL THEN
+      RAISE EXCEPTION 'ppc: workers => % needs the extension dblink', workers
+        USING HINT = 'CREATE EXTENSION dblink; (or build with workers => 1)', ERRCODE = 'feature_not_supported';
+    END IF;
+    IF EXISTS (SELECT 1 FROM pg_catalog.pg_class c WHERE c.oid IN (edges, parcels) AND c.relpersistence = 't') THEN
+      RAISE EXCEPTION 'ppc: workers cannot read temporary tables'
+        USING HINT = 'Workers are sessions of their own: pass tables or views they can read, committed, or build with workers => 1.',
+              ERRCODE = 'feature_not_supported';
+    END IF;
+    workers := least(workers, greatest(n_total, 1));
+    rowtype := pg_catalog.format('kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean, '
+                                 'origin text, area float8, key float8[], m1_key float8[], geom %I.geometry, walk float8[]',
+                                 (SELECT n.nspname FROM pg_catalog.pg_extension e
+                                    JOIN pg_catalog.pg_namespace n ON n.oid = e.extnamespace WHERE e.extname = 'postgis'));
+  END IF;
   LOOP
     pass := pass + 1;
     n_parts := 0;
     TRUNCATE pg_temp._ppc_part_rows;
-    FOR v, own IN EXECUTE pg_catalog.format(
-        'SELECT %1$I::text AS v, pg_catalog.array_agg(%2$I::text) FROM %3$s GROUP BY 1 ORDER BY (%1$I::text) COLLATE "C"',
-        partition_column, parcel_id_column, parcels)
-    LOOP
-      t1 := pg_catalog.clock_timestamp();
-      EXECUTE pg_catalog.format(
-        'SELECT ST_XMin(e) AS x0, ST_YMin(e) AS y0, ST_XMax(e) AS x1, ST_YMax(e) AS y1 '
-        'FROM (SELECT ST_Extent(%1$I)::box2d AS e FROM %2$s WHERE %3$I::text = $1) t',
-        location_column, parcels, partition_column) INTO nb USING v;
-      IF nb.x0 IS NULL THEN
-        -- no located parcel: nothing to own (its parcels are parcels_outside)
-        CONTINUE;
-      END IF;
-      b := ARRAY[nb.x0 - halo, nb.y0 - halo, nb.x1 + halo, nb.y1 + halo];
-      n_attempt := 0;
-      LOOP
-        n_attempt := n_attempt + 1;
-        PERFORM _ppc_partition_run(edges, parcels, v, n_attempt, own, b, ARRAY[d.x0, d.y0, d.x1, d.y1, ox, oy], srid, edge_geom_column,
-                                       parcel_id_column, location_column, culture_column, postcode_column, snap,
-                                       arc_tolerance, infrastructure_codes, steiner_spacing, false2_max_area,
-                                       junctions, branches, branches_at_postcode_boundaries_only, skeletonize,
-                                       extent, gap_area, stray_points);
-        SELECT pg_catalog.min(r.key[1]) AS x0, pg_catalog.min(r.key[2]) AS y0,
-               pg_catalog.max(r.key[3]) AS x1, pg_catalog.max(r.key[4]) AS y1
-          INTO nb FROM pg_temp._ppc_part_rows r WHERE r.part = v AND r.attempt = n_attempt AND r.kind = 'need';
-        EXIT WHEN nb.x0 IS NULL;
-        IF b[1] < d.x0 AND b[2] < d.y0 AND b[3] > d.x1 AND b[4] > d.y1 THEN
-          RAISE EXCEPTION 'ppc: internal error: partition % still misses faces with the whole input in its halo', v
-            USING HINT = 'Please report this with the input that causes it.';
-        END IF;
-        DELETE FROM pg_temp._ppc_part_rows r WHERE r.part = v AND r.attempt = n_attempt;
-        -- The faces it missed reach the frame (their boxes end there): the
-        -- sides they reach move out by half the box or the halo, whichever
-        -- is more (a face far longer than the box is reached in a few
-        -- steps); the other sides stay.
-        b := ARRAY[CASE WHEN nb.x0 <= b[1] + 2 * snap THEN b[1] - greatest(halo, (b[3] - b[1]) / 2) ELSE b[1] END,
-                   CASE WHEN nb.y0 <= b[2] + 2 * snap THEN b[2] - greatest(halo, (b[4] - b[2]) / 2) ELSE b[2] END,
-                   CASE WHEN nb.x1 >= b[3] - 2 * snap THEN b[3] + greatest(halo, (b[3] - b[1]) / 2) ELSE b[3] END,
-                   CASE WHEN nb.y1 >= b[4] - 2 * snap THEN b[4] + greatest(halo, (b[4] - b[2]) / 2) ELSE b[4] END];
+    t1 := pg_catalog.clock_timestamp();
+    IF workers <= 1 THEN
+      FOR i IN 1 .. n_total LOOP
+        INSERT INTO pg_temp._ppc_part_rows
+        SELECT parts[i], r.*
+          FROM _ppc_partition_one(edges, parcels, partition_column, parts[i], NULL, halo,
+                                  ARRAY[d.x0, d.y0, d.x1, d.y1, ox, oy], srid, edge_geom_column, parcel_id_column,
+                                  location_column, culture_column, postcode_column, snap, arc_tolerance,
+                                  infrastructure_codes, steiner_spacing, false2_max_area, junctions, branches,
+                                  branches_at_postcode_boundaries_only, skeletonize, extent, gap_area, stray_points) r;
+        n_parts := n_parts + 1;
+        PERFORM _ppc_partition_report(parts[i], n_parts, n_total, pg_catalog.clock_timestamp() - t1, t0);
+        t1 := pg_catalog.clock_timestamp();
       END LOOP;
-      n_parts := n_parts + 1;
-      RAISE NOTICE 'ppc: partition % (% of %) built: % face%, halo %x% m after % attempt% (% s; ETA % s)', v,
-        n_parts, n_total,
-        (SELECT pg_catalog.count(*) FROM pg_temp._ppc_part_rows r WHERE r.part = v AND r.kind = 'face'),
-        CASE WHEN (SELECT pg_catalog.count(*) FROM pg_temp._ppc_part_rows r WHERE r.part = v AND r.kind = 'face') = 1
-             THEN '' ELSE 's' END,
-        pg_catalog.round((b[3] - b[1])::numeric), pg_catalog.round((b[4] - b[2])::numeric), n_attempt,
-        CASE WHEN n_attempt = 1 THEN '' ELSE 's' END,
-        pg_catalog.round(EXTRACT(epoch FROM pg_catalog.clock_timestamp() - t1)::numeric, 2),
-        pg_catalog.round((EXTRACT(epoch FROM pg_catalog.clock_timestamp() - t0) / n_parts
-                          * (n_total - n_parts))::numeric, 1);
-    END LOOP;
+    ELSE
+      -- One dblink connection per worker, each building one partition at a
+      -- time (_ppc_partition_one in its own session, as the caller's role);
+      -- the rows come back here. Any error (or cancel) closes them.
+      conns := ARRAY[]::text[];
+      busy := ARRAY[]::integer[];
+      sent := ARRAY[]::timestamptz[];
+      BEGIN
+        FOR i IN 1 .. workers LOOP
+          conns := conns || pg_catalog.format('ppc_worker_%s_%s', pg_catalog.pg_backend_pid(), i);
+          busy := busy || 0;
+          sent := sent || pg_catalog.clock_timestamp();
+          EXECUTE pg_catalog.format('SELECT %I.dblink_connect($1, $2)', dbl)
+            USING conns[i], coalesce(workers_conninfo, _ppc_worker_conninfo());
+        END LOOP;
+        SELECT pg_catalog.array_agg(g.i ORDER BY counts[g.i] DESC, g.i) INTO queue
+          FROM pg_catalog.generate_series(1, n_total) g(i);
+        nxt := 1;
+        LOOP
+          FOR i IN 1 .. workers LOOP
+            IF busy[i] > 0 THEN
+              EXECUTE pg_catalog.format('SELECT %I.dblink_is_busy($1)', dbl) INTO isbusy USING conns[i];
+              IF isbusy = 0 THEN
+                -- the build's result is its row count; the rows wait in the
+                -- worker's temporary table until fetched here, at the
+                -- socket's speed (streamed while this session polls, a
+                -- worker would stall writing them)
+                EXECUTE pg_catalog.format('SELECT pg_catalog.count(*) FROM %I.dblink_get_result($1) AS r(n bigint)', dbl)
+                  USING conns[i];
+                EXECUTE pg_catalog.format('SELECT pg_catalog.count(*) FROM %I.dblink_get_result($1) AS r(n bigint)', dbl)
+                  USING conns[i];
+                EXECUTE pg_catalog.format('INSERT INTO pg_temp._ppc_part_rows SELECT $1, r.* FROM %I.dblink($2, $3) AS r(%s)',
+                                          dbl, rowtype)
+                  USING parts[busy[i]], conns[i], 'SELECT * FROM pg_temp._ppc_worker_rows';
+                n_parts := n_parts + 1;
+                PERFORM _ppc_partition_report(parts[busy[i]], n_parts, n_total, pg_catalog.clock_timestamp() - sent[i], t0);
+                busy[i] := 0;
+              END IF;
+            END IF;
+            IF busy[i] = 0 AND nxt <= n_total THEN
+              k := queue[nxt];
+              q := pg_catalog.format(
+                'SELECT %I._ppc_partition_stage(%L::pg_catalog.regclass, %L::pg_catalog.regclass, %L, %L, %L, %L, '
+                '%L::float8[], %L, %L, %L, %L, %L, %L, %L, %L, %L::text[], %L, %L, %L, %L, %L, %L, %L::%I.geometry, %L, %L)',
+                '@extschema@', _ppc_qualified(edges), _ppc_qualified(parcels), partition_column, parts[k], counts[k],
+                halo, ARRAY[d.x0, d.y0, d.x1, d.y1, ox, oy], srid, edge_geom_column, parcel_id_column, location_column,
+                culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes, steiner_spacing,
+                false2_max_area, junctions, branches, branches_at_postcode_boundaries_only, skeletonize, extent,
+                (SELECT n.nspname FROM pg_catalog.pg_extension e JOIN pg_catalog.pg_namespace n ON n.oid = e.extnamespace
+                  WHERE e.extname = 'postgis'), gap_area, stray_points);
+              EXECUTE pg_catalog.format('SELECT %I.dblink_send_query($1, $2)', dbl) USING conns[i], q;
+              busy[i] := k;
+              sent[i] := pg_catalog.clock_timestamp();
+              nxt := nxt + 1;
+            END IF;
+          END LOOP;
+          EXIT WHEN nxt > n_total AND NOT (0 < ANY (busy));
+          PERFORM pg_catalog.pg_sleep(0.005);
+        END LOOP;
+        FOR i IN 1 .. workers LOOP
+          EXECUTE pg_catalog.format('SELECT %I.dblink_disconnect($1)', dbl) USING conns[i];
+        END LOOP;
+      EXCEPTION WHEN OTHERS OR query_canceled THEN
+        FOR i IN 1 .. pg_catalog.cardinality(conns) LOOP
+          BEGIN
+            IF conns[i] OPERATOR(pg_catalog.=) ANY (_ppc_dblink_names(dbl)) THEN
+              EXECUTE pg_catalog.format('SELECT %I.dblink_cancel_query($1)', dbl) USING conns[i];
+              EXECUTE pg_catalog.format('SELECT %I.dblink_disconnect($1)', dbl) USING conns[i];
+            END IF;
+          EXCEPTION WHEN OTHERS THEN NULL;
+          END;
+        END LOOP;
+        RAISE;
+      END;
+    END IF;
     -- The serial build's origin is the block below its smallest coordinate
     -- after dangling edges are removed: the smallest vertex of all faces
     -- (without extent; with one, edges outside it count too). When only
@@ -228,7 +299,8 @@ CREATE FUNCTION ppc_partition_faces(
   steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
   skeletonize boolean DEFAULT true,
-  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore')
+  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
+  workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL)
 RETURNS TABLE(face_id integer, parcel_id text, source_face_id integer, origin text, culture_code text,
               postcodes text[], is_infrastructure boolean, area float8, partition_value text, geom geometry)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
@@ -236,7 +308,8 @@ BEGIN
   PERFORM _ppc_partition_build(edges, parcels, partition_column, halo, edge_geom_column, parcel_id_column,
                                location_column, culture_column, postcode_column, snap, arc_tolerance,
                                infrastructure_codes, steiner_spacing, false2_max_area, junctions, branches,
-                               branches_at_postcode_boundaries_only, skeletonize, extent, gap_area, stray_points);
+                               branches_at_postcode_boundaries_only, skeletonize, extent, gap_area, stray_points,
+                               workers, workers_conninfo);
   RETURN QUERY SELECT s.face_id, s.parcel_id, s.source_face_id, s.origin, s.culture_code, s.postcodes,
                       s.is_infrastructure, s.area, s.partition_value, s.geom
                  FROM pg_temp._ppc_stitched s ORDER BY s.face_id;
@@ -244,7 +317,7 @@ END
 $ppc$;
 COMMENT ON FUNCTION ppc_partition_faces(regclass, regclass, name, float8, name, name, name, name, name, float8,
                                         float8, text[], float8, float8, text, text, boolean, boolean, geometry,
-                                        float8, text) IS
+                                        float8, text, integer, text) IS
 'M1 and M2 per partition of the parcels (partition_column), each on its halo of edges, stitched into the faces of the serial build (docs/partitioned.md)';
 
 -- M1 to M4 per partition and over the seams: the map of ppc_build_map with
@@ -262,7 +335,7 @@ CREATE FUNCTION ppc_partition_map(
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
   skeletonize boolean DEFAULT true,
   extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
-  unreachable text DEFAULT 'nearest')
+  unreachable text DEFAULT 'nearest', workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL)
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
@@ -280,7 +353,7 @@ BEGIN
                                             snap, arc_tolerance, infrastructure_codes, steiner_spacing,
                                             false2_max_area, junctions, branches,
                                             branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
-                                            stray_points);
+                                            stray_points, workers, workers_conninfo);
   t0 := pg_catalog.clock_timestamp();
   IF pg_catalog.to_regclass('pg_temp._ppc_stitch_rows') IS NOT NULL THEN
     DROP TABLE pg_temp._ppc_stitch_rows;
@@ -297,13 +370,186 @@ END
 $ppc$;
 COMMENT ON FUNCTION ppc_partition_map(regclass, regclass, name, float8, name, name, name, name, name, float8,
                                       float8, text[], float8, float8, text, text, boolean, boolean, geometry,
-                                      float8, text, text) IS
+                                      float8, text, text, integer, text) IS
 'M1 to M4 per partition of the parcels (partition_column) and over the seams: the regions of the serial build''s map (docs/partitioned.md)';
+
+-- One partition, built until it owns every face of its parcels
+-- (_ppc_partition_run per attempt, the halo growing where faces it missed
+-- reach the box): its face rows and a last row of kind 'done' (area: the
+-- attempts, key: the final box; no key: no located parcel). Runs in the
+-- caller's session or in a worker's (dblink); n_expected, when given, is
+-- the number of the partition's parcels the caller sees: a worker that sees
+-- another number (uncommitted rows) refuses.
+CREATE FUNCTION _ppc_partition_one(
+  edges regclass, parcels regclass, partition_column name, part text, n_expected bigint, halo float8, d float8[],
+  srid integer, edge_geom_column name, parcel_id_column name, location_column name, culture_column name,
+  postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[], steiner_spacing float8,
+  false2_max_area float8, junctions text, branches text, branches_at_postcode_boundaries_only boolean,
+  skeletonize boolean, extent geometry, gap_area float8, stray_points text)
+RETURNS TABLE(kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
+LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
+#variable_conflict use_column
+DECLARE
+  own text[];
+  b float8[];        -- the halo box: x0, y0, x1, y1
+  nb record;
+  n_attempt integer := 0;
+BEGIN
+  EXECUTE pg_catalog.format('SELECT pg_catalog.array_agg(%I::text) FROM %s WHERE %I::text = $1',
+                            parcel_id_column, parcels, partition_column) INTO own USING part;
+  IF n_expected IS NOT NULL AND coalesce(pg_catalog.cardinality(own), 0) <> n_expected THEN
+    RAISE EXCEPTION 'ppc: a worker sees % parcels of partition %, the caller %', coalesce(pg_catalog.cardinality(own), 0),
+      pg_catalog.quote_literal(part), n_expected
+      USING HINT = 'Workers are sessions of their own and read committed rows: commit the edges and parcels first, or build with workers => 1.',
+            ERRCODE = 'object_not_in_prerequisite_state';
+  END IF;
+  EXECUTE pg_catalog.format(
+    'SELECT ST_XMin(e) AS x0, ST_YMin(e) AS y0, ST_XMax(e) AS x1, ST_YMax(e) AS y1 '
+    'FROM (SELECT ST_Extent(%1$I)::box2d AS e FROM %2$s WHERE %3$I::text = $1) t',
+    location_column, parcels, partition_column) INTO nb USING part;
+  IF nb.x0 IS NULL THEN
+    -- no located parcel: nothing to own (its parcels are parcels_outside)
+    RETURN QUERY SELECT 'done'::text, NULL::text, NULL::text, NULL::text[], NULL::boolean, NULL::text, 0::float8,
+                        NULL::float8[], NULL::float8[], NULL::geometry, NULL::float8[];
+    RETURN;
+  END IF;
+  IF pg_catalog.to_regclass('pg_temp._ppc_one_rows') IS NULL THEN
+    CREATE TEMP TABLE _ppc_one_rows(attempt integer, kind text, parcel_id text, culture_code text, postcodes text[],
+                                    is_infrastructure boolean, origin text, area float8, key float8[], m1_key float8[],
+                                    geom geometry, walk float8[]);
+  ELSE
+    TRUNCATE pg_temp._ppc_one_rows;
+  END IF;
+  b := ARRAY[nb.x0 - halo, nb.y0 - halo, nb.x1 + halo, nb.y1 + halo];
+  LOOP
+    n_attempt := n_attempt + 1;
+    PERFORM _ppc_partition_run(edges, parcels, part, n_attempt, own, b, d, srid, edge_geom_column,
+                               parcel_id_column, location_column, culture_column, postcode_column, snap,
+                               arc_tolerance, infrastructure_codes, steiner_spacing, false2_max_area,
+                               junctions, branches, branches_at_postcode_boundaries_only, skeletonize,
+                               extent, gap_area, stray_points);
+    SELECT pg_catalog.min(r.key[1]) AS x0, pg_catalog.min(r.key[2]) AS y0,
+           pg_catalog.max(r.key[3]) AS x1, pg_catalog.max(r.key[4]) AS y1
+      INTO nb FROM pg_temp._ppc_one_rows r WHERE r.attempt = n_attempt AND r.kind = 'need';
+    EXIT WHEN nb.x0 IS NULL;
+    IF b[1] < d[1] AND b[2] < d[2] AND b[3] > d[3] AND b[4] > d[4] THEN
+      RAISE EXCEPTION 'ppc: internal error: partition % still misses faces with the whole input in its halo', part
+        USING HINT = 'Please report this with the input that causes it.';
+    END IF;
+    DELETE FROM pg_temp._ppc_one_rows r WHERE r.attempt = n_attempt;
+    -- The faces it missed reach the frame (their boxes end there): the
+    -- sides they reach move out by half the box or the halo, whichever
+    -- is more (a face far longer than the box is reached in a few
+    -- steps); the other sides stay.
+    b := ARRAY[CASE WHEN nb.x0 <= b[1] + 2 * snap THEN b[1] - greatest(halo, (b[3] - b[1]) / 2) ELSE b[1] END,
+               CASE WHEN nb.y0 <= b[2] + 2 * snap THEN b[2] - greatest(halo, (b[4] - b[2]) / 2) ELSE b[2] END,
+               CASE WHEN nb.x1 >= b[3] - 2 * snap THEN b[3] + greatest(halo, (b[3] - b[1]) / 2) ELSE b[3] END,
+               CASE WHEN nb.y1 >= b[4] - 2 * snap THEN b[4] + greatest(halo, (b[4] - b[2]) / 2) ELSE b[4] END];
+  END LOOP;
+  RETURN QUERY SELECT r.kind, r.parcel_id, r.culture_code, r.postcodes, r.is_infrastructure, r.origin, r.area, r.key,
+                      r.m1_key, r.geom, r.walk
+                 FROM pg_temp._ppc_one_rows r WHERE r.kind = 'face'
+               UNION ALL
+               SELECT 'done', NULL, NULL, NULL, NULL, NULL, n_attempt::float8, b, NULL, NULL, NULL;
+  -- (the rows returned may point into the table's TOAST: emptied by the
+  -- next call, not here)
+END
+$ppc$;
+
+-- A worker's build of one partition (_ppc_partition_one) into its
+-- temporary table _ppc_worker_rows, for the caller to fetch: the number of
+-- rows.
+CREATE FUNCTION _ppc_partition_stage(
+  edges regclass, parcels regclass, partition_column name, part text, n_expected bigint, halo float8, d float8[],
+  srid integer, edge_geom_column name, parcel_id_column name, location_column name, culture_column name,
+  postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[], steiner_spacing float8,
+  false2_max_area float8, junctions text, branches text, branches_at_postcode_boundaries_only boolean,
+  skeletonize boolean, extent geometry, gap_area float8, stray_points text)
+RETURNS bigint LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
+DECLARE
+  n bigint;
+BEGIN
+  IF pg_catalog.to_regclass('pg_temp._ppc_worker_rows') IS NOT NULL THEN
+    DROP TABLE pg_temp._ppc_worker_rows;
+  END IF;
+  CREATE TEMP TABLE _ppc_worker_rows AS
+  SELECT * FROM _ppc_partition_one(edges, parcels, partition_column, part, n_expected, halo, d, srid, edge_geom_column,
+                                   parcel_id_column, location_column, culture_column, postcode_column, snap,
+                                   arc_tolerance, infrastructure_codes, steiner_spacing, false2_max_area, junctions,
+                                   branches, branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
+                                   stray_points);
+  GET DIAGNOSTICS n = ROW_COUNT;
+  RETURN n;
+END
+$ppc$;
+
+-- The NOTICE for a finished partition: its faces, final box and attempts
+-- (its 'done' row in pg_temp._ppc_part_rows), seconds and an ETA.
+CREATE FUNCTION _ppc_partition_report(part text, n_done integer, n_total integer, took interval, t0 timestamptz)
+RETURNS void LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
+DECLARE
+  n bigint;
+  r record;
+BEGIN
+  SELECT pg_catalog.count(*) INTO n FROM pg_temp._ppc_part_rows p WHERE p.part = $1 AND p.kind = 'face';
+  SELECT p.key, p.area INTO r FROM pg_temp._ppc_part_rows p WHERE p.part = $1 AND p.kind = 'done';
+  IF r.key IS NULL THEN
+    RAISE NOTICE 'ppc: partition % (% of %) has no located parcel: nothing to build', part, n_done, n_total;
+    RETURN;
+  END IF;
+  RAISE NOTICE 'ppc: partition % (% of %) built: % face%, halo %x% m after % attempt% (% s; ETA % s)', part,
+    n_done, n_total, n, CASE WHEN n = 1 THEN '' ELSE 's' END,
+    pg_catalog.round((r.key[3] - r.key[1])::numeric), pg_catalog.round((r.key[4] - r.key[2])::numeric), r.area,
+    CASE WHEN r.area = 1 THEN '' ELSE 's' END,
+    pg_catalog.round(EXTRACT(epoch FROM took)::numeric, 2),
+    pg_catalog.round((EXTRACT(epoch FROM pg_catalog.clock_timestamp() - t0) / n_done * (n_total - n_done))::numeric, 1);
+END
+$ppc$;
+
+-- A relation's schema-qualified name (a worker's search_path is its own).
+CREATE FUNCTION _ppc_qualified(rel regclass) RETURNS text LANGUAGE sql STABLE PARALLEL SAFE AS $ppc$
+  SELECT pg_catalog.quote_ident(n.nspname) OPERATOR(pg_catalog.||) '.' OPERATOR(pg_catalog.||)
+         pg_catalog.quote_ident(c.relname)
+    FROM pg_catalog.pg_class c JOIN pg_catalog.pg_namespace n ON n.oid = c.relnamespace WHERE c.oid = rel
+$ppc$;
+
+-- The connection string of a worker when the caller gives none: this
+-- database on this server's first Unix socket (or localhost), as the
+-- current role, quiet (the caller reports).
+CREATE FUNCTION _ppc_conninfo_value(v text) RETURNS text LANGUAGE sql IMMUTABLE PARALLEL SAFE AS $ppc$
+  SELECT '''' || pg_catalog.replace(pg_catalog.replace(v, '\', '\\'), '''', '\''') || ''''
+$ppc$;
+CREATE FUNCTION _ppc_worker_conninfo() RETURNS text LANGUAGE plpgsql STABLE PARALLEL UNSAFE AS $ppc$
+DECLARE
+  sock text;
+BEGIN
+  BEGIN
+    sock := nullif(pg_catalog.btrim(pg_catalog.split_part(pg_catalog.current_setting('unix_socket_directories'), ',', 1)), '');
+  EXCEPTION WHEN insufficient_privilege THEN
+    sock := NULL;  -- (readable by superusers and pg_read_all_settings: libpq's default then)
+  END;
+  RETURN 'dbname=' || _ppc_conninfo_value(pg_catalog.current_database()) ||
+         ' user=' || _ppc_conninfo_value(CURRENT_USER::text) ||
+         ' port=' || pg_catalog.current_setting('port') ||
+         CASE WHEN sock IS NULL THEN '' ELSE ' host=' || _ppc_conninfo_value(sock) END ||
+         ' options=''-c client_min_messages=warning''';
+END
+$ppc$;
+
+-- The names of this session's open dblink connections.
+CREATE FUNCTION _ppc_dblink_names(dbl name) RETURNS text[] LANGUAGE plpgsql STABLE PARALLEL UNSAFE AS $ppc$
+DECLARE names text[];
+BEGIN
+  EXECUTE pg_catalog.format('SELECT %I.dblink_get_connections()', dbl) INTO names;
+  RETURN coalesce(names, ARRAY[]::text[]);
+END
+$ppc$;
 
 -- One build of a partition's halo box b (x0, y0, x1, y1; grown to the
 -- whole input's box d (x0, y0, x1, y1, then the coordinates whose block is
 -- the origin) where it reaches past it: an open side) into
--- pg_temp._ppc_part_rows: the caller's edges and parcels through temporary
+-- pg_temp._ppc_one_rows: the caller's edges and parcels through temporary
 -- views of the box.
 CREATE FUNCTION _ppc_partition_run(
   edges regclass, parcels regclass, part text, attempt integer, own text[], b float8[], d float8[], srid integer,
@@ -335,8 +581,8 @@ BEGIN
                             edges, edge_geom_column, box::text);
   EXECUTE pg_catalog.format('CREATE TEMP VIEW _ppc_part_parcels AS SELECT * FROM %s WHERE %I && %L::geometry',
                             parcels, location_column, box::text);
-  INSERT INTO pg_temp._ppc_part_rows
-  SELECT part, attempt, r.*
+  INSERT INTO pg_temp._ppc_one_rows
+  SELECT attempt, r.*
     FROM _ppc_partition_faces('pg_temp._ppc_part_edges'::regclass, 'pg_temp._ppc_part_parcels'::regclass, own,
                                   edge_geom_column, parcel_id_column, location_column, culture_column,
                                   postcode_column, snap, arc_tolerance, infrastructure_codes, steiner_spacing,
