@@ -7,7 +7,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
   postgresql-15 postgresql-server-dev-15 postgresql-15-postgis-3 postgis
-  postgresql-15-pgtap libtap-parser-sourcehandler-pgtap-perl
+  postgresql-15-pgtap libtap-parser-sourcehandler-pgtap-perl postgresql-15-plproxy
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libgeos-dev
   googletest libgtest-dev
   clang libclang-rt-14-dev

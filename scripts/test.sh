@@ -7,7 +7,9 @@
 #      cancel / statement_timeout latency and atomicity on a large town,
 #      two sessions building, dropping and looking up one map name,
 #      lookups under pgbench while maps are rebuilt and dropped, the
-#      update from 0.1.0 with maps, pg_dump / pg_restore of maps)
+#      update from 0.1.0 with maps, pg_dump / pg_restore of maps,
+#      partitioned builds with dblink workers, and across a coordinator and
+#      two data nodes with PL/Proxy: three more throwaway instances)
 #   5. fuzzing (scripts/fuzz.sh, PPC_FUZZ_SECONDS per target, default 30)
 # 2 to 4 run against a throwaway cluster (scripts/pgtmp.sh) created in a
 # temporary directory and removed afterwards. Ends with "N passed, N failed".
@@ -73,6 +75,7 @@ reliability "cancel and statement_timeout" test/reliability/cancel.sh ppc_rel
 reliability "two sessions on one map name" test/reliability/concurrent.sh ppc_rel
 reliability "lookups during rebuilds and drops" test/reliability/storage.sh ppc_rel
 reliability "partitioned builds with workers (dblink)" test/reliability/partition_workers.sh ppc_rel
+reliability "PL/Proxy: a coordinator and two data nodes" test/reliability/plproxy.sh
 reliability "update 0.1.0 -> 0.2.0 with maps" test/reliability/upgrade.sh ppc_upgrade
 reliability "pg_dump / pg_restore of maps" test/reliability/dump_restore.sh ppc_dump
 

@@ -28,6 +28,52 @@ RETURNS TABLE(kind text, id integer, postcodes text[], iteration integer, q floa
               n_faces integer, n_addressed integer, n_assigned integer, n_parts integer, area float8, geom geometry)
 AS 'MODULE_PATHNAME', 'ppc_stitch_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
+-- The plan of a partitioned build, read from the input: its checks, the
+-- whole input's box (and SRID) and the partitions with their parcel
+-- counts, in "C" order. Runs where the input is: the caller's database, or
+-- each data node (ppc_nodes_plan).
+CREATE FUNCTION _ppc_partition_plan(edges regclass, parcels regclass, partition_column name, edge_geom_column name,
+                                    parcel_id_column name, location_column name, extent geometry)
+RETURNS TABLE(x0 float8, y0 float8, x1 float8, y1 float8, srid integer, parts text[], counts bigint[])
+LANGUAGE plpgsql STABLE PARALLEL UNSAFE AS $ppc$
+DECLARE
+  d record;
+  v text;
+  found_null boolean;
+BEGIN
+  PERFORM 1 FROM pg_catalog.pg_attribute a
+   WHERE a.attrelid = parcels AND a.attname = partition_column AND a.attnum > 0 AND NOT a.attisdropped;
+  IF NOT FOUND THEN
+    RAISE EXCEPTION 'ppc: table % has no column %', parcels, pg_catalog.quote_ident(partition_column)
+      USING HINT = 'partition_column names a column of the parcels table.';
+  END IF;
+  EXECUTE pg_catalog.format('SELECT %I::text, true FROM %s WHERE %I IS NULL LIMIT 1',
+                            parcel_id_column, parcels, partition_column) INTO v, found_null;
+  IF found_null THEN
+    RAISE EXCEPTION 'ppc: parcel % has no partition (% is NULL)', v, pg_catalog.quote_ident(partition_column)
+      USING HINT = 'Every parcel must be in a partition: give it a value, or pass a view without it.';
+  END IF;
+  -- the whole input's box (and the origin every partition builds with)
+  EXECUTE pg_catalog.format(
+    'SELECT ST_XMin(e) AS x0, ST_YMin(e) AS y0, ST_XMax(e) AS x1, ST_YMax(e) AS y1, s AS srid '
+    'FROM (SELECT ST_Extent(%1$I)::box2d AS e, pg_catalog.min(ST_SRID(%1$I)) AS s FROM %2$s) t',
+    edge_geom_column, edges) INTO d;
+  IF d.x0 IS NULL THEN
+    RAISE EXCEPTION 'ppc: table % (edges) is empty', edges USING HINT = 'Pass the table of parcel boundary polylines.';
+  END IF;
+  IF extent IS NOT NULL THEN
+    d.x0 := least(d.x0, ST_XMin(extent)); d.y0 := least(d.y0, ST_YMin(extent));
+    d.x1 := greatest(d.x1, ST_XMax(extent)); d.y1 := greatest(d.y1, ST_YMax(extent));
+  END IF;
+
+  RETURN QUERY EXECUTE pg_catalog.format(
+    'SELECT $1, $2, $3, $4, $5, pg_catalog.array_agg(s.v ORDER BY s.v COLLATE "C"), '
+    'pg_catalog.array_agg(s.n ORDER BY s.v COLLATE "C") '
+    'FROM (SELECT %I::text AS v, pg_catalog.count(*) AS n FROM %s GROUP BY 1) s', partition_column, parcels)
+    USING d.x0, d.y0, d.x1, d.y1, d.srid;
+END
+$ppc$;
+
 -- M1 and M2 per partition, stitched into pg_temp._ppc_stitched: the
 -- serial build's faces (ids, parcels, M1 face ids, geometry byte for byte)
 -- with the partition that built each and their walks. No partition build
@@ -41,7 +87,7 @@ CREATE FUNCTION _ppc_partition_build(
   postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[],
   steiner_spacing float8, false2_max_area float8, junctions text,
   branches text, branches_at_postcode_boundaries_only boolean, skeletonize boolean,
-  extent geometry, gap_area float8, stray_points text, workers integer, workers_conninfo text)
+  extent geometry, gap_area float8, stray_points text, workers integer, workers_conninfo text, cluster text)
 RETURNS TABLE(out_x float8, out_y float8, out_srid integer)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
@@ -91,32 +137,39 @@ BEGIN
     RAISE EXCEPTION 'ppc: the edges and parcels tables must not be NULL'
       USING HINT = 'Pass the table of boundary polylines and the table of parcels.';
   END IF;
-  PERFORM 1 FROM pg_catalog.pg_attribute a
-   WHERE a.attrelid = parcels AND a.attname = partition_column AND a.attnum > 0 AND NOT a.attisdropped;
-  IF NOT FOUND THEN
-    RAISE EXCEPTION 'ppc: table % has no column %', parcels, pg_catalog.quote_ident(partition_column)
-      USING HINT = 'partition_column names a column of the parcels table.';
+  IF cluster IS NOT NULL AND workers > 1 THEN
+    RAISE EXCEPTION 'ppc: workers and cluster exclude each other'
+      USING HINT = 'With cluster the data nodes build the partitions in parallel; leave workers at 1.',
+            ERRCODE = 'invalid_parameter_value';
   END IF;
-  EXECUTE pg_catalog.format('SELECT %I::text, true FROM %s WHERE %I IS NULL LIMIT 1',
-                            parcel_id_column, parcels, partition_column) INTO v, found_null;
-  IF found_null THEN
-    RAISE EXCEPTION 'ppc: parcel % has no partition (% is NULL)', v, pg_catalog.quote_ident(partition_column)
-      USING HINT = 'Every parcel must be in a partition: give it a value, or pass a view without it.';
-  END IF;
-  -- the whole input's box (and the origin every partition builds with)
-  EXECUTE pg_catalog.format(
-    'SELECT ST_XMin(e) AS x0, ST_YMin(e) AS y0, ST_XMax(e) AS x1, ST_YMax(e) AS y1, s AS srid '
-    'FROM (SELECT ST_Extent(%1$I)::box2d AS e, pg_catalog.min(ST_SRID(%1$I)) AS s FROM %2$s) t',
-    edge_geom_column, edges) INTO d;
-  IF d.x0 IS NULL THEN
-    RAISE EXCEPTION 'ppc: table % (edges) is empty', edges USING HINT = 'Pass the table of parcel boundary polylines.';
+  IF cluster IS NULL THEN
+    SELECT * INTO d FROM _ppc_partition_plan(edges, parcels, partition_column, edge_geom_column, parcel_id_column,
+                                             location_column, extent);
+  ELSE
+    IF pg_catalog.to_regprocedure('ppc_nodes_plan(text,text,text,name,name,name,name,geometry)') IS NULL
+       OR pg_catalog.to_regprocedure('ppc_nodes_build(text,text[],bigint[],text,text,name,double precision,double precision[],integer,name,name,name,name,name,double precision,double precision,text[],double precision,double precision,text,text,boolean,boolean,geometry,double precision,text)') IS NULL THEN
+      RAISE EXCEPTION 'ppc: cluster => % needs the PL/Proxy functions ppc_nodes_plan and ppc_nodes_build', pg_catalog.quote_literal(cluster)
+        USING HINT = 'On the coordinator: CREATE EXTENSION plproxy, a SERVER for the data nodes, then sql/plproxy/ppc_plproxy.sql (docs/partitioned.md).',
+              ERRCODE = 'undefined_function';
+    END IF;
+    -- every node's view of the input: the box is the union, a partition's
+    -- count is its home node's (the most any node sees)
+    EXECUTE 'WITH n AS (SELECT * FROM ppc_nodes_plan($1, $2, $3, $4, $5, $6, $7, $8)), '
+            'c AS (SELECT x.v, pg_catalog.max(x.k) AS k FROM n, ROWS FROM (pg_catalog.unnest(n.parts), pg_catalog.unnest(n.counts)) x(v, k) GROUP BY 1) '
+            'SELECT pg_catalog.min(n.x0) AS x0, pg_catalog.min(n.y0) AS y0, pg_catalog.max(n.x1) AS x1, '
+            'pg_catalog.max(n.y1) AS y1, pg_catalog.min(n.srid) AS srid, '
+            '(SELECT pg_catalog.array_agg(c.v ORDER BY c.v COLLATE "C") FROM c) AS parts, '
+            '(SELECT pg_catalog.array_agg(c.k ORDER BY c.v COLLATE "C") FROM c) AS counts FROM n'
+      INTO d USING cluster, _ppc_qualified(edges), _ppc_qualified(parcels), partition_column, edge_geom_column,
+                   parcel_id_column, location_column, extent;
+    IF d.x0 IS NULL THEN
+      RAISE EXCEPTION 'ppc: the data nodes of cluster % have no edges', pg_catalog.quote_literal(cluster)
+        USING HINT = 'Load each node''s partitions (and their halos) into tables of the same names.';
+    END IF;
   END IF;
   srid := d.srid;
-  IF extent IS NOT NULL THEN
-    d.x0 := least(d.x0, ST_XMin(extent)); d.y0 := least(d.y0, ST_YMin(extent));
-    d.x1 := greatest(d.x1, ST_XMax(extent)); d.y1 := greatest(d.y1, ST_YMax(extent));
-  END IF;
-
+  parts := d.parts;
+  counts := d.counts;
   ox := d.x0;
   oy := d.y0;
   IF pg_catalog.to_regclass('pg_temp._ppc_part_rows') IS NOT NULL THEN
@@ -126,10 +179,6 @@ BEGIN
                                    postcodes text[], is_infrastructure boolean, origin text, area float8,
                                    key float8[], m1_key float8[], geom geometry, walk float8[]);
 
-  EXECUTE pg_catalog.format(
-    'SELECT pg_catalog.array_agg(s.v ORDER BY s.v COLLATE "C"), pg_catalog.array_agg(s.n ORDER BY s.v COLLATE "C") '
-    'FROM (SELECT %I::text AS v, pg_catalog.count(*) AS n FROM %s GROUP BY 1) s', partition_column, parcels)
-    INTO parts, counts;
   n_total := coalesce(pg_catalog.cardinality(parts), 0);
   IF workers > 1 THEN
     SELECT n.nspname INTO dbl FROM pg_catalog.pg_extension e JOIN pg_catalog.pg_namespace n ON n.oid = e.extnamespace
@@ -154,7 +203,21 @@ BEGIN
     n_parts := 0;
     TRUNCATE pg_temp._ppc_part_rows;
     t1 := pg_catalog.clock_timestamp();
-    IF workers <= 1 THEN
+    IF cluster IS NOT NULL THEN
+      -- PL/Proxy: each partition to the node its name hashes to, the nodes
+      -- in parallel (ppc_nodes_build, SPLIT), every row back here
+      EXECUTE 'INSERT INTO pg_temp._ppc_part_rows SELECT * FROM ppc_nodes_build($1, $2, $3, $4, $5, $6, $7, $8, $9, '
+              '$10, $11, $12, $13, $14, $15, $16, $17, $18, $19, $20, $21, $22, $23, $24, $25, $26)'
+        USING cluster, parts, counts, _ppc_qualified(edges), _ppc_qualified(parcels), partition_column, halo,
+              ARRAY[d.x0, d.y0, d.x1, d.y1, ox, oy], srid, edge_geom_column, parcel_id_column, location_column,
+              culture_column, postcode_column, snap, arc_tolerance, infrastructure_codes, steiner_spacing,
+              false2_max_area, junctions, branches, branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
+              stray_points;
+      FOR i IN 1 .. n_total LOOP
+        n_parts := n_parts + 1;
+        PERFORM _ppc_partition_report(parts[i], n_parts, n_total, pg_catalog.clock_timestamp() - t1, t0, true);
+      END LOOP;
+    ELSIF workers <= 1 THEN
       FOR i IN 1 .. n_total LOOP
         INSERT INTO pg_temp._ppc_part_rows
         SELECT parts[i], r.*
@@ -164,7 +227,7 @@ BEGIN
                                   infrastructure_codes, steiner_spacing, false2_max_area, junctions, branches,
                                   branches_at_postcode_boundaries_only, skeletonize, extent, gap_area, stray_points) r;
         n_parts := n_parts + 1;
-        PERFORM _ppc_partition_report(parts[i], n_parts, n_total, pg_catalog.clock_timestamp() - t1, t0);
+        PERFORM _ppc_partition_report(parts[i], n_parts, n_total, pg_catalog.clock_timestamp() - t1, t0, false);
         t1 := pg_catalog.clock_timestamp();
       END LOOP;
     ELSE
@@ -202,7 +265,8 @@ BEGIN
                                           dbl, rowtype)
                   USING parts[busy[i]], conns[i], 'SELECT * FROM pg_temp._ppc_worker_rows';
                 n_parts := n_parts + 1;
-                PERFORM _ppc_partition_report(parts[busy[i]], n_parts, n_total, pg_catalog.clock_timestamp() - sent[i], t0);
+                PERFORM _ppc_partition_report(parts[busy[i]], n_parts, n_total, pg_catalog.clock_timestamp() - sent[i], t0,
+                                              false);
                 busy[i] := 0;
               END IF;
             END IF;
@@ -300,7 +364,7 @@ CREATE FUNCTION ppc_partition_faces(
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
   skeletonize boolean DEFAULT true,
   extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
-  workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL)
+  workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL, cluster text DEFAULT NULL)
 RETURNS TABLE(face_id integer, parcel_id text, source_face_id integer, origin text, culture_code text,
               postcodes text[], is_infrastructure boolean, area float8, partition_value text, geom geometry)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
@@ -309,7 +373,7 @@ BEGIN
                                location_column, culture_column, postcode_column, snap, arc_tolerance,
                                infrastructure_codes, steiner_spacing, false2_max_area, junctions, branches,
                                branches_at_postcode_boundaries_only, skeletonize, extent, gap_area, stray_points,
-                               workers, workers_conninfo);
+                               workers, workers_conninfo, cluster);
   RETURN QUERY SELECT s.face_id, s.parcel_id, s.source_face_id, s.origin, s.culture_code, s.postcodes,
                       s.is_infrastructure, s.area, s.partition_value, s.geom
                  FROM pg_temp._ppc_stitched s ORDER BY s.face_id;
@@ -317,7 +381,7 @@ END
 $ppc$;
 COMMENT ON FUNCTION ppc_partition_faces(regclass, regclass, name, float8, name, name, name, name, name, float8,
                                         float8, text[], float8, float8, text, text, boolean, boolean, geometry,
-                                        float8, text, integer, text) IS
+                                        float8, text, integer, text, text) IS
 'M1 and M2 per partition of the parcels (partition_column), each on its halo of edges, stitched into the faces of the serial build (docs/partitioned.md)';
 
 -- M1 to M4 per partition and over the seams: the map of ppc_build_map with
@@ -335,7 +399,8 @@ CREATE FUNCTION ppc_partition_map(
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
   skeletonize boolean DEFAULT true,
   extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
-  unreachable text DEFAULT 'nearest', workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL)
+  unreachable text DEFAULT 'nearest', workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL,
+  cluster text DEFAULT NULL)
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
@@ -353,7 +418,7 @@ BEGIN
                                             snap, arc_tolerance, infrastructure_codes, steiner_spacing,
                                             false2_max_area, junctions, branches,
                                             branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
-                                            stray_points, workers, workers_conninfo);
+                                            stray_points, workers, workers_conninfo, cluster);
   t0 := pg_catalog.clock_timestamp();
   IF pg_catalog.to_regclass('pg_temp._ppc_stitch_rows') IS NOT NULL THEN
     DROP TABLE pg_temp._ppc_stitch_rows;
@@ -370,7 +435,7 @@ END
 $ppc$;
 COMMENT ON FUNCTION ppc_partition_map(regclass, regclass, name, float8, name, name, name, name, name, float8,
                                       float8, text[], float8, float8, text, text, boolean, boolean, geometry,
-                                      float8, text, text, integer, text) IS
+                                      float8, text, text, integer, text, text) IS
 'M1 to M4 per partition of the parcels (partition_column) and over the seams: the regions of the serial build''s map (docs/partitioned.md)';
 
 -- One partition, built until it owns every face of its parcels
@@ -410,7 +475,7 @@ BEGIN
     location_column, parcels, partition_column) INTO nb USING part;
   IF nb.x0 IS NULL THEN
     -- no located parcel: nothing to own (its parcels are parcels_outside)
-    RETURN QUERY SELECT 'done'::text, NULL::text, NULL::text, NULL::text[], NULL::boolean, NULL::text, 0::float8,
+    RETURN QUERY SELECT 'done'::text, _ppc_node_name(), NULL::text, NULL::text[], NULL::boolean, NULL::text, 0::float8,
                         NULL::float8[], NULL::float8[], NULL::geometry, NULL::float8[];
     RETURN;
   END IF;
@@ -451,7 +516,7 @@ BEGIN
                       r.m1_key, r.geom, r.walk
                  FROM pg_temp._ppc_one_rows r WHERE r.kind = 'face'
                UNION ALL
-               SELECT 'done', NULL, NULL, NULL, NULL, NULL, n_attempt::float8, b, NULL, NULL, NULL;
+               SELECT 'done', _ppc_node_name(), NULL, NULL, NULL, NULL, n_attempt::float8, b, NULL, NULL, NULL;
   -- (the rows returned may point into the table's TOAST: emptied by the
   -- next call, not here)
 END
@@ -484,22 +549,70 @@ BEGIN
 END
 $ppc$;
 
+-- The partitions of one data node (ppc_nodes_build): _ppc_partition_one
+-- for each, its rows with the partition's name.
+CREATE FUNCTION _ppc_partition_many(
+  parts text[], counts bigint[], edges regclass, parcels regclass, partition_column name, halo float8, d float8[],
+  srid integer, edge_geom_column name, parcel_id_column name, location_column name, culture_column name,
+  postcode_column name, snap float8, arc_tolerance float8, infrastructure_codes text[], steiner_spacing float8,
+  false2_max_area float8, junctions text, branches text, branches_at_postcode_boundaries_only boolean,
+  skeletonize boolean, extent geometry, gap_area float8, stray_points text)
+RETURNS TABLE(part text, kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
+LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
+DECLARE
+  i integer;
+BEGIN
+  IF pg_catalog.cardinality(parts) IS DISTINCT FROM pg_catalog.cardinality(counts) THEN
+    RAISE EXCEPTION 'ppc: % partitions but % counts', pg_catalog.cardinality(parts), pg_catalog.cardinality(counts);
+  END IF;
+  -- (each partition's rows are copied out before the next call empties
+  -- the table they point into)
+  IF pg_catalog.to_regclass('pg_temp._ppc_many_rows') IS NOT NULL THEN
+    DROP TABLE pg_temp._ppc_many_rows;
+  END IF;
+  CREATE TEMP TABLE _ppc_many_rows(part text, kind text, parcel_id text, culture_code text, postcodes text[],
+                                   is_infrastructure boolean, origin text, area float8, key float8[], m1_key float8[],
+                                   geom geometry, walk float8[]);
+  FOR i IN 1 .. coalesce(pg_catalog.cardinality(parts), 0) LOOP
+    INSERT INTO pg_temp._ppc_many_rows
+    SELECT parts[i], r.* FROM _ppc_partition_one(edges, parcels, partition_column, parts[i], counts[i], halo, d, srid,
+                                                 edge_geom_column, parcel_id_column, location_column, culture_column,
+                                                 postcode_column, snap, arc_tolerance, infrastructure_codes,
+                                                 steiner_spacing, false2_max_area, junctions, branches,
+                                                 branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
+                                                 stray_points) r;
+  END LOOP;
+  RETURN QUERY SELECT * FROM pg_temp._ppc_many_rows;
+END
+$ppc$;
+
+-- The server a partition was built on: its cluster_name, else its port.
+CREATE FUNCTION _ppc_node_name() RETURNS text LANGUAGE sql STABLE PARALLEL SAFE AS $ppc$
+  SELECT coalesce(nullif(pg_catalog.current_setting('cluster_name'), ''), 'port ' || pg_catalog.current_setting('port'))
+$ppc$;
+
 -- The NOTICE for a finished partition: its faces, final box and attempts
 -- (its 'done' row in pg_temp._ppc_part_rows), seconds and an ETA.
-CREATE FUNCTION _ppc_partition_report(part text, n_done integer, n_total integer, took interval, t0 timestamptz)
+CREATE FUNCTION _ppc_partition_report(part text, n_done integer, n_total integer, took interval, t0 timestamptz,
+                                      show_node boolean)
 RETURNS void LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   n bigint;
   r record;
 BEGIN
   SELECT pg_catalog.count(*) INTO n FROM pg_temp._ppc_part_rows p WHERE p.part = $1 AND p.kind = 'face';
-  SELECT p.key, p.area INTO r FROM pg_temp._ppc_part_rows p WHERE p.part = $1 AND p.kind = 'done';
+  SELECT p.key, p.area, p.parcel_id AS node INTO r FROM pg_temp._ppc_part_rows p WHERE p.part = $1 AND p.kind = 'done';
+  IF NOT FOUND THEN
+    RAISE EXCEPTION 'ppc: partition % was not built', pg_catalog.quote_literal(part)
+      USING HINT = 'A data node returned no rows for it: check that every node has ppc of the same version.';
+  END IF;
   IF r.key IS NULL THEN
     RAISE NOTICE 'ppc: partition % (% of %) has no located parcel: nothing to build', part, n_done, n_total;
     RETURN;
   END IF;
-  RAISE NOTICE 'ppc: partition % (% of %) built: % face%, halo %x% m after % attempt% (% s; ETA % s)', part,
-    n_done, n_total, n, CASE WHEN n = 1 THEN '' ELSE 's' END,
+  RAISE NOTICE 'ppc: partition % (% of %) built%: % face%, halo %x% m after % attempt% (% s; ETA % s)', part,
+    n_done, n_total, CASE WHEN show_node THEN ' on ' || r.node ELSE '' END, n, CASE WHEN n = 1 THEN '' ELSE 's' END,
     pg_catalog.round((r.key[3] - r.key[1])::numeric), pg_catalog.round((r.key[4] - r.key[2])::numeric), r.area,
     CASE WHEN r.area = 1 THEN '' ELSE 's' END,
     pg_catalog.round(EXTRACT(epoch FROM took)::numeric, 2),
