@@ -8,11 +8,12 @@
 #   make demo          generate a town, build its map, write pictures (out/demo/)
 #   make realdata      load ../shared/data and run the real-data checks
 #   make bench         benchmarks (bench/), numbers for the README
+#   make bench-scale   the scale bench: 100k and 1M parcels serial, partitioned, 2 workers, 2 data nodes
 # None of them installs packages: scripts/install-deps.sh does (apt, as root or with sudo).
 PG_CONFIG ?= pg_config
 export PG_CONFIG
 
-.PHONY: all install test installcheck check demo realdata bench clean
+.PHONY: all install test installcheck check demo realdata bench bench-scale clean
 
 all:
 	scripts/build.sh
@@ -34,6 +35,9 @@ realdata: install
 
 bench: install
 	bench/run.sh
+
+bench-scale: install
+	bench/scale.sh
 
 clean:
 	rm -rf build build-asan build-fuzz out
