@@ -53,7 +53,7 @@ peak_run() { # out-file cmd...
   touch "$base/sampling"
   (while [ -e "$base/sampling" ]; do
      for s in /proc/[0-9]*/status; do
-       awk -v f="$s" '/^Name:/{n=$2} /^RssAnon/{if (n=="postgres") print f, int($2/1024)}' "$s" 2>/dev/null
+       awk -v f="$s" '/^Name:/{n=$2} /^RssAnon/{if (n=="postgres") print f, int($2/1024)}' "$s" 2>/dev/null || true
      done
      sleep 0.2
    done | awk '{if ($2 > m[$1]) m[$1] = $2} END {mx = 0; s = 0; for (p in m) if (m[p] > 30) {s += m[p]; if (m[p] > mx) mx = m[p]}; print mx, s}' >"$f") &
