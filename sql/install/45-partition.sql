@@ -93,7 +93,6 @@ LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   d record;          -- the whole input's box
   srid integer;
-  v text;
   nb record;
   parts text[];      -- the partitions, in "C" order, and their parcels
   counts bigint[];
@@ -116,7 +115,6 @@ DECLARE
   t0 timestamptz := pg_catalog.clock_timestamp();
   t1 timestamptz;
   isbusy integer;
-  found_null boolean;
 BEGIN
   IF partition_column IS NULL THEN
     RAISE EXCEPTION 'ppc: partition_column must not be NULL'
@@ -489,7 +487,7 @@ BEGIN
   b := ARRAY[nb.x0 - halo, nb.y0 - halo, nb.x1 + halo, nb.y1 + halo];
   LOOP
     n_attempt := n_attempt + 1;
-    PERFORM _ppc_partition_run(edges, parcels, part, n_attempt, own, b, d, srid, edge_geom_column,
+    PERFORM _ppc_partition_run(edges, parcels, n_attempt, own, b, d, srid, edge_geom_column,
                                parcel_id_column, location_column, culture_column, postcode_column, snap,
                                arc_tolerance, infrastructure_codes, steiner_spacing, false2_max_area,
                                junctions, branches, branches_at_postcode_boundaries_only, skeletonize,
@@ -665,7 +663,7 @@ $ppc$;
 -- pg_temp._ppc_one_rows: the caller's edges and parcels through temporary
 -- views of the box.
 CREATE FUNCTION _ppc_partition_run(
-  edges regclass, parcels regclass, part text, attempt integer, own text[], b float8[], d float8[], srid integer,
+  edges regclass, parcels regclass, attempt integer, own text[], b float8[], d float8[], srid integer,
   edge_geom_column name, parcel_id_column name, location_column name, culture_column name, postcode_column name,
   snap float8, arc_tolerance float8, infrastructure_codes text[], steiner_spacing float8, false2_max_area float8,
   junctions text, branches text, branches_at_postcode_boundaries_only boolean, skeletonize boolean,
