@@ -130,6 +130,10 @@ CREATE FUNCTION _ppc_qualify_map(map_name text) RETURNS text
 AS 'MODULE_PATHNAME', 'ppc_qualify_map' LANGUAGE C STABLE PARALLEL SAFE;
 CREATE FUNCTION _ppc_qualify_new_map(map_name text) RETURNS text
 AS 'MODULE_PATHNAME', 'ppc_qualify_new_map' LANGUAGE C STABLE PARALLEL SAFE;
+-- (and whether the caller may make or replace that map: the error a build
+-- would give when it stores, before the build's work)
+CREATE FUNCTION _ppc_check_new_map(map_name text) RETURNS text
+AS 'MODULE_PATHNAME', 'ppc_check_new_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- The rows of a map, for ad-hoc SQL (the tables themselves are in
 -- ppc.maps: face_table, edge_table, region_table, anomaly_table).

@@ -14,7 +14,7 @@ CREATE FUNCTION _ppc_partition_faces(
   extent geometry, gap_area float8, stray_points text, unreachable text,
   frame float8[], open_sides integer, origin_x float8, origin_y float8)
 RETURNS TABLE(kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
-              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[], detail text)
 AS 'MODULE_PATHNAME', 'ppc_partition_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- The stitch's M3 and M4 (src/pg/stitch.c): the stitched faces of a table
@@ -88,7 +88,7 @@ CREATE FUNCTION _ppc_partition_build(
   steiner_spacing float8, false2_max_area float8, junctions text,
   branches text, branches_at_postcode_boundaries_only boolean, skeletonize boolean,
   extent geometry, gap_area float8, stray_points text, workers integer, workers_conninfo text, cluster text)
-RETURNS TABLE(out_x float8, out_y float8, out_srid integer)
+RETURNS TABLE(out_x float8, out_y float8, out_srid integer, out_partitions integer)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   d record;          -- the whole input's box
@@ -175,7 +175,7 @@ BEGIN
   END IF;
   CREATE TEMP TABLE _ppc_part_rows(part text, kind text, parcel_id text, culture_code text,
                                    postcodes text[], is_infrastructure boolean, origin text, area float8,
-                                   key float8[], m1_key float8[], geom geometry, walk float8[]);
+                                   key float8[], m1_key float8[], geom geometry, walk float8[], detail text);
 
   n_total := coalesce(pg_catalog.cardinality(parts), 0);
   IF workers > 1 THEN
@@ -192,7 +192,7 @@ BEGIN
     END IF;
     workers := least(workers, greatest(n_total, 1));
     rowtype := pg_catalog.format('kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean, '
-                                 'origin text, area float8, key float8[], m1_key float8[], geom %I.geometry, walk float8[]',
+                                 'origin text, area float8, key float8[], m1_key float8[], geom %I.geometry, walk float8[], detail text',
                                  (SELECT n.nspname FROM pg_catalog.pg_extension e
                                     JOIN pg_catalog.pg_namespace n ON n.oid = e.extnamespace WHERE e.extname = 'postgis'));
   END IF;
@@ -342,10 +342,37 @@ BEGIN
   SELECT pg_catalog.row_number() OVER (ORDER BY f.parcel_id IS NULL, f.parcel_id COLLATE "C",
                                        f.key[1], f.key[2], f.key[3], f.key[4], f.key[5])::integer AS face_id,
          f.parcel_id, m1.id::integer AS source_face_id, f.origin, f.culture_code, f.postcodes, f.is_infrastructure,
-         f.area, f.part AS partition_value, f.geom, f.walk
-    FROM f JOIN m1 ON m1.parcel_id IS NOT DISTINCT FROM f.parcel_id AND m1.m1_key = f.m1_key;
+         f.area, f.part AS partition_value, f.geom, f.walk, f.m1_key
+    FROM f JOIN m1 ON m1.parcel_id IS NOT DISTINCT FROM f.parcel_id AND m1.m1_key = f.m1_key
+   ORDER BY 1;
+  -- The anomalies: each once (a face without parcel, or a crossing on a
+  -- seam, is reported by every partition that returns a face it names or
+  -- meets), naming M1 faces by the stitched M1 ids (their keys identify
+  -- them: two faces never share their lowest halfedge). One with only a
+  -- geometry counts where it meets a face its partition returns: a point on
+  -- or in one, a line through one's interior (a partition also sees such
+  -- things near its frame that are not the serial build's).
+  IF pg_catalog.to_regclass('pg_temp._ppc_stitched_anomalies') IS NOT NULL THEN
+    DROP TABLE pg_temp._ppc_stitched_anomalies;
+  END IF;
+  CREATE TEMP TABLE _ppc_stitched_anomalies AS
+  SELECT DISTINCT a.origin AS kind, a.parcel_id, m1.source_face_id AS face_id, a.detail, a.geom,
+                  a.m1_key IS NOT NULL AND m1.source_face_id IS NULL AS lost
+    FROM pg_temp._ppc_part_rows a
+    LEFT JOIN (SELECT DISTINCT s.m1_key, s.source_face_id FROM pg_temp._ppc_stitched s) m1 ON m1.m1_key = a.m1_key
+   WHERE a.kind = 'anomaly'
+     AND (a.m1_key IS NOT NULL OR a.parcel_id IS NOT NULL
+          OR EXISTS (SELECT 1 FROM pg_temp._ppc_part_rows f
+                      WHERE f.part = a.part AND f.kind = 'face' AND f.geom && a.geom
+                        AND CASE WHEN ST_Dimension(a.geom) = 0 THEN ST_Intersects(f.geom, a.geom)
+                                 ELSE ST_Relate(a.geom, f.geom, 'T********') END));
+  IF EXISTS (SELECT 1 FROM pg_temp._ppc_stitched_anomalies a WHERE a.lost) THEN
+    RAISE EXCEPTION 'ppc: internal error: a partition reports an anomaly of an M1 face that no partition returns'
+      USING HINT = 'Please report this with the input that causes it.';
+  END IF;
+  ALTER TABLE pg_temp._ppc_stitched_anomalies DROP COLUMN lost;
   TRUNCATE pg_temp._ppc_part_rows;
-  RETURN QUERY SELECT ox, oy, srid;
+  RETURN QUERY SELECT ox, oy, srid, n_total;
 END
 $ppc$;
 
@@ -387,24 +414,20 @@ COMMENT ON FUNCTION ppc_partition_faces(regclass, regclass, name, float8, name, 
 -- stitch (_ppc_stitch_map) matches the stitched faces' halfedges into one
 -- face graph and runs M3 and M4 on it; it holds the faces' boundaries, no
 -- arrangement. Not stored yet: it returns the regions.
-CREATE FUNCTION ppc_partition_map(
-  edges regclass, parcels regclass, partition_column name, halo float8 DEFAULT 100,
-  edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
-  location_column name DEFAULT 'geom', culture_column name DEFAULT 'culture_code',
-  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001, arc_tolerance float8 DEFAULT 0.01,
-  infrastructure_codes text[] DEFAULT NULL,
-  steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
-  branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
-  skeletonize boolean DEFAULT true,
-  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
-  unreachable text DEFAULT 'nearest', workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL,
-  cluster text DEFAULT NULL)
+-- ppc_partition_map's build, map_name qualified (_ppc_check_new_map).
+CREATE FUNCTION _ppc_partition_map(
+  edges regclass, parcels regclass, partition_column name, map_name text, halo float8, edge_geom_column name,
+  parcel_id_column name, location_column name, culture_column name, postcode_column name, snap float8,
+  arc_tolerance float8, infrastructure_codes text[], steiner_spacing float8, false2_max_area float8, junctions text,
+  branches text, branches_at_postcode_boundaries_only boolean, skeletonize boolean, extent geometry, gap_area float8,
+  stray_points text, unreachable text, workers integer, workers_conninfo text, cluster text)
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   o record;
-  t0 timestamptz;
+  t0 timestamptz := pg_catalog.clock_timestamp();
+  params jsonb;
 BEGIN
   IF unreachable IS NULL OR NOT (unreachable OPERATOR(pg_catalog.=) ANY (ARRAY['nearest', 'null'])) THEN
     RAISE EXCEPTION 'ppc: unreachable must be ''nearest'' or ''null'', got %', pg_catalog.quote_nullable(unreachable)
@@ -417,24 +440,70 @@ BEGIN
                                             false2_max_area, junctions, branches,
                                             branches_at_postcode_boundaries_only, skeletonize, extent, gap_area,
                                             stray_points, workers, workers_conninfo, cluster);
-  t0 := pg_catalog.clock_timestamp();
-  IF pg_catalog.to_regclass('pg_temp._ppc_stitch_rows') IS NOT NULL THEN
-    DROP TABLE pg_temp._ppc_stitch_rows;
-  END IF;
-  CREATE TEMP TABLE _ppc_stitch_rows AS
-  SELECT * FROM _ppc_stitch_map('pg_temp._ppc_stitched'::regclass, o.out_srid, snap, o.out_x, o.out_y, unreachable);
-  RAISE NOTICE 'ppc: M3 and M4 over the seams: % regions (% s)',
-    (SELECT pg_catalog.count(*) FROM pg_temp._ppc_stitch_rows r WHERE r.kind = 'region'),
-    pg_catalog.round(EXTRACT(epoch FROM pg_catalog.clock_timestamp() - t0)::numeric, 2);
-  RETURN QUERY SELECT r.id, pg_catalog.array_to_string(r.postcodes, ','), r.postcodes, r.n_faces, r.n_addressed,
-                      r.n_assigned, r.n_parts, r.q, r.area, r.geom
-                 FROM pg_temp._ppc_stitch_rows r WHERE r.kind = 'region' ORDER BY r.id;
+  params := pg_catalog.jsonb_build_object(
+    'partition_column', partition_column, 'halo', halo, 'workers', workers, 'cluster', cluster,
+    'edge_geom_column', edge_geom_column, 'parcel_id_column', parcel_id_column, 'location_column', location_column,
+    'culture_column', culture_column, 'postcode_column', postcode_column, 'snap', snap,
+    'arc_tolerance', arc_tolerance, 'infrastructure_codes', infrastructure_codes, 'steiner_spacing', steiner_spacing,
+    'false2_max_area', false2_max_area, 'junctions', junctions, 'branches', branches,
+    'branches_at_postcode_boundaries_only', branches_at_postcode_boundaries_only, 'skeletonize', skeletonize,
+    'two_phase', false, 'split_multi', false,
+    'extent', CASE WHEN extent IS NULL THEN NULL ELSE pg_catalog.jsonb_build_object(
+                'srid', ST_SRID(extent), 'type', ST_GeometryType(extent), 'points', ST_NPoints(extent),
+                'area', pg_catalog.round(ST_Area(extent)::numeric, 3), 'md5', pg_catalog.md5(ST_AsEWKB(extent))) END,
+    'gap_area', gap_area, 'stray_points', stray_points, 'unreachable', unreachable);
+  RETURN QUERY
+  SELECT * FROM _ppc_store_stitched(
+    map_name, 'pg_temp._ppc_stitched'::regclass, 'pg_temp._ppc_stitched_anomalies'::regclass, o.out_srid, snap,
+    o.out_x, o.out_y, unreachable, edges::text, parcels::text, params,
+    pg_catalog.jsonb_build_object('partitions', o.out_partitions,
+                                  'seconds_partitions', EXTRACT(epoch FROM pg_catalog.clock_timestamp() - t0)),
+    extent);
 END
 $ppc$;
-COMMENT ON FUNCTION ppc_partition_map(regclass, regclass, name, float8, name, name, name, name, name, float8,
+-- The map's name is resolved through the caller's search_path first (as
+-- ppc_build_map's): a name the caller could not make or replace is refused
+-- before the partitions are built.
+CREATE FUNCTION ppc_partition_map(
+  edges regclass, parcels regclass, partition_column name, map_name text DEFAULT 'default', halo float8 DEFAULT 100,
+  edge_geom_column name DEFAULT 'geom', parcel_id_column name DEFAULT 'parcel_id',
+  location_column name DEFAULT 'geom', culture_column name DEFAULT 'culture_code',
+  postcode_column name DEFAULT 'postcode', snap float8 DEFAULT 0.001, arc_tolerance float8 DEFAULT 0.01,
+  infrastructure_codes text[] DEFAULT NULL,
+  steiner_spacing float8 DEFAULT 25, false2_max_area float8 DEFAULT 0, junctions text DEFAULT 'jones',
+  branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
+  skeletonize boolean DEFAULT true,
+  extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore',
+  unreachable text DEFAULT 'nearest', workers integer DEFAULT 1, workers_conninfo text DEFAULT NULL,
+  cluster text DEFAULT NULL)
+RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+              n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
+LANGUAGE sql VOLATILE SECURITY INVOKER PARALLEL UNSAFE AS
+$$ SELECT * FROM @extschema@._ppc_partition_map($1, $2, $3, @extschema@._ppc_check_new_map($4), $5, $6, $7, $8, $9,
+                                                $10, $11, $12, $13, $14, $15, $16, $17, $18, $19, $20, $21, $22, $23,
+                                                $24, $25, $26) $$;
+COMMENT ON FUNCTION ppc_partition_map(regclass, regclass, name, text, float8, name, name, name, name, name, float8,
                                       float8, text[], float8, float8, text, text, boolean, boolean, geometry,
                                       float8, text, text, integer, text, text) IS
-'M1 to M4 per partition of the parcels (partition_column) and over the seams: the regions of the serial build''s map (docs/partitioned.md)';
+'M1 to M4 per partition of the parcels (partition_column) and over the seams: the serial build''s map, stored as map_name (docs/partitioned.md)';
+
+-- A partitioned build's map, stored (src/pg/build_map.c): the stitch of the
+-- stitched faces (as _ppc_stitch_map reads them), its M3, M4 and edge rows,
+-- and the anomalies, stored as map_name with the given parameters and
+-- statistics; the regions, as ppc_build_map returns them.
+CREATE FUNCTION _ppc_store_stitched(
+  map_name text, faces regclass, anomalies regclass, srid integer, snap float8, origin_x float8, origin_y float8,
+  unreachable text, edges_table text, parcels_table text, parameters jsonb, stats jsonb, extent geometry)
+RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
+              n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
+AS 'MODULE_PATHNAME', 'ppc_store_stitched' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+
+-- The M3 and M4 results per stitched face of the build being stored
+-- (_ppc_store_stitched), as _ppc_pending_faces gives a serial build's.
+CREATE FUNCTION _ppc_pending_stitch_faces(OUT id integer, OUT postcodes text[], OUT iteration integer, OUT q float8,
+                                          OUT region integer)
+RETURNS SETOF record
+AS 'MODULE_PATHNAME', 'ppc_pending_stitch_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
 -- One partition, built until it owns every face of its parcels
 -- (_ppc_partition_run per attempt, the halo growing where faces it missed
@@ -450,7 +519,7 @@ CREATE FUNCTION _ppc_partition_one(
   false2_max_area float8, junctions text, branches text, branches_at_postcode_boundaries_only boolean,
   skeletonize boolean, extent geometry, gap_area float8, stray_points text)
 RETURNS TABLE(kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
-              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[], detail text)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 #variable_conflict use_column
 DECLARE
@@ -474,13 +543,13 @@ BEGIN
   IF nb.x0 IS NULL THEN
     -- no located parcel: nothing to own (its parcels are parcels_outside)
     RETURN QUERY SELECT 'done'::text, _ppc_node_name(), NULL::text, NULL::text[], NULL::boolean, NULL::text, 0::float8,
-                        NULL::float8[], NULL::float8[], NULL::geometry, NULL::float8[];
+                        NULL::float8[], NULL::float8[], NULL::geometry, NULL::float8[], NULL::text;
     RETURN;
   END IF;
   IF pg_catalog.to_regclass('pg_temp._ppc_one_rows') IS NULL THEN
     CREATE TEMP TABLE _ppc_one_rows(attempt integer, kind text, parcel_id text, culture_code text, postcodes text[],
                                     is_infrastructure boolean, origin text, area float8, key float8[], m1_key float8[],
-                                    geom geometry, walk float8[]);
+                                    geom geometry, walk float8[], detail text);
   ELSE
     TRUNCATE pg_temp._ppc_one_rows;
   END IF;
@@ -511,10 +580,10 @@ BEGIN
                CASE WHEN nb.y1 >= b[4] - 2 * snap THEN b[4] + greatest(halo, (b[4] - b[2]) / 2) ELSE b[4] END];
   END LOOP;
   RETURN QUERY SELECT r.kind, r.parcel_id, r.culture_code, r.postcodes, r.is_infrastructure, r.origin, r.area, r.key,
-                      r.m1_key, r.geom, r.walk
-                 FROM pg_temp._ppc_one_rows r WHERE r.kind = 'face'
+                      r.m1_key, r.geom, r.walk, r.detail
+                 FROM pg_temp._ppc_one_rows r WHERE r.kind IN ('face', 'anomaly') AND r.attempt = n_attempt
                UNION ALL
-               SELECT 'done', _ppc_node_name(), NULL, NULL, NULL, NULL, n_attempt::float8, b, NULL, NULL, NULL;
+               SELECT 'done', _ppc_node_name(), NULL, NULL, NULL, NULL, n_attempt::float8, b, NULL, NULL, NULL, NULL;
   -- (the rows returned may point into the table's TOAST: emptied by the
   -- next call, not here)
 END
@@ -556,7 +625,7 @@ CREATE FUNCTION _ppc_partition_many(
   false2_max_area float8, junctions text, branches text, branches_at_postcode_boundaries_only boolean,
   skeletonize boolean, extent geometry, gap_area float8, stray_points text)
 RETURNS TABLE(part text, kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
-              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[], detail text)
 LANGUAGE plpgsql VOLATILE PARALLEL UNSAFE AS $ppc$
 DECLARE
   i integer;
@@ -571,7 +640,7 @@ BEGIN
   END IF;
   CREATE TEMP TABLE _ppc_many_rows(part text, kind text, parcel_id text, culture_code text, postcodes text[],
                                    is_infrastructure boolean, origin text, area float8, key float8[], m1_key float8[],
-                                   geom geometry, walk float8[]);
+                                   geom geometry, walk float8[], detail text);
   FOR i IN 1 .. coalesce(pg_catalog.cardinality(parts), 0) LOOP
     INSERT INTO pg_temp._ppc_many_rows
     SELECT parts[i], r.* FROM _ppc_partition_one(edges, parcels, partition_column, parts[i], counts[i], halo, d, srid,

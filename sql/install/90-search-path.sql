@@ -22,7 +22,8 @@ BEGIN
       AND (p.proname LIKE 'ppc\_%' OR p.proname LIKE '\_ppc\_%')
       -- these take a map name and resolve it through the caller's
       -- search_path, as a table name is (their bodies qualify every name)
-      AND p.proname NOT IN ('_ppc_map_id', '_ppc_qualify_map', '_ppc_qualify_new_map', 'ppc_map_faces',
+      AND p.proname NOT IN ('_ppc_map_id', '_ppc_qualify_map', '_ppc_qualify_new_map', '_ppc_check_new_map', 'ppc_partition_map',
+                            'ppc_map_faces',
                             'ppc_map_edges', 'ppc_map_regions', 'ppc_map_anomalies', 'ppc_locate_many',
                             'ppc_coarse_regions', 'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut',
                             'ppc_buildings_cut_list', 'ppc_voronoi_map', 'ppc_build_map', '_ppc_build_voronoi_map', 'ppc_drop_map',
@@ -42,6 +43,8 @@ ALTER FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, n
                              float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
                              text) SET jit = off;
 ALTER FUNCTION _ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;
+ALTER FUNCTION _ppc_store_stitched(text, regclass, regclass, integer, float8, float8, float8, text, text, text, jsonb,
+                                   jsonb, geometry) SET jit = off;
 ALTER FUNCTION _ppc_build_voronoi_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
                                       float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8,
                                       text, text, jsonb, jsonb, text) SET jit = off;

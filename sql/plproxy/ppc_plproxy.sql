@@ -37,7 +37,7 @@ CREATE FUNCTION ppc_nodes_build(
   false2_max_area float8, junctions text, branches text, branches_at_postcode_boundaries_only boolean,
   skeletonize boolean, extent geometry, gap_area float8, stray_points text)
 RETURNS TABLE(part text, kind text, parcel_id text, culture_code text, postcodes text[], is_infrastructure boolean,
-              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[])
+              origin text, area float8, key float8[], m1_key float8[], geom geometry, walk float8[], detail text)
 LANGUAGE plproxy AS $$
   CLUSTER ppc_cluster_name(cluster_name);
   SPLIT parts, counts;

@@ -55,6 +55,7 @@ struct ppc_ctx {
   std::vector<size_t> partition_row_of;  // per owned face (partition.faces): its row
   std::vector<double> partition_walks;   // the owned faces' walks, one after the other
   std::vector<size_t> partition_walk_at;  // per owned face: where its walk starts (and one past the last)
+  std::vector<std::pair<size_t, int32_t>> partition_anomalies;  // (anomaly, M1 face index or -1) the partition reports
   std::unique_ptr<ppc::Stitch> stitch;   // the stitch of a partitioned build
   // ppc_edges_from_polygons
   ppc::PolygonEdges polygons{model};
@@ -324,24 +325,33 @@ int ppc_run_partition(ppc_ctx* ctx) {
       std::vector<double>& w = ctx->partition_walks;
       w.clear();
       ctx->partition_walk_at.clear();
-      auto cycle = [&](ppc::Arrangement::Ccb_halfedge_const_circulator first) {
-        const size_t at = w.size();
-        w.push_back(0);
-        auto e = first;
-        do {
-          const ppc::XY p = ppc::approx_xy(e->source()->point());
-          w.push_back(p.x), w.push_back(p.y);
-        } while (++e != first);
-        w[at] = double((w.size() - at - 1) / 2);
-      };
       for (const ppc::PartitionFace& pf : ctx->partition.faces) {
         m.poll();
         ctx->partition_walk_at.push_back(w.size());
-        auto fh = handle[static_cast<size_t>(pf.face)];
-        if (fh->has_outer_ccb()) cycle(fh->outer_ccb());
-        for (auto h = fh->inner_ccbs_begin(); h != fh->inner_ccbs_end(); ++h) cycle(*h);
+        ppc::append_walk(handle[static_cast<size_t>(pf.face)], w);
       }
       ctx->partition_walk_at.push_back(w.size());
+    }
+    // the anomalies that are the partition's (ppc_partition_anomaly_get)
+    {
+      std::vector<char> returned(ctx->m1_keys.size(), 0);
+      for (const ppc::PartitionFace& pf : ctx->partition.faces) {
+        const int32_t s1 = m.faces[static_cast<size_t>(pf.face)].source;
+        if (s1 >= 0 && static_cast<size_t>(s1) < returned.size()) returned[static_cast<size_t>(s1)] = 1;
+      }
+      ctx->partition_anomalies.clear();
+      for (size_t i = 0; i < m.anomalies.size(); ++i) {
+        const ppc::Anomaly& a = m.anomalies[i];
+        if (a.face >= 0 && static_cast<size_t>(a.face) < m.faces.size()) {
+          const int32_t s1 = m.faces[static_cast<size_t>(a.face)].source;
+          if (s1 >= 0 && static_cast<size_t>(s1) < returned.size() && returned[static_cast<size_t>(s1)])
+            ctx->partition_anomalies.emplace_back(i, s1);
+        } else if (!a.parcel_id.empty()) {
+          if (ctx->own.count(a.parcel_id)) ctx->partition_anomalies.emplace_back(i, -1);
+        } else if (!a.wkb.empty()) {
+          ctx->partition_anomalies.emplace_back(i, -1);
+        }
+      }
     }
     m.stat("partition_complete_m1_faces", double(ctx->partition.complete_m1_faces));
     m.stat("partition_owned_m1_faces", double(ctx->partition.owned_m1_faces));
@@ -366,9 +376,32 @@ void ppc_partition_face_get(const ppc_ctx* ctx, size_t i, ppc_partition_face* ou
   }
 }
 
+size_t ppc_partition_anomaly_count(const ppc_ctx* ctx) { return ctx->partition_anomalies.size(); }
+
+void ppc_partition_anomaly_get(const ppc_ctx* ctx, size_t i, ppc_partition_anomaly* out) {
+  const auto& [k, s1] = ctx->partition_anomalies[i];
+  ppc_anomaly_get(ctx, k, &out->row);
+  out->has_m1_key = s1 >= 0;
+  for (double& d : out->m1_key) d = 0;
+  if (s1 >= 0) {
+    const ppc::FaceKey& key = ctx->m1_keys[static_cast<size_t>(s1)];
+    out->m1_key[0] = key.minx, out->m1_key[1] = key.miny, out->m1_key[2] = key.area, out->m1_key[3] = key.nx,
+    out->m1_key[4] = key.ny;
+  }
+}
+
 const double* ppc_partition_face_walk(const ppc_ctx* ctx, size_t i, size_t* n) {
   *n = ctx->partition_walk_at[i + 1] - ctx->partition_walk_at[i];
   return ctx->partition_walks.data() + ctx->partition_walk_at[i];
+}
+
+int ppc_stitch_prepare_edges(ppc_ctx* ctx) {
+  return guarded(ctx, [&] {
+    if (!ctx->stitch) throw std::logic_error("ppc_stitch_prepare_edges before ppc_stitch_begin");
+    ppc::Stopwatch sw;
+    ctx->edges = ctx->stitch->edge_rows();
+    ctx->model.stat("seconds_rows_edges", sw.seconds());
+  });
 }
 
 int ppc_stitch_begin(ppc_ctx* ctx, int32_t srid, double min_x, double min_y) {
@@ -616,7 +649,7 @@ void ppc_anomaly_get(const ppc_ctx* ctx, size_t i, ppc_anomaly_row* out) {
   // Anomalies name M1 faces: their M1 ids once M2 has renumbered the faces.
   const auto& faces = ctx->model.faces;
   out->face_id = a.face >= 0 && static_cast<size_t>(a.face) < faces.size()
-                     ? (ctx->ids_frozen ? faces[a.face].source_id : faces[a.face].id)
+                     ? (ctx->ids_frozen || ctx->stitch ? faces[a.face].source_id : faces[a.face].id)
                      : 0;
   out->detail = a.detail.c_str();
   out->wkb = a.wkb.empty() ? nullptr : a.wkb.data();

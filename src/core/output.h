@@ -90,6 +90,9 @@ struct EdgeRow {
 // than 2 (or where the edge kind changes), ordered by (left, right, geometry).
 using EdgeRows = RowSet<EdgeRow>;
 EdgeRows edge_rows(const Model& m);
+// The same rows of a partitioned build's stitched halfedges (stitch.h).
+struct HalfedgeTable;
+EdgeRows edge_rows(const Model& m, const HalfedgeTable& t);
 
 // Numbers the bounded faces 1..n in an order that depends only on the
 // geometry and the parcel ids: by parcel id (faces without a parcel last),

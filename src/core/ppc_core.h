@@ -93,9 +93,10 @@ size_t ppc_partition_face_count(const ppc_ctx *ctx);
 void ppc_partition_face_get(const ppc_ctx *ctx, size_t i, ppc_partition_face *out);
 size_t ppc_partition_need_count(const ppc_ctx *ctx);
 void ppc_partition_need_get(const ppc_ctx *ctx, size_t i, ppc_partition_need *out);
-/* The boundary of owned face i as halfedge walks (stitch.h): per boundary
- * cycle its number of vertices k, then k (x, y) pairs in local grid units
- * of the shared origin, the face on the left. Valid until ppc_ctx_free. */
+/* The boundary of owned face i as halfedge walks (stitch.h, append_walk):
+ * per boundary cycle its number of vertices k, then k (x, y, kind) triples
+ * in local grid units of the shared origin, the face on the left, kind the
+ * EdgeKind of the halfedge to the next vertex. Valid until ppc_ctx_free. */
 const double *ppc_partition_face_walk(const ppc_ctx *ctx, size_t i, size_t *n);
 
 /* The stitch of a partitioned build (stitch.h): the stitched faces in id
@@ -107,6 +108,9 @@ int ppc_stitch_add_face(ppc_ctx *ctx, int32_t face_id, int32_t source_face_id, c
                         size_t n_walk);
 /* nearest: as ppc_run_assign's. */
 int ppc_run_stitch(ppc_ctx *ctx, int nearest);
+/* After ppc_run_stitch: the map's edge rows (ppc_edge_count, ppc_edge_get),
+ * as ppc_prepare_edges gives the serial map's. */
+int ppc_stitch_prepare_edges(ppc_ctx *ctx);
 typedef struct ppc_stitch_face {
   int32_t face_id;
   int32_t n_postcodes;
@@ -233,6 +237,21 @@ struct ppc_partition_face {
   double key[5];    /* the face's id key: minx, miny, area, nx, ny (local grid units; area m2) */
   double m1_key[5]; /* the same for the M1 face it is (a part of) */
 };
+
+/* After ppc_run_partition: the build's anomalies that are the partition's
+ * to report: those naming an M1 face of which it returns faces (has_m1_key:
+ * that face's key, as ppc_partition_face's m1_key; the row's face_id is the
+ * partition's own), those of an own parcel without face, and those with
+ * only a geometry (crossings, dangling edges: the caller keeps them where
+ * they meet a face the partition returns). Build-wide counts (without
+ * geometry, parcel or face) are not the partition's. */
+typedef struct ppc_partition_anomaly {
+  ppc_anomaly_row row;
+  int has_m1_key;
+  double m1_key[5];
+} ppc_partition_anomaly;
+size_t ppc_partition_anomaly_count(const ppc_ctx *ctx);
+void ppc_partition_anomaly_get(const ppc_ctx *ctx, size_t i, ppc_partition_anomaly *out);
 
 int ppc_prepare_faces(ppc_ctx *ctx);
 size_t ppc_face_count(const ppc_ctx *ctx);

@@ -31,6 +31,21 @@ class StitchTopology : public AssignTopology {
 
 }  // namespace
 
+void append_walk(Arrangement::Face_const_handle f, std::vector<double>& w) {
+  auto cycle = [&](Arrangement::Ccb_halfedge_const_circulator first) {
+    const size_t at = w.size();
+    w.push_back(0);
+    auto e = first;
+    do {
+      const XY p = approx_xy(e->source()->point());
+      w.push_back(p.x), w.push_back(p.y), w.push_back(double(static_cast<int>(e->data().kind)));
+    } while (++e != first);
+    w[at] = double((w.size() - at - 1) / 3);
+  };
+  if (f->has_outer_ccb()) cycle(f->outer_ccb());
+  for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) cycle(*h);
+}
+
 void Stitch::add_face(int32_t id, int32_t source_id, const std::string& parcel_id, std::vector<std::string> postcodes,
                       bool infrastructure, const double* walk, size_t n_walk) {
   const std::string what = "the stitched face " + std::to_string(id);
@@ -38,24 +53,30 @@ void Stitch::add_face(int32_t id, int32_t source_id, const std::string& parcel_i
     throw InputError(what + " is out of order: face " + std::to_string(m_.faces.size() + 1) + " was expected",
                      "The partitions' faces must be numbered 1, 2, ... without gaps (docs/partitioned.md).");
   if (source_id < 1) throw InputError(what + " has no M1 face id (" + std::to_string(source_id) + ")");
-  // the walk: cycles of k >= 2 vertices, finite coordinates, exactly filling it
+  // the walk: cycles of k >= 2 vertices, finite coordinates, kinds 0..3, exactly filling it
   size_t i = 0, added = 0;
   const size_t base = t_.src.size();
   while (i < n_walk) {
     const double kd = walk[i++];
-    if (!(kd >= 2) || kd > double(n_walk) || kd != std::floor(kd) || static_cast<size_t>(kd) > (n_walk - i) / 2)
+    if (!(kd >= 2) || kd > double(n_walk) || kd != std::floor(kd) || static_cast<size_t>(kd) > (n_walk - i) / 3)
       throw InputError(what + "'s boundary walk is not well formed at element " + std::to_string(i),
-                       "A walk is, per boundary cycle, its number of vertices k >= 2 and then k (x, y) pairs.");
+                       "A walk is, per boundary cycle, its number of vertices k >= 2 and then k (x, y, kind) "
+                       "triples.");
     const size_t k = static_cast<size_t>(kd);
     if (base + added + k >= HalfedgeTable::kNone)
       throw InputError("the stitched faces have more halfedges than a stitch can index (2^32 - 1)",
                        "Build the map in fewer, smaller pieces.");
     const uint32_t c0 = static_cast<uint32_t>(base + added);
-    for (size_t j = 0; j < k; ++j, i += 2) {
+    for (size_t j = 0; j < k; ++j, i += 3) {
       const XY p{walk[i], walk[i + 1]};
+      const double kind = walk[i + 2];
       if (!std::isfinite(p.x) || !std::isfinite(p.y))
         throw InputError(what + "'s boundary walk has a coordinate that is not finite");
+      if (!(kind >= 0 && kind <= 3) || kind != std::floor(kind))
+        throw InputError(what + "'s boundary walk has an edge kind that is not 0, 1, 2 or 3 at element " +
+                         std::to_string(i + 3));
       t_.src.push_back(p);
+      t_.kind.push_back(static_cast<uint8_t>(kind));
       t_.face_of.push_back(static_cast<int32_t>(m_.faces.size()));
       t_.nxt.push_back(j + 1 < k ? c0 + static_cast<uint32_t>(j) + 1 : c0);
     }
@@ -132,7 +153,17 @@ void Stitch::match() {
     }
   }
   t_.edges = 0;
-  t_.each_edge([&](uint32_t) { ++t_.edges; });
+  t_.each_edge([&](uint32_t h) {
+    ++t_.edges;
+    if (t_.tw[h] != HalfedgeTable::kNone && t_.kind[h] != t_.kind[t_.tw[h]]) {
+      const XY p = m_.to_global(t_.src[h].x, t_.src[h].y);
+      throw InputError("the stitched faces " + std::to_string(m_.faces[t_.face_of[h]].id) + " and " +
+                           std::to_string(m_.faces[t_.face_of[t_.tw[h]]].id) +
+                           " give their common edge at (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                           ") different kinds",
+                       "Two partitions built the same edge differently.");
+    }
+  });
 }
 
 MergeResult Stitch::run(bool nearest) {
@@ -146,5 +177,7 @@ MergeResult Stitch::run(bool nearest) {
   assign(m_, StitchTopology(m_, t_), false, nearest);
   return merge(m_, t_);
 }
+
+EdgeRows Stitch::edge_rows() const { return ppc::edge_rows(m_, t_); }
 
 }  // namespace ppc

@@ -14,6 +14,7 @@
 #include "assign.h"
 #include "merge.h"
 #include "model.h"
+#include "output.h"
 
 namespace ppc {
 
@@ -29,6 +30,7 @@ struct HalfedgeTable {
   std::vector<int32_t> face_of;
   std::vector<uint32_t> nxt, tw;
   std::vector<uint32_t> first{0};
+  std::vector<uint8_t> kind;  // EdgeKind of each halfedge (the same as its twin's)
   std::vector<uint8_t> marks;
   size_t edges = 0;
 
@@ -54,19 +56,27 @@ struct HalfedgeTable {
   bool marked(H h) const { return marks[h] != 0; }
 };
 
+// Appends face f's boundary as the partitions write it for the stitch:
+// per boundary cycle (as CGAL keeps it, the face on the left) its number
+// of vertices k, then k triples (x, y, kind): a vertex in local grid units
+// and the EdgeKind of the halfedge from it to the next vertex.
+void append_walk(Arrangement::Face_const_handle f, std::vector<double>& out);
+
 class Stitch {
  public:
   explicit Stitch(Model& m) : m_(m) {}
-  // The faces in id order (1, 2, ...). walk: per boundary cycle its number
-  // of vertices k, then k (x, y) pairs in local coordinates. Refuses
-  // (InputError) ids out of order, walks that are not well formed, and
-  // more halfedges than the table can index.
+  // The faces in id order (1, 2, ...). walk: as append_walk writes it.
+  // Refuses (InputError) ids out of order, walks that are not well formed,
+  // and more halfedges than the table can index.
   void add_face(int32_t id, int32_t source_id, const std::string& parcel_id, std::vector<std::string> postcodes,
                 bool infrastructure, const double* walk, size_t n_walk);
   size_t faces() const { return m_.faces.size(); }
   // Matches the halfedges (refusing a halfedge that two faces have: the
-  // faces overlap), then M3 and M4.
+  // faces overlap, or whose twin has another kind), then M3 and M4.
   MergeResult run(bool nearest);
+  // After run: the map's edge rows, as edge_rows gives the serial map's
+  // (output.h), from the matched halfedges.
+  EdgeRows edge_rows() const;
 
  private:
   void match();

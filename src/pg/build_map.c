@@ -46,6 +46,8 @@ PPC_FUNCTION(ppc_pending_faces);
 PPC_FUNCTION(ppc_pending_edges);
 PPC_FUNCTION(ppc_pending_regions);
 PPC_FUNCTION(ppc_pending_anomalies);
+PPC_FUNCTION(ppc_pending_stitch_faces);
+PPC_FUNCTION(ppc_store_stitched);
 
 /* The build whose rows are being stored (at most one per backend). */
 static ppc_ctx *pending = NULL;
@@ -192,6 +194,20 @@ Datum ppc_pending_faces(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_face_cou
 Datum ppc_pending_edges(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_edge_count, fill_edge, 5); }
 Datum ppc_pending_regions(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_region_count, fill_region, 9); }
 Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_anomaly_count, fill_anomaly, 5); }
+
+/* (id, postcodes, iteration, q, region) of a stitched build's faces */
+static void fill_stitch_face(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
+  ppc_stitch_face r;
+  ppc_stitch_face_get(ctx, i, &r);
+  v[0] = Int32GetDatum(r.face_id);
+  if (r.n_postcodes > 0) v[1] = ppc_text_array(r.postcodes, r.n_postcodes); else nl[1] = true;
+  if (r.iteration >= 0) v[2] = Int32GetDatum(r.iteration); else nl[2] = true;
+  v[3] = Float8GetDatum(r.q);
+  if (r.region_id > 0) v[4] = Int32GetDatum(r.region_id); else nl[4] = true;
+}
+Datum ppc_pending_stitch_faces(PG_FUNCTION_ARGS) {
+  return rows_srf(fcinfo, ppc_stitch_face_count, fill_stitch_face, 5);
+}
 
 
 /* A statistic of the finished build (0 when it has none of that name). */
@@ -665,3 +681,157 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
 
 Datum ppc_build_map(PG_FUNCTION_ARGS) { return build_map(fcinfo, false); }
 Datum ppc_build_voronoi_map(PG_FUNCTION_ARGS) { return build_map(fcinfo, true); }
+
+/* ---- the stored map of a partitioned build ---- */
+
+static void bad_store_stitched(const char *what) {
+  ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: %s", what),
+                  errhint("_ppc_store_stitched() is an internal function of the partitioned build "
+                          "(docs/partitioned.md); call ppc_partition_map().")));
+}
+
+static char *qualified_rel(Oid rel) {
+  char *relname = get_rel_name(rel);
+  if (relname == NULL) bad_store_stitched(psprintf("relation %u does not exist", rel));
+  return quote_qualified_identifier(get_namespace_name(get_rel_namespace(rel)), relname);
+}
+
+/* _ppc_store_stitched(map_name, faces, anomalies, srid, snap, origin_x,
+ * origin_y, unreachable, edges_table, parcels_table, parameters, stats,
+ * extent): the stitch of a partitioned build's faces (the table `faces`,
+ * as _ppc_stitch_map reads it, with parcel_id, origin, area and geom),
+ * its M3 and M4 and its edge rows, stored as map_name with the
+ * partitions' anomalies (the table `anomalies`: kind, parcel_id, face_id,
+ * detail, geom) and the stitch's own; returns the stored regions, as
+ * ppc_build_map does. */
+Datum ppc_store_stitched(PG_FUNCTION_ARGS) {
+  ReturnSetInfo *rsinfo = (ReturnSetInfo *)fcinfo->resultinfo;
+  ppc_pipeline p;
+  char *map_name, *name;
+  const char *pgis, *ext;
+  PpcHandle *h;
+  instr_time t0, t_now;
+  double snap, seconds_build, seconds_store;
+  uint64 counts[4] = {0, 0, 0, 0};
+  Oid nsp, faces_rel, anomalies_rel;
+  int path_level, k;
+  PpcMap old, stored;
+  PpcMapMeta meta;
+  PpcRowSource src[4];
+  bool exists;
+  size_t n_faces;
+
+  InitMaterializedSRF(fcinfo, 0);
+  INSTR_TIME_SET_CURRENT(t0);
+  if (PG_NARGS() != 13) bad_store_stitched("it takes 13 arguments");
+  for (k = 0; k < 12; ++k)
+    if (PG_ARGISNULL(k)) bad_store_stitched("its arguments must not be NULL (but the extent)");
+  if (build_active)
+    ereport(ERROR, (errcode(ERRCODE_OBJECT_NOT_IN_PREREQUISITE_STATE),
+                    errmsg("ppc: a map cannot be stored inside another ppc_build_map of this session")));
+  snap = PG_GETARG_FLOAT8(4);
+  if (!(snap > 0) || !isfinite(snap)) bad_store_stitched("snap must be a positive number of metres");
+  if (!isfinite(PG_GETARG_FLOAT8(5)) || !isfinite(PG_GETARG_FLOAT8(6))) bad_store_stitched("the origin must be finite");
+  if (!JB_ROOT_IS_OBJECT(PG_GETARG_JSONB_P(10)) || !JB_ROOT_IS_OBJECT(PG_GETARG_JSONB_P(11)))
+    bad_store_stitched("the map's parameters and stats must be JSON objects");
+  faces_rel = PG_GETARG_OID(1);
+  anomalies_rel = PG_GETARG_OID(2);
+  map_name = text_to_cstring(PG_GETARG_TEXT_PP(0));
+  nsp = ppc_map_create_target(map_name, &name);
+  path_level = ppc_fixed_search_path_begin(
+      psprintf("pg_catalog, %s, %s, pg_temp",
+               quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid))),
+               ppc_postgis_schema()));
+  pgis = ppc_postgis_schema();
+  ext = quote_identifier(get_namespace_name(get_func_namespace(fcinfo->flinfo->fn_oid)));
+  ppc_pipeline_init(&p, PPC_UNTIL_MAP);
+  ppc_read_unreachable(fcinfo, 7, &p);
+
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+  (void)ppc_vacuum_retired(PPC_VACUUM_PER_CALL);
+  exists = ppc_map_claim(nsp, name, map_name, &old);
+  if (!pending_callbacks) {
+    RegisterXactCallback(pending_at_xact_end, NULL);
+    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
+    pending_callbacks = true;
+  }
+  pending_discard();
+
+  h = ppc_handle_new(snap);
+  PPC_CALL(h, ppc_stitch_begin(h->ctx, PG_GETARG_INT32(3), PG_GETARG_FLOAT8(5), PG_GETARG_FLOAT8(6)), NULL);
+  ppc_stitch_read_faces(h, faces_rel);
+  PPC_CALL(h, ppc_run_stitch(h->ctx, !p.unreachable_null), "the stitch");
+  PPC_CALL(h, ppc_stitch_prepare_edges(h->ctx), "the stitch");
+  ppc_debug_stats(h);
+  n_faces = ppc_stitch_face_count(h->ctx);
+
+  pending = h->ctx;
+  ++pending_generation;
+  pending_subxact = GetCurrentSubTransactionId();
+  h->ctx = NULL;
+  INSTR_TIME_SET_CURRENT(t_now);
+  INSTR_TIME_SUBTRACT(t_now, t0);
+  seconds_build = INSTR_TIME_GET_DOUBLE(t_now);
+
+  meta.srid = PG_GETARG_INT32(3);
+  meta.stats = DirectFunctionCall2(jsonb_concat,
+                                   DirectFunctionCall1(jsonb_in, CStringGetDatum(stats_json(pending, seconds_build))),
+                                   PG_GETARG_DATUM(11));
+  meta.edges_table = PG_GETARG_DATUM(8);
+  meta.parcels_table = PG_GETARG_DATUM(9);
+  meta.parameters = PG_GETARG_DATUM(10);
+  meta.q = ppc_map_q(pending);
+  meta.has_extent = !PG_ARGISNULL(12);
+  meta.extent = meta.has_extent ? PG_GETARG_DATUM(12) : (Datum)0;
+  meta.extent_type = meta.has_extent ? get_fn_expr_argtype(fcinfo->flinfo, 12) : ppc_geometry_type();
+  meta.snap = snap;
+  /* the faces: the partitions' rows with the stitch's postcodes, rounds, Q
+   * and regions (an inner join: their number is checked below) */
+  src[PPC_FACES].sql = psprintf("SELECT s.face_id, s.parcel_id, s.source_face_id, s.origin, (x.f).postcodes, "
+                                "(x.f).iteration, (x.f).q, s.area, (x.f).region, s.geom "
+                                "FROM (SELECT %s._ppc_pending_stitch_faces() AS f) x JOIN %s s ON s.face_id = (x.f).id",
+                                ext, qualified_rel(faces_rel));
+  src[PPC_FACES].direct = NULL;
+  src[PPC_EDGES].sql = NULL;
+  src[PPC_EDGES].direct = store_direct;
+  src[PPC_REGIONS].sql = NULL;
+  src[PPC_REGIONS].direct = store_direct;
+  src[PPC_ANOMALIES].sql = psprintf("SELECT (x.a).kind, (x.a).parcel_id, (x.a).face_id, (x.a).detail, "
+                                    "%s.st_geomfromewkb((x.a).wkb) FROM (SELECT %s._ppc_pending_anomalies() AS a) x "
+                                    "UNION ALL SELECT a.kind, a.parcel_id, a.face_id, a.detail, a.geom FROM %s a",
+                                    pgis, ext, qualified_rel(anomalies_rel));
+  src[PPC_ANOMALIES].direct = NULL;
+  for (k = 0; k < 4; ++k) {
+    src[k].nargs = 0;
+    src[k].argtype = InvalidOid;
+    src[k].arg = (Datum)0;
+    src[k].isnull = false;
+  }
+  build_active = true;
+  PG_TRY();
+  {
+    ppc_storing = true;
+    ppc_map_store(nsp, name, exists ? &old : NULL, &meta, src, counts, &stored);
+  }
+  PG_FINALLY();
+  {
+    ppc_storing = false;
+    build_active = false;
+  }
+  PG_END_TRY();
+  if (counts[PPC_FACES] != (uint64)n_faces)
+    elog(ERROR, "ppc: the stitch has %zu faces, but " UINT64_FORMAT " were stored", n_faces, counts[PPC_FACES]);
+  INSTR_TIME_SET_CURRENT(t_now);
+  INSTR_TIME_SUBTRACT(t_now, t0);
+  seconds_store = INSTR_TIME_GET_DOUBLE(t_now) - seconds_build;
+  pending_discard();
+  ereport(NOTICE, (errmsg("ppc: map \"%s\" stored: " UINT64_FORMAT " face%s, " UINT64_FORMAT " edge%s, " UINT64_FORMAT
+                          " region%s, " UINT64_FORMAT " anomal%s (stitch %.2f s, storing %.2f s)",
+                          map_name, counts[0], counts[0] == 1 ? "" : "s", counts[1], counts[1] == 1 ? "" : "s",
+                          counts[2], counts[2] == 1 ? "" : "s", counts[3], counts[3] == 1 ? "y" : "ies",
+                          seconds_build, seconds_store)));
+  return_regions(rsinfo, &stored);
+  SPI_finish();
+  ppc_fixed_search_path_end(path_level);
+  return (Datum)0;
+}

@@ -812,6 +812,7 @@ PPC_FUNCTION(ppc_vacuum_maps);
 PPC_FUNCTION(ppc_map_id);
 PPC_FUNCTION(ppc_qualify_map);
 PPC_FUNCTION(ppc_qualify_new_map);
+PPC_FUNCTION(ppc_check_new_map);
 
 Datum ppc_map_id(PG_FUNCTION_ARGS) {
   PpcMap m;
@@ -832,6 +833,22 @@ Datum ppc_qualify_map(PG_FUNCTION_ARGS) {
   SPI_finish();
   q = ppc_map_qualified(m.nsp, m.name);
   PG_RETURN_TEXT_P(cstring_to_text(q));
+}
+
+/* _ppc_check_new_map(map_name): the qualified name, when the caller may
+ * make a map of that name (CREATE on its schema) and replace the one there
+ * is (its owner); else the error a build would give when storing. Takes no
+ * lock: a build about to start long work calls it to fail early. */
+Datum ppc_check_new_map(PG_FUNCTION_ARGS) {
+  char *name, *given;
+  Oid nsp;
+  PpcMap m;
+  if (PG_ARGISNULL(0))
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE), errmsg("ppc: map_name must be a non-empty text")));
+  given = text_to_cstring(PG_GETARG_TEXT_PP(0));
+  nsp = ppc_map_create_target(given, &name);
+  if (map_find_in(nsp, name, true, &m)) require_own(given, &m);
+  PG_RETURN_TEXT_P(cstring_to_text(ppc_map_qualified(nsp, name)));
 }
 
 Datum ppc_qualify_new_map(PG_FUNCTION_ARGS) {

@@ -5,8 +5,10 @@
  * with the whole input's origin and the box as the frame, and returns the
  * faces the partition owns ('face' rows, with the keys the stitch orders
  * them by and their boundaries as halfedge walks for the stitch's M3 and
- * M4) and the own parcels whose faces reach the frame ('need' rows,
- * with the box the halo must grow past, in `key`). Its arguments are
+ * M4), the own parcels whose faces reach the frame ('need' rows,
+ * with the box the halo must grow past, in `key`) and the anomalies that
+ * are the partition's ('anomaly' rows: parcel_id, origin the anomaly's
+ * kind, m1_key the M1 face it names, geom, detail). Its arguments are
  * ppc_build_map()'s, with the partition's parcel ids in place of the map
  * name and the frame, open sides and origin after them.
  */
@@ -22,7 +24,7 @@
 
 PPC_FUNCTION(ppc_partition_faces);
 
-#define PARTITION_NATTS 11
+#define PARTITION_NATTS 12
 
 /* A float8[] of n doubles (n < 2^27: the walk of a face). */
 static Datum float8_array(const double *v, size_t n) {
@@ -127,6 +129,7 @@ Datum ppc_partition_faces(PG_FUNCTION_ARGS) {
       const double *w = ppc_partition_face_walk(h->ctx, k, &nw);
       values[10] = float8_array(w, nw);
     }
+    nulls[11] = true;
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   n = ppc_partition_need_count(h->ctx);
@@ -141,6 +144,22 @@ Datum ppc_partition_faces(PG_FUNCTION_ARGS) {
     values[1] = CStringGetTextDatum(r.parcel_id);
     nulls[2] = nulls[3] = nulls[4] = nulls[5] = nulls[6] = nulls[8] = nulls[9] = nulls[10] = true;
     values[7] = float8_array(b, 4);
+    nulls[11] = true;
+    tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
+  }
+  n = ppc_partition_anomaly_count(h->ctx);
+  for (k = 0; k < n; ++k) {
+    ppc_partition_anomaly r;
+    Datum values[PARTITION_NATTS];
+    bool nulls[PARTITION_NATTS];
+    memset(nulls, true, sizeof nulls);
+    ppc_partition_anomaly_get(h->ctx, k, &r);
+    values[0] = CStringGetTextDatum("anomaly"), nulls[0] = false;
+    if (r.row.parcel_id) values[1] = CStringGetTextDatum(r.row.parcel_id), nulls[1] = false;
+    values[5] = CStringGetTextDatum(r.row.kind), nulls[5] = false;
+    if (r.has_m1_key) values[8] = float8_array(r.m1_key, 5), nulls[8] = false;
+    if (r.row.wkb) values[9] = ppc_geom_from_wkb(&g, r.row.wkb, r.row.wkb_len), nulls[9] = false;
+    if (r.row.detail && r.row.detail[0]) values[11] = CStringGetTextDatum(r.row.detail), nulls[11] = false;
     tuplestore_putvalues(rsinfo->setResult, rsinfo->setDesc, values, nulls);
   }
   ppc_handle_free(h);

@@ -194,6 +194,11 @@ Oid ppc_map_create_target(const char *given, char **name);
  * *existing when the map exists (as committed now). */
 bool ppc_map_claim(Oid nsp, const char *name, const char *given, PpcMap *existing);
 
+/* In SPI: the stitched faces of a partitioned build from table rel
+ * (face_id, source_face_id, parcel_id, postcodes, is_infrastructure, walk;
+ * src/pg/stitch.c) into h's stitch, every value checked. */
+void ppc_stitch_read_faces(PpcHandle *h, Oid rel);
+
 /* What ppc.map holds besides the tables. */
 typedef struct PpcMapMeta {
   int32 srid;

@@ -40,7 +40,7 @@ static const char *const stitch_cols[6] = {"face_id", "source_face_id", "parcel_
                                            "is_infrastructure", "walk"};
 static const Oid stitch_types[6] = {INT4OID, INT4OID, TEXTOID, TEXTARRAYOID, BOOLOID, FLOAT8ARRAYOID};
 
-static void read_faces(PpcHandle *h, Oid rel) {
+void ppc_stitch_read_faces(PpcHandle *h, Oid rel) {
   char *sql = psprintf("SELECT face_id, source_face_id, parcel_id, postcodes, is_infrastructure, walk FROM %s "
                        "ORDER BY face_id",
                        DatumGetCString(DirectFunctionCall1(regclassout, ObjectIdGetDatum(rel))));
@@ -130,7 +130,7 @@ Datum ppc_stitch_map(PG_FUNCTION_ARGS) {
   h = ppc_handle_new(snap);
   PPC_CALL(h, ppc_stitch_begin(h->ctx, PG_GETARG_INT32(1), PG_GETARG_FLOAT8(3), PG_GETARG_FLOAT8(4)), NULL);
   if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  read_faces(h, PG_GETARG_OID(0));
+  ppc_stitch_read_faces(h, PG_GETARG_OID(0));
   SPI_finish();
   PPC_CALL(h, ppc_run_stitch(h->ctx, !p.unreachable_null), "the stitch");
   ppc_debug_stats(h);

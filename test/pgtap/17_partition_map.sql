@@ -3,7 +3,7 @@
 -- is the serial build's map: its regions byte for byte, and every face's
 -- postcodes, round, Q and region; bad stitch input gets clear errors.
 BEGIN;
-SELECT plan(21);
+SELECT plan(29);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -48,50 +48,107 @@ SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_p', '
                                                       extent => (SELECT geom FROM messy_extent))$$,
                 'the messy town''s serial build with its extent');
 
--- The stitched map against the stored map: the regions that differ in any
--- column, and the faces whose postcodes, round, Q or region differ.
+-- The stored partitioned map (pmap_part) against the stored serial map:
+-- the rows of each kind that differ in any column (geometries as bytes),
+-- and whether the maps' Q and extent differ.
 CREATE FUNCTION pg_temp.differ(map text, edges regclass, parcels regclass, col name, ext geometry DEFAULT NULL)
 RETURNS text LANGUAGE plpgsql AS $$
-DECLARE r bigint; f bigint;
+DECLARE f bigint; e bigint; r bigint; a bigint; m boolean;
 BEGIN
-  CREATE TEMP TABLE IF NOT EXISTS pmap_t AS SELECT * FROM ppc_map_regions(map) WITH NO DATA;
-  TRUNCATE pmap_t;
-  INSERT INTO pmap_t SELECT * FROM ppc_partition_map(edges, parcels, col, extent => ext);
-  SELECT count(*) INTO r FROM ppc_map_regions(map) s FULL JOIN pmap_t t ON t.region_id = s.region_id
-   WHERE s.region_id IS NULL OR t.region_id IS NULL OR ST_AsBinary(s.geom) <> ST_AsBinary(t.geom)
-      OR s.postcode IS DISTINCT FROM t.postcode OR s.postcodes IS DISTINCT FROM t.postcodes
-      OR s.n_faces <> t.n_faces OR s.n_addressed <> t.n_addressed OR s.n_assigned <> t.n_assigned
-      OR s.n_parts <> t.n_parts OR s.q <> t.q OR s.area <> t.area;
-  SELECT count(*) INTO f FROM ppc_map_faces(map) s
-    FULL JOIN (SELECT * FROM pg_temp._ppc_stitch_rows WHERE kind = 'face') t ON t.id = s.face_id
-   WHERE s.face_id IS NULL OR t.id IS NULL OR s.postcodes IS DISTINCT FROM t.postcodes
-      OR s.iteration IS DISTINCT FROM t.iteration OR s.q <> t.q OR s.region_id IS DISTINCT FROM t.region_id;
-  RETURN r || ' regions, ' || f || ' faces';
+  PERFORM count(*) FROM ppc_partition_map(edges, parcels, col, 'pmap_part', extent => ext);
+  SELECT count(*) INTO f FROM
+    ((SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom) g
+        FROM ppc_map_faces(map)
+      EXCEPT ALL
+      SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)
+        FROM ppc_map_faces('pmap_part'))
+     UNION ALL
+     (SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)
+        FROM ppc_map_faces('pmap_part')
+      EXCEPT ALL
+      SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)
+        FROM ppc_map_faces(map))) d;
+  SELECT count(*) INTO e FROM
+    ((SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) g FROM ppc_map_edges(map)
+      EXCEPT ALL SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) FROM ppc_map_edges('pmap_part'))
+     UNION ALL
+     (SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) FROM ppc_map_edges('pmap_part')
+      EXCEPT ALL SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) FROM ppc_map_edges(map))) d;
+  SELECT count(*) INTO r FROM
+    ((SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom) g
+        FROM ppc_map_regions(map)
+      EXCEPT ALL
+      SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)
+        FROM ppc_map_regions('pmap_part'))
+     UNION ALL
+     (SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)
+        FROM ppc_map_regions('pmap_part')
+      EXCEPT ALL
+      SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)
+        FROM ppc_map_regions(map))) d;
+  SELECT count(*) INTO a FROM
+    ((SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) g FROM ppc_map_anomalies(map)
+      EXCEPT ALL SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) FROM ppc_map_anomalies('pmap_part'))
+     UNION ALL
+     (SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) FROM ppc_map_anomalies('pmap_part')
+      EXCEPT ALL SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) FROM ppc_map_anomalies(map))) d;
+  SELECT s.q IS DISTINCT FROM p.q OR ST_AsEWKB(s.extent) IS DISTINCT FROM ST_AsEWKB(p.extent) INTO m
+    FROM ppc.maps s, ppc.maps p WHERE s.name = map AND p.name = 'pmap_part';
+  RETURN f || ' faces, ' || e || ' edges, ' || r || ' regions, ' || a || ' anomalies' ||
+         CASE WHEN m THEN ', Q or extent' ELSE '' END;
 END
 $$;
-SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c1'), '0 regions, 0 faces', 'one partition: the serial map');
-SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c2'), '0 regions, 0 faces', '2 cells: the serial map');
-SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c7'), '0 regions, 0 faces', '7 cells: the serial map');
-SELECT ok((SELECT count(*) FROM (SELECT t.region_id FROM pg_temp._ppc_stitch_rows t
-                                    JOIN pg_temp._ppc_stitched s ON s.face_id = t.id
-                                   WHERE t.kind = 'face' AND t.postcodes IS NOT NULL
+SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c1'), '0 faces, 0 edges, 0 regions, 0 anomalies', 'one partition: the serial map');
+SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c2'), '0 faces, 0 edges, 0 regions, 0 anomalies', '2 cells: the serial map');
+SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c7'), '0 faces, 0 edges, 0 regions, 0 anomalies', '7 cells: the serial map');
+SELECT ok((SELECT count(*) FROM (SELECT t.region_id FROM ppc_map_faces('pmap_part') t
+                                    JOIN pg_temp._ppc_stitched s ON s.face_id = t.face_id
+                                   WHERE t.postcodes IS NOT NULL
                                    GROUP BY t.region_id HAVING count(DISTINCT s.partition_value) >= 3) x) > 0,
           'with 7 cells, postcode regions span three partitions');
-SELECT is((SELECT count(DISTINCT s.partition_value) FROM pg_temp._ppc_stitch_rows t
-             JOIN pg_temp._ppc_stitched s ON s.face_id = t.id
-            WHERE t.kind = 'face' AND s.parcel_id LIKE 'ISLE %'), 3::bigint,
+SELECT is((SELECT count(DISTINCT s.partition_value) FROM ppc_map_faces('pmap_part') t
+             JOIN pg_temp._ppc_stitched s ON s.face_id = t.face_id
+            WHERE s.parcel_id LIKE 'ISLE %'), 3::bigint,
           'the island spans three partitions');
-SELECT is((SELECT count(DISTINCT t.postcodes) FROM pg_temp._ppc_stitch_rows t
-             JOIN pg_temp._ppc_stitched s ON s.face_id = t.id
-            WHERE t.kind = 'face' AND s.parcel_id LIKE 'ISLE %' AND t.iteration > 0), 1::bigint,
+SELECT is((SELECT count(DISTINCT t.postcodes) FROM ppc_map_faces('pmap_part') t
+            WHERE t.parcel_id LIKE 'ISLE %' AND t.iteration > 0), 1::bigint,
           'and grew one postcode over them');
-SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c16'), '0 regions, 0 faces', '16 cells: the serial map');
-SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'culture'), '0 regions, 0 faces',
+SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'c16'), '0 faces, 0 edges, 0 regions, 0 anomalies', '16 cells: the serial map');
+SELECT is(pg_temp.differ('pmap_serial', 'isle_e', 'isle_p', 'culture'), '0 faces, 0 edges, 0 regions, 0 anomalies',
           'infrastructure against the rest (no addressed parcel in one; every road along a seam): the serial map');
 SELECT is(pg_temp.differ('pmap_messy', 'messy_edges', 'messy_p', 'c7', (SELECT geom FROM messy_extent)),
-          '0 regions, 0 faces', 'the messy town in 7 cells with its extent: the serial map');
-SELECT is((SELECT count(*) FROM ppc_partition_map('isle_e', 'isle_p', 'c7', unreachable => 'null')
+          '0 faces, 0 edges, 0 regions, 0 anomalies', 'the messy town in 7 cells with its extent: the serial map');
+SELECT is((SELECT count(*) FROM ppc_partition_map('isle_e', 'isle_p', 'c7', 'pmap_null', unreachable => 'null')
             WHERE postcodes IS NULL), 1::bigint, 'unreachable => null: the island keeps no postcode');
+SELECT is((SELECT count(*) FROM ppc_map_anomalies('pmap_null') WHERE kind = 'face_unassigned'),
+          (SELECT count(*) FROM ppc_map_faces('pmap_null') WHERE parcel_id LIKE 'ISLE %'),
+          'and each of its faces is reported unassigned');
+
+-- the stored map is a map like any other: lookups, its catalog row, a rebuild
+SELECT is((SELECT count(*) FROM (SELECT ppc_postcode(geom, 'pmap_part') a, ppc_postcode(geom, 'pmap_messy') b
+                                   FROM messy_p) x WHERE a IS DISTINCT FROM b), 0::bigint,
+          'ppc_postcode on the partitioned map: the serial map''s postcode at every parcel point');
+SELECT is((SELECT parameters->>'partition_column' || ' ' || (stats->>'partitions') || ' ' || edges_table
+             FROM ppc.maps WHERE name = 'pmap_part'),
+          'c7 ' || (SELECT count(DISTINCT c7) FROM messy_p) || ' messy_edges', 'its catalog row names the partitions');
+SELECT is((SELECT count(*) FROM ppc_partition_map('messy_edges', 'messy_p', 'c7', 'pmap_part')), 291::bigint,
+          'built again under the same name: replaced');
+SELECT is((SELECT count(*) FROM ppc.maps WHERE name = 'pmap_part'), 1::bigint, 'one map of that name');
+
+-- a name the caller cannot replace is refused before any partition is built
+CREATE ROLE regress_ppc_pm_a;
+CREATE ROLE regress_ppc_pm_b;
+GRANT CREATE ON SCHEMA public TO regress_ppc_pm_a, regress_ppc_pm_b;
+GRANT SELECT ON small_edges, small_parcels TO regress_ppc_pm_a;
+SET LOCAL ROLE regress_ppc_pm_a;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('small_edges', 'small_parcels', 'pmap_of_a')$$,
+                'one role builds a map');
+SET LOCAL ROLE regress_ppc_pm_b;
+SELECT throws_ok($$SELECT * FROM ppc_partition_map('small_edges', 'small_parcels', 'culture_code', 'pmap_of_a')$$,
+                 '42501', 'ppc: map "pmap_of_a" belongs to role regress_ppc_pm_a',
+                 'another role cannot replace it with a partitioned build (refused before reading a row)');
+RESET ROLE;
+SELECT is((SELECT owner FROM ppc.maps WHERE name = 'pmap_of_a'), 'regress_ppc_pm_a'::name, 'the map is left as it was');
 
 -- bad input
 SELECT throws_ok($$SELECT * FROM ppc_partition_map('isle_e', 'isle_p', 'c7', unreachable => 'far')$$, '22023',
@@ -102,11 +159,11 @@ SELECT throws_ok($$SELECT * FROM ppc_partition_map('isle_e', 'isle_p', NULL)$$, 
 CREATE TEMP TABLE st_bad AS SELECT face_id, source_face_id, parcel_id, postcodes, is_infrastructure, walk
   FROM pg_temp._ppc_stitched;
 CREATE FUNCTION pg_temp.stitch(t regclass) RETURNS bigint LANGUAGE sql AS $$
-  SELECT count(*) FROM _ppc_stitch_map(t, 28992, 0.001, (SELECT min(ST_XMin(geom)) FROM town_edges),
-                                       (SELECT min(ST_YMin(geom)) FROM town_edges), 'nearest') WHERE kind = 'region'
+  SELECT count(*) FROM _ppc_stitch_map(t, 3035, 0.001, (SELECT min(ST_XMin(geom)) FROM messy_edges),
+                                       (SELECT min(ST_YMin(geom)) FROM messy_edges), 'nearest') WHERE kind = 'region'
 $$;
-SELECT is(pg_temp.stitch('st_bad'), (SELECT count(*) FROM ppc_map_regions('pmap_serial')),
-          'the stitch of the stitched faces (7 cells): the serial map''s regions');
+SELECT is(pg_temp.stitch('st_bad'), (SELECT count(*) FROM ppc_map_regions('pmap_messy')),
+          'the stitch of the stitched faces (the messy town, 7 cells): the serial map''s regions');
 INSERT INTO st_bad SELECT (SELECT max(face_id) + 1 FROM st_bad), source_face_id, parcel_id, postcodes,
                           is_infrastructure, walk FROM st_bad WHERE face_id = 5;
 SELECT throws_like($$SELECT pg_temp.stitch('st_bad')$$, 'ppc: the stitch: the stitched faces 5 and % both lie left of the edge from %: they overlap',

@@ -189,6 +189,43 @@ pipeline() {
   echo "   $1 pipeline checks: $(secs "$t") s"
 }
 
+# The partitioned build (issue 17) in 4 cells (the quadrants of the
+# parcels' box): the stored map is the serial map (pipeline), table for
+# table, every row byte for byte.
+# partitioned <schema suffix>
+partitioned() {
+  local s=${P}$1 t; t=$(now)
+  if [ -z "$PPC_SCHEMA" ]; then return; fi
+  local X="SET search_path = $PPC_SCHEMA, $PG_SCHEMA;" map="realdata_$1" pc="$s.parcels" out
+  [ "$(q "SELECT to_regclass('$s.parcels_pseudo') IS NOT NULL")" = t ] && pc="$s.parcels_pseudo"
+  q "DROP TABLE IF EXISTS $s.parcels_cells;
+     CREATE TABLE $s.parcels_cells AS
+       SELECT p.*, coalesce((ST_X(p.geom) > (e.x0 + e.x1) / 2)::int + 2 * (ST_Y(p.geom) > (e.y0 + e.y1) / 2)::int, 0) AS cell
+         FROM $pc p, (SELECT ST_XMin(b) x0, ST_XMax(b) x1, ST_YMin(b) y0, ST_YMax(b) y1
+                        FROM (SELECT ST_Extent(geom)::geometry b FROM $pc) x) e" >/dev/null
+  if ! out=$(q "$X SELECT count(*) FROM ppc_partition_map('$s.edges', '$s.parcels_cells', 'cell', '${map}_part')" 2>&1); then
+    bad "$1: ppc_partition_map in 4 cells runs without error" "$out"; return
+  fi
+  ok "$1: ppc_partition_map in 4 cells runs ($(secs "$t") s, $out regions)"
+  local rows="SELECT concat_ws(' ',
+    (SELECT md5(string_agg(concat_ws('|', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)), ',' ORDER BY face_id)) FROM ppc.map_face WHERE map = :'m'),
+    (SELECT md5(string_agg(concat_ws('|', edge_id, left_face, right_face, kind, ST_AsEWKB(geom)), ',' ORDER BY edge_id)) FROM ppc.map_edge WHERE map = :'m'),
+    (SELECT md5(string_agg(concat_ws('|', region_id, postcode, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)), ',' ORDER BY region_id)) FROM ppc.map_region WHERE map = :'m'),
+    (SELECT md5(string_agg(x, ',' ORDER BY x)) FROM (SELECT concat_ws('|', kind, parcel_id, face_id, detail, ST_AsEWKB(geom)) x FROM ppc.map_anomaly WHERE map = :'m') a),
+    (SELECT q FROM ppc.map WHERE name = :'m'))"
+  local a b
+  a=$(echo "$rows" | "${PSQL[@]}" -At -v m="$map" 2>&1)
+  b=$(echo "$rows" | "${PSQL[@]}" -At -v m="${map}_part" 2>&1)
+  if [ -n "$a" ] && [ "$a" = "$b" ]; then
+    ok "$1: the partitioned map is the serial map: faces, edges, regions, anomalies byte for byte, and Q"
+  else
+    bad "$1: the partitioned map is the serial map: faces, edges, regions, anomalies byte for byte, and Q" "serial $a, partitioned $b"
+  fi
+  fact "$1: rows of the partitioned map (faces / edges / regions / anomalies)" \
+    "SELECT concat_ws(' / ', (SELECT count(*) FROM ppc.map_face WHERE map = '${map}_part'), (SELECT count(*) FROM ppc.map_edge WHERE map = '${map}_part'),
+            (SELECT count(*) FROM ppc.map_region WHERE map = '${map}_part'), (SELECT count(*) FROM ppc.map_anomaly WHERE map = '${map}_part'))"
+}
+
 # The map with a territory (issue 16): the city boundary as extent must be
 # tiled without gap and without a face lacking a postcode.
 # territory <schema suffix> <boundary geojson>
@@ -244,6 +281,7 @@ if load cambridge cambridge; then
   fact "cambridge: ZIPs" "SELECT string_agg(z || ':' || n, ' ') FROM (SELECT pc z, count(*) n FROM $C.parcels, unnest(postcode) pc GROUP BY 1 ORDER BY 1) s"
   faces cambridge
   pipeline cambridge shuffle
+  partitioned cambridge
   territory cambridge "${PPC_SHARED_DATA:-$REPO/../shared/data}/cambridge/BOUNDARY_CityBoundary.geojson"
 fi
 
@@ -285,6 +323,7 @@ if load bgt bgt; then
     "SELECT $(rep bgt invalid_polygons_repaired) || ' / ' || $(rep bgt gaps) || ' (' || $(rep bgt gap_area_m2) || ' m2) / ' || $(rep bgt overlaps) || ' (' || $(rep bgt overlap_area_m2) || ' m2)'"
   faces bgt
   pipeline bgt
+  partitioned bgt
 fi
 
 # ------------------------------------------------------------------ DKK + BAG

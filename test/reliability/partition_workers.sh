@@ -7,7 +7,7 @@
 # `workers => N` builds the partitions in N sessions of their own (dblink
 # connections as the caller's role) and stitches their rows here. Checked:
 #   * the map (regions: geometry, postcodes, Q, area) with 1, 2 and 3
-#     workers is the serial build's, and so are the stitched faces;
+#     workers is the serial build's, and so are its stored faces and edges;
 #   * a NOTICE per finished partition with an ETA;
 #   * workers refuse what they cannot see: a temporary table, rows the
 #     caller has not committed; dblink missing, and a bad worker count, are
@@ -25,12 +25,18 @@ notok() { n=$((n + 1)); bad=$((bad + 1)); echo "not ok $n - $1"; }
 check() { if [ "$2" = "$3" ]; then ok "$1"; else notok "$1: got '$2', expected '$3'"; fi; }
 q() { psql -qXAt -v ON_ERROR_STOP=1 -d "$db" "$@"; }
 cleanup() {
-  q -c "DROP TABLE IF EXISTS pw_parcels, pw_uncommitted; SELECT ppc_drop_map('pw_serial', if_exists => true)" >/dev/null 2>&1
+  q -c "DROP TABLE IF EXISTS pw_parcels, pw_uncommitted; SELECT ppc_drop_map('pw_serial', if_exists => true), ppc_drop_map('pw_part', if_exists => true)" >/dev/null 2>&1
+  q -c "SELECT ppc_drop_map('pw_alice', if_exists => true)" -c "REVOKE CREATE ON SCHEMA public FROM regress_ppc_pw_alice" >/dev/null 2>&1
   q -c "DROP OWNED BY regress_ppc_pw_alice; DROP ROLE IF EXISTS regress_ppc_pw_alice" >/dev/null 2>&1
 }
 trap cleanup EXIT
 cleanup
 regions="md5(string_agg(md5(ST_AsBinary(geom)::text || postcodes::text || q || area || n_faces || n_parts), '' ORDER BY region_id)) || ' ' || count(*)"
+# a stored map's faces and edges, every column
+rows() {
+  echo "SELECT (SELECT md5(string_agg(concat_ws('|', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)), ',' ORDER BY face_id)) FROM ppc_map_faces('$1'))
+            || ' ' || (SELECT md5(string_agg(concat_ws('|', edge_id, left_face, right_face, kind, ST_AsEWKB(geom)), ',' ORDER BY edge_id)) FROM ppc_map_edges('$1'))"
+}
 
 q -c "CREATE EXTENSION IF NOT EXISTS dblink" >/dev/null
 # 7 irregular cells (as in test/pgtap/16_partition.sql), committed
@@ -48,15 +54,10 @@ esac
 parts=$(q -c "SELECT count(DISTINCT cell) FROM pw_parcels")
 for w in 1 2 3; do
   got=$(q -c "SET client_min_messages = warning" \
-          -c "SELECT $regions FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', workers => $w)")
+          -c "SELECT $regions FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', 'pw_part', workers => $w)")
   check "workers => $w: the serial map's regions" "$got" "$serial"
 done
-faces=$(q -c "SET client_min_messages = warning" \
-  -c "WITH s AS (SELECT * FROM ppc_map_faces('pw_serial')), t AS (SELECT * FROM ppc_partition_faces('town_edges', 'pw_parcels', 'cell', workers => 2))
-      SELECT count(*) FROM s FULL JOIN t ON t.face_id = s.face_id
-       WHERE s.face_id IS NULL OR t.face_id IS NULL OR ST_AsBinary(s.geom) <> ST_AsBinary(t.geom) OR s.parcel_id IS DISTINCT FROM t.parcel_id
-          OR s.source_face_id <> t.source_face_id OR s.area <> t.area")
-check "workers => 2: the serial faces" "$faces" "0"
+check "workers => 3: the serial map's stored faces and edges" "$(q -c "$(rows pw_part)")" "$(q -c "$(rows pw_serial)")"
 notices=$(psql -qXAt -d "$db" -c "SELECT count(*) FROM ppc_partition_faces('town_edges', 'pw_parcels', 'cell', workers => 2)" 2>&1 |
   grep -cE "NOTICE:  ppc: partition [0-9]+ \([0-9]+ of $parts\) built: .* ETA [0-9.]+ s\)")
 check "a NOTICE with an ETA per finished partition" "$notices" "$parts"
@@ -81,15 +82,18 @@ left=$(psql -qXAt -d "$db" -c "SET client_min_messages = warning" \
 check "no worker connection is left open after the errors" "$left" "0"
 e=$(err -c "SELECT count(*) FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', workers => 0)")
 check "workers => 0" "$e" "ERROR:  ppc: workers must be 1 to 64, got 0"
-q -c "CREATE ROLE regress_ppc_pw_alice LOGIN; GRANT SELECT ON town_edges, pw_parcels TO regress_ppc_pw_alice" >/dev/null
-e=$(PGUSER=regress_ppc_pw_alice err -c "SELECT count(*) FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', workers => 2)")
+q -c "CREATE ROLE regress_ppc_pw_alice LOGIN; GRANT SELECT ON town_edges, pw_parcels TO regress_ppc_pw_alice;
+      GRANT CREATE ON SCHEMA public TO regress_ppc_pw_alice" >/dev/null
+e=$(PGUSER=regress_ppc_pw_alice err -c "SELECT count(*) FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', 'pw_alice', workers => 2)")
 case "$e" in
   *"password is required"*) ok "a non-superuser without a password: dblink's error" ;;
   *) notok "a non-superuser without a password: got '$e'" ;;
 esac
 got=$(PGUSER=regress_ppc_pw_alice q -c "SET client_min_messages = warning" \
-        -c "SELECT $regions FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell')")
+        -c "SELECT $regions FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', 'pw_alice')")
 check "and with workers => 1 the serial map" "$got" "$serial"
+e=$(PGUSER=regress_ppc_pw_alice err -c "SELECT count(*) FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', 'pw_part')")
+check "another role's map name is refused" "$e" "ERROR:  ppc: map \"pw_part\" belongs to role $(q -c "SELECT current_user")"
 q -c "DROP EXTENSION dblink" >/dev/null
 e=$(err -c "SELECT count(*) FROM ppc_partition_map('town_edges', 'pw_parcels', 'cell', workers => 2)")
 check "without dblink" "$e" "ERROR:  ppc: workers => 2 needs the extension dblink"

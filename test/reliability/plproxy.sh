@@ -87,15 +87,18 @@ ok "sql/plproxy/ppc_plproxy.sql on the coordinator"
 regions="SELECT md5(string_agg(md5(ST_AsBinary(geom)::text || postcodes::text || q || area || n_faces || n_addressed || n_assigned || n_parts), '' ORDER BY region_id)) || ' ' || count(*)"
 serial=$(on c -c "SET client_min_messages = warning" -c "$regions FROM ppc_build_map('town_edges', 'px_parcels', 'px_serial')")
 case "$serial" in *" 353") ok "the single-node serial map: 353 regions" ;; *) notok "the single-node serial map: got '$serial'" ;; esac
-out=$(on c -c "SET client_min_messages = notice" -c "$regions FROM ppc_partition_map('town_edges', 'px_parcels', 'cell', cluster => 'ppc_nodes')" 2>&1)
+out=$(on c -c "SET client_min_messages = notice" -c "$regions FROM ppc_partition_map('town_edges', 'px_parcels', 'cell', 'px_dist', cluster => 'ppc_nodes')" 2>&1)
 check "the distributed map is the single-node map" "$(echo "$out" | tail -1)" "$serial"
+rows="SELECT (SELECT md5(string_agg(concat_ws('|', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)), ',' ORDER BY face_id)) FROM ppc_map_faces(:'m'))
+          || ' ' || (SELECT md5(string_agg(concat_ws('|', edge_id, left_face, right_face, kind, ST_AsEWKB(geom)), ',' ORDER BY edge_id)) FROM ppc_map_edges(:'m'))"
+check "and so are its stored faces and edges" "$(echo "$rows" | on c -v m=px_dist)" "$(echo "$rows" | on c -v m=px_serial)"
 built=$(echo "$out" | grep -oE "partition [0-9]+ \([0-9]+ of [0-9]+\) built on n[01]" | sed -E 's/partition ([0-9]+) .* on (n[01])/\1 \2/')
 expect=$(on c -c "SELECT string_agg(cell || ' n' || (hashtext(cell) & 1), E'\n' ORDER BY cell COLLATE \"C\") FROM (SELECT DISTINCT cell FROM px_parcels) x")
 check "every partition was built on the node its name hashes to" "$built" "$expect"
 nodes=$(echo "$built" | awk '{print $2}' | sort -u | tr '\n' ' ')
 check "both nodes built partitions" "$nodes" "n0 n1 "
 on c -c "TRUNCATE px_parcels" >/dev/null
-got=$(on c -c "SET client_min_messages = warning" -c "$regions FROM ppc_partition_map('town_edges', 'px_parcels', 'cell', cluster => 'ppc_nodes')")
+got=$(on c -c "SET client_min_messages = warning" -c "$regions FROM ppc_partition_map('town_edges', 'px_parcels', 'cell', 'px_dist', cluster => 'ppc_nodes')")
 check "the coordinator's own parcels are not read (emptied: the same map)" "$got" "$serial"
 e=$(err -c "SELECT count(*) FROM ppc_partition_map('town_edges', 'px_parcels', 'cell', cluster => 'ppc_nodes', workers => 2)")
 check "cluster with workers: a clear error" "$e" "ERROR:  ppc: workers and cluster exclude each other"

@@ -50,7 +50,11 @@ struct FaceIn {
   std::string parcel;
   std::vector<std::string> postcodes;
   bool infrastructure;
-  std::vector<std::vector<XY>> cycles;  // local coordinates
+  struct V {
+    XY p;        // local coordinates
+    int kind;    // EdgeKind of the halfedge to the next vertex
+  };
+  std::vector<std::vector<V>> cycles;
 };
 
 // The faces after M2, in id order, with their boundaries as the partitions
@@ -68,23 +72,23 @@ std::vector<FaceIn> faces_after_m2(Model& m) {
     r.parcel = info.parcel >= 0 ? m.parcels[static_cast<size_t>(info.parcel)].id : std::string();
     if (info.code >= 0) r.postcodes = m.codes[static_cast<size_t>(info.code)];
     r.infrastructure = info.infrastructure;
-    auto cycle = [&](Arrangement::Ccb_halfedge_const_circulator first) {
+    // as the partitions write it (append_walk), read back
+    std::vector<double> w;
+    append_walk(f, w);
+    for (size_t i = 0; i < w.size();) {
+      const size_t k = static_cast<size_t>(w[i++]);
       r.cycles.emplace_back();
-      auto e = first;
-      do r.cycles.back().push_back(approx_xy(e->source()->point()));
-      while (++e != first);
-    };
-    if (f->has_outer_ccb()) cycle(f->outer_ccb());
-    for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h) cycle(*h);
+      for (size_t j = 0; j < k; ++j, i += 3) r.cycles.back().push_back({{w[i], w[i + 1]}, static_cast<int>(w[i + 2])});
+    }
   }
   return out;
 }
 
 std::vector<double> walk_of(const FaceIn& f) {
   std::vector<double> w;
-  for (const std::vector<XY>& c : f.cycles) {
+  for (const std::vector<FaceIn::V>& c : f.cycles) {
     w.push_back(double(c.size()));
-    for (const XY& p : c) w.push_back(p.x), w.push_back(p.y);
+    for (const FaceIn::V& v : c) w.push_back(v.p.x), w.push_back(v.p.y), w.push_back(double(v.kind));
   }
   return w;
 }
@@ -92,6 +96,7 @@ std::vector<double> walk_of(const FaceIn& f) {
 struct Stitched {
   Model m;
   MergeResult r;
+  EdgeRows edges;
 };
 
 void stitch(Stitched& s, const Model& like, const std::vector<FaceIn>& faces) {
@@ -102,6 +107,18 @@ void stitch(Stitched& s, const Model& like, const std::vector<FaceIn>& faces) {
     st.add_face(f.id, f.source_id, f.parcel, f.postcodes, f.infrastructure, w.data(), w.size());
   }
   s.r = st.run(true);
+  s.edges = st.edge_rows();
+}
+
+// The stitched edge rows are the serial map's (edge_rows), row for row.
+void expect_same_edges(const Model& serial, const Stitched& s) {
+  const EdgeRows a = edge_rows(serial);
+  ASSERT_EQ(a.size(), s.edges.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(std::tie(a[i].left, a[i].right, a[i].kind), std::tie(s.edges[i].left, s.edges[i].right, s.edges[i].kind))
+        << "edge row " << i + 1;
+    EXPECT_TRUE(a[i].wkb == s.edges[i].wkb) << "edge row " << i + 1;
+  }
 }
 
 void expect_same_map(const Model& serial, const MergeResult& a, const Model& sm, const MergeResult& b) {
@@ -147,6 +164,10 @@ TEST(Stitch, IsTheSerialM3AndM4) {
   Stitched s;
   stitch(s, m, faces);
   expect_same_map(m, serial, s.m, s.r);
+  expect_same_edges(m, s);
+  size_t skeleton = 0;
+  for (const EdgeRow& e : s.edges) skeleton += e.kind == EdgeKind::Skeleton;
+  EXPECT_GT(skeleton, 0u);  // the road's centreline edges are rows of their own
 }
 
 TEST(Stitch, DoesNotDependOnWhereTheWalksStart) {
@@ -158,13 +179,14 @@ TEST(Stitch, DoesNotDependOnWhereTheWalksStart) {
   for (int variant = 1; variant <= 3; ++variant) {
     std::vector<FaceIn> v = faces;
     for (FaceIn& f : v) {
-      for (std::vector<XY>& c : f.cycles)
+      for (std::vector<FaceIn::V>& c : f.cycles)
         std::rotate(c.begin(), c.begin() + static_cast<std::ptrdiff_t>((variant * 7) % c.size()), c.end());
       if (variant >= 2) std::reverse(f.cycles.begin(), f.cycles.end());
     }
     Stitched s;
     stitch(s, m, v);
     expect_same_map(m, serial, s.m, s.r);
+    expect_same_edges(m, s);
   }
 }
 
@@ -196,11 +218,30 @@ TEST(Stitch, RefusesFacesThatAreOutOfOrderMalformedOrOverlap) {
   v.push_back(faces[2]);
   v.back().id = static_cast<int32_t>(v.size());
   EXPECT_TRUE(refused(v));  // a face twice: its halfedges overlap
-  EXPECT_TRUE(refused(faces, {1, 0, 0}));                        // a cycle of one vertex
-  EXPECT_TRUE(refused(faces, {3, 0, 0, 1, 0}));                  // shorter than it says
-  EXPECT_TRUE(refused(faces, {3, 0, 0, 1, 0, 1, std::nan("")}));  // not finite
-  EXPECT_TRUE(refused(faces, {1e300, 0, 0}));                    // a count past any size
-  EXPECT_TRUE(refused(faces, {2.5, 0, 0, 1, 0, 1, 1}));          // not a whole number
+  EXPECT_TRUE(refused(faces, {1, 0, 0, 0}));                             // a cycle of one vertex
+  EXPECT_TRUE(refused(faces, {3, 0, 0, 0, 1, 0, 0}));                    // shorter than it says
+  EXPECT_TRUE(refused(faces, {3, 0, 0, 0, 1, 0, 0, 1, std::nan(""), 0}));  // not finite
+  EXPECT_TRUE(refused(faces, {3, 0, 0, 0, 1, 0, 0, 1, 1, 7}));           // no such edge kind
+  EXPECT_TRUE(refused(faces, {3, 0, 0, 0, 1, 0, 0, 1, 1, 0.5}));         // nor that
+  EXPECT_TRUE(refused(faces, {1e300, 0, 0, 0}));                         // a count past any size
+  EXPECT_TRUE(refused(faces, {2.5, 0, 0, 0, 1, 0, 0, 1, 1, 0}));         // not a whole number
+  // an edge whose two faces give it different kinds
+  v = faces;
+  bool changed = false;
+  for (FaceIn& f : v)
+    for (auto& c : f.cycles)
+      for (size_t j = 0; j < c.size() && !changed; ++j) {
+        const XY a = c[j].p, b = c[(j + 1) % c.size()].p;
+        for (const FaceIn& g : faces)
+          for (const auto& d : g.cycles)
+            for (size_t i = 0; i < d.size(); ++i)
+              if (d[i].p.x == b.x && d[i].p.y == b.y && d[(i + 1) % d.size()].p.x == a.x &&
+                  d[(i + 1) % d.size()].p.y == a.y)
+                changed = true;
+        if (changed) c[j].kind = c[j].kind == 3 ? 0 : 3;
+      }
+  ASSERT_TRUE(changed);
+  EXPECT_TRUE(refused(v));
   v = faces;
   v[0].source_id = 0;
   EXPECT_TRUE(refused(v));  // no M1 face
