@@ -347,11 +347,9 @@ BEGIN
    ORDER BY 1;
   -- The anomalies: each once (a face without parcel, or a crossing on a
   -- seam, is reported by every partition that returns a face it names or
-  -- meets), naming M1 faces by the stitched M1 ids (their keys identify
-  -- them: two faces never share their lowest halfedge). One with only a
-  -- geometry counts where it meets a face its partition returns: a point on
-  -- or in one, a line through one's interior (a partition also sees such
-  -- things near its frame that are not the serial build's).
+  -- meets: src/core/partition.h, partition_anomalies), naming M1 faces by
+  -- their stitched ids (their keys identify them: two faces never share
+  -- their lowest halfedge).
   IF pg_catalog.to_regclass('pg_temp._ppc_stitched_anomalies') IS NOT NULL THEN
     DROP TABLE pg_temp._ppc_stitched_anomalies;
   END IF;
@@ -360,12 +358,7 @@ BEGIN
                   a.m1_key IS NOT NULL AND m1.source_face_id IS NULL AS lost
     FROM pg_temp._ppc_part_rows a
     LEFT JOIN (SELECT DISTINCT s.m1_key, s.source_face_id FROM pg_temp._ppc_stitched s) m1 ON m1.m1_key = a.m1_key
-   WHERE a.kind = 'anomaly'
-     AND (a.m1_key IS NOT NULL OR a.parcel_id IS NOT NULL
-          OR EXISTS (SELECT 1 FROM pg_temp._ppc_part_rows f
-                      WHERE f.part = a.part AND f.kind = 'face' AND f.geom && a.geom
-                        AND CASE WHEN ST_Dimension(a.geom) = 0 THEN ST_Intersects(f.geom, a.geom)
-                                 ELSE ST_Relate(a.geom, f.geom, 'T********') END));
+   WHERE a.kind = 'anomaly';
   IF EXISTS (SELECT 1 FROM pg_temp._ppc_stitched_anomalies a WHERE a.lost) THEN
     RAISE EXCEPTION 'ppc: internal error: a partition reports an anomaly of an M1 face that no partition returns'
       USING HINT = 'Please report this with the input that causes it.';
@@ -498,12 +491,12 @@ RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces intege
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 AS 'MODULE_PATHNAME', 'ppc_store_stitched' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 
--- The M3 and M4 results per stitched face of the build being stored
--- (_ppc_store_stitched), as _ppc_pending_faces gives a serial build's.
-CREATE FUNCTION _ppc_pending_stitch_faces(OUT id integer, OUT postcodes text[], OUT iteration integer, OUT q float8,
-                                          OUT region integer)
-RETURNS SETOF record
-AS 'MODULE_PATHNAME', 'ppc_pending_stitch_faces' LANGUAGE C VOLATILE PARALLEL UNSAFE;
+-- The M3 and M4 results of stitched face `id` of the build being stored
+-- (_ppc_store_stitched): its postcodes, round, Q and region.
+CREATE FUNCTION _ppc_pending_stitch_face(id integer, OUT postcodes text[], OUT iteration integer, OUT q float8,
+                                         OUT region integer)
+RETURNS record
+AS 'MODULE_PATHNAME', 'ppc_pending_stitch_face' LANGUAGE C VOLATILE STRICT PARALLEL UNSAFE;
 
 -- One partition, built until it owns every face of its parcels
 -- (_ppc_partition_run per attempt, the halo growing where faces it missed

@@ -333,26 +333,7 @@ int ppc_run_partition(ppc_ctx* ctx) {
       ctx->partition_walk_at.push_back(w.size());
     }
     // the anomalies that are the partition's (ppc_partition_anomaly_get)
-    {
-      std::vector<char> returned(ctx->m1_keys.size(), 0);
-      for (const ppc::PartitionFace& pf : ctx->partition.faces) {
-        const int32_t s1 = m.faces[static_cast<size_t>(pf.face)].source;
-        if (s1 >= 0 && static_cast<size_t>(s1) < returned.size()) returned[static_cast<size_t>(s1)] = 1;
-      }
-      ctx->partition_anomalies.clear();
-      for (size_t i = 0; i < m.anomalies.size(); ++i) {
-        const ppc::Anomaly& a = m.anomalies[i];
-        if (a.face >= 0 && static_cast<size_t>(a.face) < m.faces.size()) {
-          const int32_t s1 = m.faces[static_cast<size_t>(a.face)].source;
-          if (s1 >= 0 && static_cast<size_t>(s1) < returned.size() && returned[static_cast<size_t>(s1)])
-            ctx->partition_anomalies.emplace_back(i, s1);
-        } else if (!a.parcel_id.empty()) {
-          if (ctx->own.count(a.parcel_id)) ctx->partition_anomalies.emplace_back(i, -1);
-        } else if (!a.wkb.empty()) {
-          ctx->partition_anomalies.emplace_back(i, -1);
-        }
-      }
-    }
+    ctx->partition_anomalies = ppc::partition_anomalies(m, ctx->partition, ctx->own);
     m.stat("partition_complete_m1_faces", double(ctx->partition.complete_m1_faces));
     m.stat("partition_owned_m1_faces", double(ctx->partition.owned_m1_faces));
     m.stat("partition_shared_faces", double(ctx->partition.shared_faces));

@@ -307,6 +307,8 @@ size_t Loader::report_crossings(const EndPoints& endpoints, const WkbWriter& w) 
     if (!is_input) {
       ++crossings;
       m.add_anomaly("crossing_noded", {}, -1, w.point(m.to_global(p)), "edges crossed without a shared vertex");
+      m.anomalies.back().has_at = true;
+      m.anomalies.back().at = a;
     }
   }
   return crossings;
@@ -326,6 +328,11 @@ size_t Loader::remove_dangling(const WkbWriter& w, std::vector<std::pair<Point, 
       m.add_anomaly("dangling_edge", {}, -1,
                     w.linestring({m.to_global(e->source()->point()), m.to_global(e->target()->point())}),
                     "the edge has the same face on both sides and was removed");
+    if (report) {
+      const XY a = approx_xy(e->source()->point()), b = approx_xy(e->target()->point());
+      m.anomalies.back().has_at = true;
+      m.anomalies.back().at = {a.x + (b.x - a.x) / 2, a.y + (b.y - a.y) / 2};
+    }
     removed.emplace_back(e->source()->point(), e->target()->point());
     m.arr.remove_edge(e);
   }

@@ -174,6 +174,11 @@ struct Anomaly {
   int32_t face = -1;      // face index or -1
   std::vector<uint8_t> wkb;  // geometry (EWKB), may be empty
   std::string detail;
+  // A point of it in local coordinates, for anomalies without face or
+  // parcel (a crossing; a dangling edge's midpoint): a partition keeps
+  // those that lie in or on a face it returns (partition_anomalies).
+  bool has_at = false;
+  XY at{};
 };
 
 class Model {
@@ -338,7 +343,13 @@ class Model {
 
   void add_anomaly(std::string kind, std::string parcel_id, int32_t face, std::vector<uint8_t> wkb,
                    std::string detail = {}) {
-    anomalies.push_back({std::move(kind), std::move(parcel_id), face, std::move(wkb), std::move(detail)});
+    Anomaly a;
+    a.kind = std::move(kind);
+    a.parcel_id = std::move(parcel_id);
+    a.face = face;
+    a.wkb = std::move(wkb);
+    a.detail = std::move(detail);
+    anomalies.push_back(std::move(a));
   }
 
  private:

@@ -1,5 +1,7 @@
 #include "partition.h"
 
+#include "sweep.h"
+
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
@@ -174,6 +176,71 @@ PartitionResult partition_select(const Model& m, const std::vector<FaceKey>& m1_
   std::sort(res.faces.begin(), res.faces.end(),
             [](const PartitionFace& a, const PartitionFace& b) { return a.face < b.face; });
   return res;
+}
+
+std::vector<std::pair<size_t, int32_t>> partition_anomalies(const Model& m, const PartitionResult& r,
+                                                            const std::unordered_set<std::string>& own) {
+  const size_t n1 = m.faces.size();
+  std::vector<char> returned_m1(n1, 0), returned(n1, 0);
+  for (const PartitionFace& pf : r.faces) {
+    returned[static_cast<size_t>(pf.face)] = 1;
+    const int32_t s1 = m.faces[static_cast<size_t>(pf.face)].source;
+    if (s1 >= 0 && static_cast<size_t>(s1) < n1) returned_m1[static_cast<size_t>(s1)] = 1;
+  }
+  std::vector<std::pair<size_t, int32_t>> out;
+  std::vector<size_t> at;  // anomalies to keep where their point lies
+  for (size_t i = 0; i < m.anomalies.size(); ++i) {
+    const Anomaly& a = m.anomalies[i];
+    if (a.face >= 0 && static_cast<size_t>(a.face) < n1) {
+      const int32_t s1 = m.faces[static_cast<size_t>(a.face)].source;
+      if (s1 >= 0 && static_cast<size_t>(s1) < n1 && returned_m1[static_cast<size_t>(s1)]) out.emplace_back(i, s1);
+    } else if (!a.parcel_id.empty()) {
+      if (own.count(a.parcel_id)) out.emplace_back(i, -1);
+    } else if (a.has_at) {
+      at.push_back(i);
+    }
+  }
+  if (at.empty()) return out;
+  using Location = CGAL::Arr_point_location_result<Arrangement>::Type;
+  std::vector<Point> queries;
+  for (size_t i : at) queries.emplace_back(m.anomalies[i].at.x, m.anomalies[i].at.y);
+  std::vector<std::pair<Point, Location>> found;
+  m.locate_polled(m.arr, queries.begin(), queries.end(), std::back_inserter(found));
+  auto is_returned = [&](Arrangement::Face_const_handle f) {
+    return f->data().info >= 0 && static_cast<size_t>(f->data().info) < n1 && returned[static_cast<size_t>(f->data().info)];
+  };
+  std::vector<std::pair<XY, bool>> hit;  // per point: does it meet a returned face
+  for (const auto& [pt, res] : found) {
+    bool meets = false;
+    if (const auto* f = boost::get<Arrangement::Face_const_handle>(&res)) {
+      meets = is_returned(*f);
+    } else if (const auto* h = boost::get<Arrangement::Halfedge_const_handle>(&res)) {
+      meets = is_returned((*h)->face()) || is_returned((*h)->twin()->face());
+    } else if (const auto* v = boost::get<Arrangement::Vertex_const_handle>(&res)) {
+      if (!(*v)->is_isolated()) {
+        auto c = (*v)->incident_halfedges(), c0 = c;
+        do meets = meets || is_returned(c->face());
+        while (++c != c0);
+      } else {
+        meets = is_returned((*v)->face());
+      }
+    }
+    hit.emplace_back(approx_xy(pt), meets);
+  }
+  std::sort(hit.begin(), hit.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.first.x, a.first.y, a.second) < std::tie(b.first.x, b.first.y, b.second);
+  });
+  for (size_t i : at) {
+    const XY& p = m.anomalies[i].at;
+    auto it = std::lower_bound(hit.begin(), hit.end(), p, [](const auto& a, const XY& q) {
+      return std::tie(a.first.x, a.first.y) < std::tie(q.x, q.y);
+    });
+    bool meets = false;
+    for (; it != hit.end() && it->first.x == p.x && it->first.y == p.y; ++it) meets = meets || it->second;
+    if (meets) out.emplace_back(i, -1);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace ppc

@@ -49,4 +49,13 @@ std::vector<FaceKey> m1_face_keys(const Model& m);
 PartitionResult partition_select(const Model& m, const std::vector<FaceKey>& m1_keys,
                                  const std::unordered_set<std::string>& own);
 
+// The anomalies that are the partition's to report, as (anomaly index, M1
+// face index or -1): those naming a face whose M1 face it returns parts of,
+// those of an own parcel without face, and those with a point only (a
+// crossing, a dangling edge) where that point lies in or on a face it
+// returns. Build-wide counts (no face, parcel or point) are nobody's.
+// Call after partition_select, on the same model.
+std::vector<std::pair<size_t, int32_t>> partition_anomalies(const Model& m, const PartitionResult& r,
+                                                            const std::unordered_set<std::string>& own);
+
 }  // namespace ppc

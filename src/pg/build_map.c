@@ -46,7 +46,7 @@ PPC_FUNCTION(ppc_pending_faces);
 PPC_FUNCTION(ppc_pending_edges);
 PPC_FUNCTION(ppc_pending_regions);
 PPC_FUNCTION(ppc_pending_anomalies);
-PPC_FUNCTION(ppc_pending_stitch_faces);
+PPC_FUNCTION(ppc_pending_stitch_face);
 PPC_FUNCTION(ppc_store_stitched);
 
 /* The build whose rows are being stored (at most one per backend). */
@@ -195,18 +195,30 @@ Datum ppc_pending_edges(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_edge_cou
 Datum ppc_pending_regions(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_region_count, fill_region, 9); }
 Datum ppc_pending_anomalies(PG_FUNCTION_ARGS) { return rows_srf(fcinfo, ppc_anomaly_count, fill_anomaly, 5); }
 
-/* (id, postcodes, iteration, q, region) of a stitched build's faces */
-static void fill_stitch_face(const ppc_ctx *ctx, size_t i, Datum *v, bool *nl) {
+/* _ppc_pending_stitch_face(id): (postcodes, iteration, q, region) of face
+ * `id` (1..n) of the stitched build being stored. */
+Datum ppc_pending_stitch_face(PG_FUNCTION_ARGS) {
+  const ppc_ctx *ctx = pending_or_error();
+  int32 id = PG_GETARG_INT32(0);
+  size_t n = ppc_stitch_face_count(ctx);
+  TupleDesc td;
+  Datum v[4];
+  bool nl[4] = {false, false, false, false};
   ppc_stitch_face r;
-  ppc_stitch_face_get(ctx, i, &r);
-  v[0] = Int32GetDatum(r.face_id);
-  if (r.n_postcodes > 0) v[1] = ppc_text_array(r.postcodes, r.n_postcodes); else nl[1] = true;
-  if (r.iteration >= 0) v[2] = Int32GetDatum(r.iteration); else nl[2] = true;
-  v[3] = Float8GetDatum(r.q);
-  if (r.region_id > 0) v[4] = Int32GetDatum(r.region_id); else nl[4] = true;
-}
-Datum ppc_pending_stitch_faces(PG_FUNCTION_ARGS) {
-  return rows_srf(fcinfo, ppc_stitch_face_count, fill_stitch_face, 5);
+  if (id < 1 || (size_t)id > n)
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: the stitched build has no face %d (it has %zu)", id, n),
+                    errhint("This is an internal function of ppc_partition_map(); call ppc_partition_map().")));
+  if (get_call_result_type(fcinfo, NULL, &td) != TYPEFUNC_COMPOSITE || td->natts != 4)
+    elog(ERROR, "ppc: _ppc_pending_stitch_face has an unexpected result type");
+  td = BlessTupleDesc(td);
+  ppc_stitch_face_get(ctx, (size_t)id - 1, &r);
+  if (r.face_id != id) elog(ERROR, "ppc: stitched face %d is stored as face %d", id, r.face_id);
+  if (r.n_postcodes > 0) v[0] = ppc_text_array(r.postcodes, r.n_postcodes); else nl[0] = true;
+  if (r.iteration >= 0) v[1] = Int32GetDatum(r.iteration); else nl[1] = true;
+  v[2] = Float8GetDatum(r.q);
+  if (r.region_id > 0) v[3] = Int32GetDatum(r.region_id); else nl[3] = true;
+  PG_RETURN_DATUM(HeapTupleGetDatum(heap_form_tuple(td, v, nl)));
 }
 
 
@@ -786,10 +798,11 @@ Datum ppc_store_stitched(PG_FUNCTION_ARGS) {
   meta.extent_type = meta.has_extent ? get_fn_expr_argtype(fcinfo->flinfo, 12) : ppc_geometry_type();
   meta.snap = snap;
   /* the faces: the partitions' rows with the stitch's postcodes, rounds, Q
-   * and regions (an inner join: their number is checked below) */
-  src[PPC_FACES].sql = psprintf("SELECT s.face_id, s.parcel_id, s.source_face_id, s.origin, (x.f).postcodes, "
-                                "(x.f).iteration, (x.f).q, s.area, (x.f).region, s.geom "
-                                "FROM (SELECT %s._ppc_pending_stitch_faces() AS f) x JOIN %s s ON s.face_id = (x.f).id",
+   * and regions, looked up by id (no join for the planner to get wrong;
+   * their number is checked below) */
+  src[PPC_FACES].sql = psprintf("SELECT x.face_id, x.parcel_id, x.source_face_id, x.origin, (x.f).postcodes, "
+                                "(x.f).iteration, (x.f).q, x.area, (x.f).region, x.geom "
+                                "FROM (SELECT s.*, %s._ppc_pending_stitch_face(s.face_id) AS f FROM %s s OFFSET 0) x",
                                 ext, qualified_rel(faces_rel));
   src[PPC_FACES].direct = NULL;
   src[PPC_EDGES].sql = NULL;

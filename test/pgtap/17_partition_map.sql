@@ -3,7 +3,7 @@
 -- is the serial build's map: its regions byte for byte, and every face's
 -- postcodes, round, Q and region; bad stitch input gets clear errors.
 BEGIN;
-SELECT plan(29);
+SELECT plan(30);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -37,6 +37,17 @@ INSERT INTO isle_p (parcel_id, culture_code, postcode, geom, c2, c7, c16, c1, cu
   SELECT 'ISLE ' || i, '10', NULL, ST_SetSRID(ST_Point(b.x + 215 + 30 * (i - 1), b.y + 45), 28992),
          'isle ' || i, 'isle ' || i, 'isle ' || i, 'all', 'isle ' || i
     FROM generate_series(1, 3) i, (SELECT ST_XMax(ST_Extent(geom)) AS x, ST_YMin(ST_Extent(geom)) AS y FROM town_edges) b;
+-- Dangling crosses: in a parcel of each 7-cell partition with addresses, two short edges
+-- crossing at a grid point (a crossing_noded point and four dangling
+-- edges, removed), so that the partitioned map's anomalies without face
+-- or parcel are checked too (each once, where its partition returns the
+-- face it lies in).
+INSERT INTO isle_e
+  SELECT -100 - 2 * k + d, CASE d WHEN 0 THEN ST_MakeLine(ST_Translate(g, 0.15, 0.25), ST_Translate(g, 0.35, 0.25))
+                                  ELSE ST_MakeLine(ST_Translate(g, 0.25, 0.15), ST_Translate(g, 0.25, 0.35)) END
+    FROM (SELECT row_number() OVER (ORDER BY c7) AS k, g
+            FROM (SELECT DISTINCT ON (c7) c7, geom AS g FROM isle_p WHERE postcode IS NOT NULL ORDER BY c7, parcel_id) x) y,
+         generate_series(0, 1) d;
 CREATE TEMP TABLE messy_p AS
   SELECT p.*, pg_temp.cells(p.geom, 7, e.b) AS c7 FROM messy_parcels p,
          (SELECT ST_Extent(geom)::geometry AS b FROM messy_parcels) e;
@@ -44,6 +55,10 @@ CREATE TEMP TABLE messy_p AS
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('isle_e', 'isle_p', 'pmap_serial')$$, 'the serial build');
 SELECT is((SELECT count(*) FROM ppc_map_anomalies('pmap_serial') WHERE kind = 'face_unreachable'), 1::bigint,
           'the island is unreachable: seeded once from the nearest postcode');
+SELECT is((SELECT string_agg(kind || ' ' || n, ', ' ORDER BY kind) FROM (SELECT kind, count(*) n FROM ppc_map_anomalies('pmap_serial')
+            WHERE kind IN ('crossing_noded', 'dangling_edge') GROUP BY kind) x),
+          (SELECT 'crossing_noded ' || n || ', dangling_edge ' || 4 * n FROM (SELECT count(DISTINCT c7) n FROM isle_p
+            WHERE postcode IS NOT NULL) x), 'the crosses: a crossing and four dangling edges reported for each');
 SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_p', 'pmap_messy',
                                                       extent => (SELECT geom FROM messy_extent))$$,
                 'the messy town''s serial build with its extent');
