@@ -3,14 +3,15 @@
 # never run as a test. For each size of PPC_SCALE_SIZES (default "100000
 # 1000000") a generated town (build/ppc_gentown, seed 17) in 16 irregular
 # partitions (nearest of 16 seed points) is built
-#   serial       ppc_build_map (stored)
+#   serial       ppc_build_map
 #   1 worker     ppc_partition_map
 #   2 workers    ppc_partition_map(workers => 2) (dblink)
 #   2 nodes      ppc_partition_map(cluster => ...) (PL/Proxy; two more
 #                throwaway instances as data nodes, each with the whole town)
 # on throwaway clusters, one run after the other: wall time, the peak
 # private memory (RssAnon) of every backend taking part, and whether the
-# regions (geometry, postcodes, Q, area, counts) equal the serial map's.
+# stored map equals the serial map's (the regions returned, and every
+# stored face, edge and anomaly, byte for byte). Every build stores its map.
 # Then the growth exponent between the two sizes and the extrapolation to
 # 8.4 million parcels. PPC_SCALE_NODES=0 skips the PL/Proxy run.
 # Writes bench/scale-results.md and prints it.
@@ -65,12 +66,16 @@ peak_run() { # out-file cmd...
   echo "$(awk "BEGIN{printf \"%.1f\", $t1 - $t0}") $(cat "$f") $rc"
 }
 R="SELECT md5(string_agg(md5(ST_AsBinary(geom)::text || postcodes::text || q || area || n_faces || n_addressed || n_assigned || n_parts), '' ORDER BY region_id)) || ' ' || count(*)"
+T="SELECT concat_ws(' ',
+  (SELECT md5(string_agg(concat_ws('|', face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)), ',' ORDER BY face_id)) FROM ppc_map_faces(:'m')),
+  (SELECT md5(string_agg(concat_ws('|', edge_id, left_face, right_face, kind, ST_AsEWKB(geom)), ',' ORDER BY edge_id)) FROM ppc_map_edges(:'m')),
+  (SELECT md5(string_agg(x, ',' ORDER BY x)) FROM (SELECT concat_ws('|', kind, parcel_id, face_id, detail, ST_AsEWKB(geom)) x FROM ppc_map_anomalies(:'m')) a))"
 out=bench/scale-results.md
-declare -A secs
+declare -A secs ceiling
 {
   echo "Measured $(date -u +%Y-%m-%d) on $(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB (bench/scale.sh; one run each, one after the other)."
   echo
-  echo "| parcels | faces | build | seconds | × serial | peak backend MB (largest / all) | regions = serial's |"
+  echo "| parcels | faces | build | seconds | × serial | peak backend MB (largest / all) | stored map = serial's |"
   echo "|---:|---:|---|---:|---:|---:|---|"
 } >"$out"
 for n in $sizes; do
@@ -90,21 +95,37 @@ for n in $sizes; do
     [ "$mode" = nodes ] && [ "$nodes" != 1 ] && continue
     case $mode in
       serial) label="serial (ppc_build_map)"; sql="$R FROM ppc_build_map('town_edges', 'scale_parcels', 'scale_serial')" ;;
-      w1) label="partitioned, 1 worker"; sql="$R FROM ppc_partition_map('town_edges', 'scale_parcels', 'gemeente')" ;;
-      w2) label="partitioned, 2 workers"; sql="$R FROM ppc_partition_map('town_edges', 'scale_parcels', 'gemeente', workers => 2, workers_conninfo => _ppc_worker_conninfo() || ' options=''-c ppc.max_memory=0''')" ;;
-      nodes) label="partitioned, 2 data nodes"; sql="$R FROM ppc_partition_map('town_edges', 'scale_parcels', 'gemeente', cluster => 'ppc_nodes')" ;;
+      w1) label="partitioned, 1 worker"; sql="$R FROM ppc_partition_map('town_edges', 'scale_parcels', 'gemeente', 'scale_w1')" ;;
+      w2) label="partitioned, 2 workers"; sql="$R FROM ppc_partition_map('town_edges', 'scale_parcels', 'gemeente', 'scale_w2', workers => 2, workers_conninfo => _ppc_worker_conninfo() || ' options=''-c ppc.max_memory=0''')" ;;
+      nodes) label="partitioned, 2 data nodes"; sql="$R FROM ppc_partition_map('town_edges', 'scale_parcels', 'gemeente', 'scale_nodes', cluster => 'ppc_nodes')" ;;
     esac
     read -r s mx sum rc < <(peak_run "$base/$mode" on c -c "SET client_min_messages = warning" -c "$sql")
-    md=$(tail -1 "$base/$mode.out")
+    # the regions returned, then every stored face, edge, region and anomaly
+    md="$(tail -1 "$base/$mode.out") $(echo "$T" | on c -v m="scale_$mode" 2>&1)"
     [ "$rc" != 0 ] && md="ERROR: $(grep -m1 ERROR "$base/$mode.out")"
     [ "$mode" = serial ] && { serial_md=$md; secs[serial_$n]=$s; faces=$(on c -c "SELECT count(*) FROM ppc_map_faces('scale_serial')"); }
     secs[${mode}_$n]=$s
     same=$([ "$md" = "$serial_md" ] && echo yes || echo "NO ($md)")
     echo "| $parcels | $faces | $label | $s | $(awk "BEGIN{printf \"%.2f\", $s / ${secs[serial_$n]}}") | $mx / $sum | $same |" >>"$out"
   done
+  # The machine's own ceiling for two backends: two serial builds of the
+  # same town at once (two maps' work in that time: the throughput of 2
+  # against 1 that no 2-worker build can beat here).
+  t0=$(date +%s.%N)
+  on c -c "SET client_min_messages = warning" -c "SELECT count(*) FROM ppc_build_map('town_edges', 'scale_parcels', 'scale_twin_a')" >/dev/null &
+  on c -c "SET client_min_messages = warning" -c "SELECT count(*) FROM ppc_build_map('town_edges', 'scale_parcels', 'scale_twin_b')" >/dev/null
+  wait
+  t1=$(date +%s.%N)
+  ceiling[$n]=$(awk "BEGIN{printf \"%.1f s: %.2f\", $t1 - $t0, 2 * ${secs[serial_$n]} / ($t1 - $t0)}")
   last=$n
   first=${first:-$n}
 done
+{
+  echo
+  echo "The machine's ceiling for 2 backends (two serial builds of the same town at once; their throughput against one build):"
+  echo
+  for n in $sizes; do echo "- $n parcels: ${ceiling[$n]}×"; done
+} >>"$out"
 if [ "$first" != "$last" ]; then
   {
     echo
