@@ -550,6 +550,24 @@ static void store_pending(FunctionCallInfo fcinfo, bool voronoi, Oid nsp, const 
   ppc_map_store(nsp, name, old, &meta, src, counts, out);
 }
 
+/* Connects SPI, drops a few retired tables, claims map `name` in nsp for
+ * this build (waiting for another session's build or drop of it; another
+ * role's map is an error) and readies the pending build's slot. True when
+ * the map exists (old: it). */
+static bool claim_for_build(Oid nsp, const char *name, const char *given, PpcMap *old) {
+  bool exists;
+  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
+  (void)ppc_vacuum_retired(PPC_VACUUM_PER_CALL);
+  exists = ppc_map_claim(nsp, name, given, old);
+  if (!pending_callbacks) {
+    RegisterXactCallback(pending_at_xact_end, NULL);
+    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
+    pending_callbacks = true;
+  }
+  pending_discard(); /* one left by a failed build in a subtransaction */
+  return exists;
+}
+
 /* The stored regions of the map into the call's result. Runs in SPI. */
 static void return_regions(ReturnSetInfo *rsinfo, const PpcMap *m) {
   uint64 i;
@@ -621,16 +639,7 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
 
   /* The name first: a second build of it waits here, not after its own
    * build; another role's name is refused before any work. */
-  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  (void)ppc_vacuum_retired(PPC_VACUUM_PER_CALL);
-  exists = ppc_map_claim(nsp, name, map_name, &old);
-
-  if (!pending_callbacks) {
-    RegisterXactCallback(pending_at_xact_end, NULL);
-    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
-    pending_callbacks = true;
-  }
-  pending_discard(); /* one left by a failed build in a subtransaction */
+  exists = claim_for_build(nsp, name, map_name, &old);
 
   h = ppc_handle_new(a.snap);
   {
@@ -759,15 +768,7 @@ Datum ppc_store_stitched(PG_FUNCTION_ARGS) {
   ppc_pipeline_init(&p, PPC_UNTIL_MAP);
   ppc_read_unreachable(fcinfo, 7, &p);
 
-  if (SPI_connect() != SPI_OK_CONNECT) elog(ERROR, "ppc: SPI_connect failed");
-  (void)ppc_vacuum_retired(PPC_VACUUM_PER_CALL);
-  exists = ppc_map_claim(nsp, name, map_name, &old);
-  if (!pending_callbacks) {
-    RegisterXactCallback(pending_at_xact_end, NULL);
-    RegisterSubXactCallback(pending_at_subxact_abort, NULL);
-    pending_callbacks = true;
-  }
-  pending_discard();
+  exists = claim_for_build(nsp, name, map_name, &old);
 
   h = ppc_handle_new(snap);
   PPC_CALL(h, ppc_stitch_begin(h->ctx, PG_GETARG_INT32(3), PG_GETARG_FLOAT8(5), PG_GETARG_FLOAT8(6)), NULL);
