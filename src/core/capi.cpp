@@ -393,6 +393,7 @@ int ppc_stitch_begin(ppc_ctx* ctx, int32_t srid, double min_x, double min_y) {
     m.ox = ppc::grid_origin(ppc::snap_to_grid(min_x, m.snap));
     m.oy = ppc::grid_origin(ppc::snap_to_grid(min_y, m.snap));
     m.origin_fixed = true;
+    ctx->ids_frozen = true;  // the stitched faces come with their M1 ids (anomalies name those)
     ctx->stitch = std::make_unique<ppc::Stitch>(m);
   });
 }
@@ -630,7 +631,7 @@ void ppc_anomaly_get(const ppc_ctx* ctx, size_t i, ppc_anomaly_row* out) {
   // Anomalies name M1 faces: their M1 ids once M2 has renumbered the faces.
   const auto& faces = ctx->model.faces;
   out->face_id = a.face >= 0 && static_cast<size_t>(a.face) < faces.size()
-                     ? (ctx->ids_frozen || ctx->stitch ? faces[a.face].source_id : faces[a.face].id)
+                     ? (ctx->ids_frozen ? faces[a.face].source_id : faces[a.face].id)
                      : 0;
   out->detail = a.detail.c_str();
   out->wkb = a.wkb.empty() ? nullptr : a.wkb.data();

@@ -550,6 +550,15 @@ static void store_pending(FunctionCallInfo fcinfo, bool voronoi, Oid nsp, const 
   ppc_map_store(nsp, name, old, &meta, src, counts, out);
 }
 
+/* From here the transaction owns h's finished build, not the call: it is
+ * the pending build whose rows are stored. */
+static void adopt_pending(PpcHandle *h) {
+  pending = h->ctx;
+  ++pending_generation;
+  pending_subxact = GetCurrentSubTransactionId();
+  h->ctx = NULL;
+}
+
 /* Connects SPI, drops a few retired tables, claims map `name` in nsp for
  * this build (waiting for another session's build or drop of it; another
  * role's map is an error) and readies the pending build's slot. True when
@@ -653,11 +662,7 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   ppc_run_pipeline(h, &p);
   require_useful(h);
 
-  /* From here the transaction owns the context, not the call. */
-  pending = h->ctx;
-  ++pending_generation;
-  pending_subxact = GetCurrentSubTransactionId();
-  h->ctx = NULL;
+  adopt_pending(h);
   INSTR_TIME_SET_CURRENT(t_now);
   INSTR_TIME_SUBTRACT(t_now, t0);
   seconds_build = INSTR_TIME_GET_DOUBLE(t_now);
@@ -778,10 +783,7 @@ Datum ppc_store_stitched(PG_FUNCTION_ARGS) {
   ppc_debug_stats(h);
   n_faces = ppc_stitch_face_count(h->ctx);
 
-  pending = h->ctx;
-  ++pending_generation;
-  pending_subxact = GetCurrentSubTransactionId();
-  h->ctx = NULL;
+  adopt_pending(h);
   INSTR_TIME_SET_CURRENT(t_now);
   INSTR_TIME_SUBTRACT(t_now, t0);
   seconds_build = INSTR_TIME_GET_DOUBLE(t_now);

@@ -66,47 +66,28 @@ SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_p', '
 -- The stored partitioned map (pmap_part) against the stored serial map:
 -- the rows of each kind that differ in any column (geometries as bytes),
 -- and whether the maps' Q and extent differ.
+-- The rows (these columns of the rows function fn) of one map that the
+-- other lacks, either way, counted with duplicates.
+CREATE FUNCTION pg_temp.rows_differ(cols text, fn text, m1 text, m2 text) RETURNS bigint LANGUAGE plpgsql AS $$
+DECLARE n bigint;
+BEGIN
+  EXECUTE format('SELECT count(*) FROM ((SELECT %1$s FROM %2$I($1) EXCEPT ALL SELECT %1$s FROM %2$I($2))
+                                        UNION ALL (SELECT %1$s FROM %2$I($2) EXCEPT ALL SELECT %1$s FROM %2$I($1))) d',
+                 cols, fn) INTO n USING m1, m2;
+  RETURN n;
+END
+$$;
 CREATE FUNCTION pg_temp.differ(map text, edges regclass, parcels regclass, col name, ext geometry DEFAULT NULL)
 RETURNS text LANGUAGE plpgsql AS $$
 DECLARE f bigint; e bigint; r bigint; a bigint; m boolean;
 BEGIN
   PERFORM count(*) FROM ppc_partition_map(edges, parcels, col, 'pmap_part', extent => ext);
-  SELECT count(*) INTO f FROM
-    ((SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom) g
-        FROM ppc_map_faces(map)
-      EXCEPT ALL
-      SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)
-        FROM ppc_map_faces('pmap_part'))
-     UNION ALL
-     (SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)
-        FROM ppc_map_faces('pmap_part')
-      EXCEPT ALL
-      SELECT face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)
-        FROM ppc_map_faces(map))) d;
-  SELECT count(*) INTO e FROM
-    ((SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) g FROM ppc_map_edges(map)
-      EXCEPT ALL SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) FROM ppc_map_edges('pmap_part'))
-     UNION ALL
-     (SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) FROM ppc_map_edges('pmap_part')
-      EXCEPT ALL SELECT edge_id, left_face, right_face, kind, ST_AsEWKB(geom) FROM ppc_map_edges(map))) d;
-  SELECT count(*) INTO r FROM
-    ((SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom) g
-        FROM ppc_map_regions(map)
-      EXCEPT ALL
-      SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)
-        FROM ppc_map_regions('pmap_part'))
-     UNION ALL
-     (SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)
-        FROM ppc_map_regions('pmap_part')
-      EXCEPT ALL
-      SELECT region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)
-        FROM ppc_map_regions(map))) d;
-  SELECT count(*) INTO a FROM
-    ((SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) g FROM ppc_map_anomalies(map)
-      EXCEPT ALL SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) FROM ppc_map_anomalies('pmap_part'))
-     UNION ALL
-     (SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) FROM ppc_map_anomalies('pmap_part')
-      EXCEPT ALL SELECT kind, parcel_id, face_id, detail, ST_AsEWKB(geom) FROM ppc_map_anomalies(map))) d;
+  f := pg_temp.rows_differ('face_id, parcel_id, source_face_id, origin, postcodes, iteration, q, area, region_id, ST_AsEWKB(geom)',
+                           'ppc_map_faces', map, 'pmap_part');
+  e := pg_temp.rows_differ('edge_id, left_face, right_face, kind, ST_AsEWKB(geom)', 'ppc_map_edges', map, 'pmap_part');
+  r := pg_temp.rows_differ('region_id, postcode, postcodes, n_faces, n_addressed, n_assigned, n_parts, q, area, ST_AsEWKB(geom)',
+                           'ppc_map_regions', map, 'pmap_part');
+  a := pg_temp.rows_differ('kind, parcel_id, face_id, detail, ST_AsEWKB(geom)', 'ppc_map_anomalies', map, 'pmap_part');
   SELECT s.q IS DISTINCT FROM p.q OR ST_AsEWKB(s.extent) IS DISTINCT FROM ST_AsEWKB(p.extent) INTO m
     FROM ppc.maps s, ppc.maps p WHERE s.name = map AND p.name = 'pmap_part';
   RETURN f || ' faces, ' || e || ' edges, ' || r || ' regions, ' || a || ' anomalies' ||
