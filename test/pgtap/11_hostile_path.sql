@@ -145,7 +145,7 @@ SELECT is_empty($$
                        OR c OPERATOR(pg_catalog.~~) 'search_path=pg_catalog, %')
     AND NOT (p.proname::text OPERATOR(pg_catalog.=) ANY (ARRAY['_ppc_map_id', '_ppc_qualify_map', '_ppc_qualify_new_map', '_ppc_check_new_map', 'ppc_partition_map',
       'ppc_map_faces', 'ppc_map_edges', 'ppc_map_regions', 'ppc_map_anomalies', 'ppc_locate_many', 'ppc_coarse_regions',
-      'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut', 'ppc_buildings_cut_list', 'ppc_voronoi_map',
+      'ppc_validate', 'ppc_validate_findings', 'ppc_buildings_cut', 'ppc_buildings_cut_list', 'ppc_voronoi_map', 'ppc_to_topology',
       'ppc_build_map', '_ppc_build_voronoi_map', 'ppc_drop_map', 'ppc_locate', 'ppc_postcode', 'ppc_geocode', 'ppc_map_table']))
 $$, 'every function of ppc has search_path = pg_catalog, ... (but the map-name resolvers)');
 -- and those resolvers written in SQL call nothing unqualified
