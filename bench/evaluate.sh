@@ -360,6 +360,34 @@ else
   log "no shared data at $data: the generated town only"
 fi
 
+# ---------------------------------------------------------------- culture codes by shape
+# ppc_culture_check on every dataset: the shape's infrastructure against
+# the culture codes (road, rail, water), by face count and by area
+t=$(date +%s.%N)
+"${PSQL[@]}" >/dev/null <<'SQL'
+CREATE TABLE eval.culture(ord int, ds text, faces bigint, coded bigint, shape bigint, both_ bigint,
+                          a_coded float8, a_shape float8, a_both float8, looks_like bigint, addressed bigint, seconds float8);
+DO $$
+DECLARE d record; t0 timestamptz;
+BEGIN
+  FOR d IN SELECT * FROM eval.dataset ORDER BY ord LOOP
+    t0 := clock_timestamp();
+    EXECUTE format($q$
+      INSERT INTO eval.culture
+      SELECT %s, %L, count(*), count(*) FILTER (WHERE coded_kind <> 'other'), count(*) FILTER (WHERE shape_kind <> 'other'),
+             count(*) FILTER (WHERE coded_kind <> 'other' AND shape_kind <> 'other'),
+             coalesce(sum(area) FILTER (WHERE coded_kind <> 'other'), 0), coalesce(sum(area) FILTER (WHERE shape_kind <> 'other'), 0),
+             coalesce(sum(area) FILTER (WHERE coded_kind <> 'other' AND shape_kind <> 'other'), 0),
+             count(*) FILTER (WHERE finding = 'looks_like_infrastructure'), count(*) FILTER (WHERE finding = 'addressed_infrastructure'),
+             NULL
+      FROM ppc_culture_check(%L, %L, all_faces => true)$q$, d.ord, d.ds, d.edges, d.parcels);
+    UPDATE eval.culture SET seconds = extract(epoch FROM clock_timestamp() - t0) WHERE ds = d.ds;
+  END LOOP;
+END
+$$;
+SQL
+log "culture check on every dataset in $(secs "$t") s"
+
 # ---------------------------------------------------------------- the table
 total=$(secs "$T0")
 load1=$(cut -d' ' -f1-3 /proc/loadavg)
@@ -399,6 +427,21 @@ load1=$(cut -d' ' -f1-3 /proc/loadavg)
               CASE WHEN r.method LIKE 'Voronoi%' THEN '1 (by definition)' ELSE to_char(r.q, 'FM0.0000') END,
               to_char(r.seconds, 'FM99990.0'))
        FROM eval.result r JOIN eval.dataset d USING (ds)) s"
+  echo
+  echo "## Culture codes checked by shape"
+  echo
+  echo "\`ppc_culture_check(edges, parcels, all_faces => true)\` with its defaults (width ≤ 25 m, elongation ≥ 8, area ≥ 500 m², no postcode): the faces whose shape says infrastructure against those whose culture code says road, rail or water (faces with a parcel). Precision: the share of the shape's infrastructure that is coded so; recall: the share of the coded infrastructure that the shape finds. Findings: *looks like infrastructure* (not coded so, no postcode, long and narrow) and *addressed infrastructure* (coded so, with a postcode, compact)."
+  echo
+  echo "| dataset | faces | coded infrastructure (n, m²) | shape infrastructure (n, m²) | precision n / m² | recall n / m² | looks like infrastructure | addressed infrastructure | s |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+  q "SELECT string_agg(format('| %s | %s | %s, %s | %s, %s | %s / %s | %s / %s | %s | %s | %s |', c.ds, c.faces, c.coded, round(c.a_coded),
+                              c.shape, round(c.a_shape),
+                              coalesce(to_char(c.both_::float8 / nullif(c.shape, 0), 'FM0.000'), 'n/a'),
+                              coalesce(to_char(c.a_both / nullif(c.a_shape, 0), 'FM0.000'), 'n/a'),
+                              coalesce(to_char(c.both_::float8 / nullif(c.coded, 0), 'FM0.000'), 'n/a'),
+                              coalesce(to_char(c.a_both / nullif(c.a_coded, 0), 'FM0.000'), 'n/a'),
+                              c.looks_like, c.addressed, to_char(c.seconds, 'FM990.0')), E'\n' ORDER BY c.ord)
+     FROM eval.culture c"
   echo
   echo "## Where the maps disagree with the truth"
   echo
