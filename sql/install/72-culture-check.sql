@@ -45,21 +45,22 @@ DECLARE
   a_coded float8;
   r record;
 BEGIN
-  IF max_width IS NULL OR NOT (max_width > 0) OR max_width IN ('Infinity'::float8, 'NaN'::float8) THEN
-    RAISE EXCEPTION 'ppc: max_width must be a positive number of metres, got %', pg_catalog.quote_nullable(max_width)
+  IF max_width IS NULL OR min_elongation IS NULL OR min_area IS NULL OR all_faces IS NULL THEN
+    RAISE EXCEPTION 'ppc: max_width, min_elongation, min_area and all_faces must not be NULL'
+      USING ERRCODE = 'null_value_not_allowed';
+  END IF;
+  IF NOT (max_width > 0) OR max_width IN ('Infinity'::float8, 'NaN'::float8) THEN
+    RAISE EXCEPTION 'ppc: max_width must be a positive number of metres, got %', max_width
       USING HINT = 'The widest a road or ditch may be (2 area / perimeter), e.g. 25.', ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF min_elongation IS NULL OR NOT (min_elongation > 4) OR min_elongation IN ('Infinity'::float8, 'NaN'::float8) THEN
-    RAISE EXCEPTION 'ppc: min_elongation must be a number above 4, got %', pg_catalog.quote_nullable(min_elongation)
+  IF NOT (min_elongation > 4) OR min_elongation IN ('Infinity'::float8, 'NaN'::float8) THEN
+    RAISE EXCEPTION 'ppc: min_elongation must be a number above 4, got %', min_elongation
       USING HINT = 'perimeter^2 / (4 area): 4 for a square, about length / width for a strip; e.g. 8.',
             ERRCODE = 'invalid_parameter_value';
   END IF;
-  IF min_area IS NULL OR NOT (min_area >= 0) OR min_area IN ('Infinity'::float8, 'NaN'::float8) THEN
-    RAISE EXCEPTION 'ppc: min_area must be 0 or a positive number of m^2, got %', pg_catalog.quote_nullable(min_area)
+  IF NOT (min_area >= 0) OR min_area IN ('Infinity'::float8, 'NaN'::float8) THEN
+    RAISE EXCEPTION 'ppc: min_area must be 0 or a positive number of m^2, got %', min_area
       USING ERRCODE = 'invalid_parameter_value';
-  END IF;
-  IF all_faces IS NULL THEN
-    RAISE EXCEPTION 'ppc: all_faces must be true or false, not NULL' USING ERRCODE = 'invalid_parameter_value';
   END IF;
 
   n_faces := 0; n_like := 0; n_addr := 0; a_both := 0; a_shape := 0; a_coded := 0;

@@ -60,7 +60,7 @@ SELECT throws_ok($$SELECT * FROM ppc_culture_check('town_edges', 'town_parcels',
 SELECT throws_ok($$SELECT * FROM ppc_culture_check('town_edges', 'town_parcels', min_elongation => 3)$$, '22023', NULL,
                  'min_elongation below a square''s 4');
 SELECT throws_ok($$SELECT * FROM ppc_culture_check('town_edges', 'town_parcels', min_area => -1)$$, '22023', NULL, 'min_area -1');
-SELECT throws_ok($$SELECT * FROM ppc_culture_check('town_edges', 'town_parcels', all_faces => NULL)$$, '22023', NULL, 'all_faces NULL');
+SELECT throws_ok($$SELECT * FROM ppc_culture_check('town_edges', 'town_parcels', all_faces => NULL)$$, '22004', NULL, 'all_faces NULL');
 SELECT throws_ok($$SELECT * FROM ppc_culture_check('town_edges', 'no_such_parcels')$$, '42P01', NULL, 'a missing table');
 -- another role reads nothing it may not read
 CREATE TABLE cc_private AS SELECT * FROM town_parcels;

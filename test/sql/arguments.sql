@@ -82,6 +82,11 @@ FROM (VALUES ('ppc_faces', 10), ('ppc_load_anomalies', 10), ('ppc_skeletonize', 
              ('ppc_build_map', 19)) t(f, p0)
 CROSS JOIN (VALUES (1, 'extent', 'extent', 'NULL::geometry'), (2, 'gap_area', 'metres', '1000'),
                    (3, 'stray_points', 'word', '''ignore''')) a(o, arg, kind, good);
+-- ppc_culture_check: the input arguments of ppc_faces, then its own
+INSERT INTO fn SELECT 'ppc_culture_check', pos, arg, kind, good FROM fn WHERE f = 'ppc_faces';
+INSERT INTO fn VALUES
+  ('ppc_culture_check', 14, 'max_width', 'metres', '25'), ('ppc_culture_check', 15, 'min_elongation', 'metres', '8'),
+  ('ppc_culture_check', 16, 'min_area', 'metres', '500'), ('ppc_culture_check', 17, 'all_faces', 'flag', 'false');
 INSERT INTO fn VALUES
   ('ppc_assign', 22, 'unreachable', 'word', '''nearest'''), ('ppc_build_map', 23, 'unreachable', 'word', '''nearest'''),
   ('ppc_validate', 3, 'extent', 'extent', 'NULL::geometry'), ('ppc_validate_findings', 3, 'extent', 'extent', 'NULL::geometry');
