@@ -3,7 +3,7 @@
 # cluster, generates a town of about 2,000 parcels, builds its postal code
 # map and, for comparison, the Voronoi baseline's; prints how many buildings
 # and addressed parcels each cuts and writes pictures of the result (SVG and
-# PNG) to out/demo/.
+# PNG) to out/demo/, among them the generalized 5-position map (coarse.png).
 # Needs nothing from ../shared.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -64,4 +64,6 @@ cat >out/demo/ppc-vs-voronoi.svg <<SVG
 </svg>
 SVG
 (cd out/demo && rsvg-convert -w 1600 ppc-vs-voronoi.svg -o ppc-vs-voronoi.png)
+# the generalized 5-position map (paper Figure 17), before and after
+demo/coarse.sh --map demo --positions 5 --tolerance 10 out/demo/coarse >/dev/null
 echo "demo: pictures are in $top/out/demo/"

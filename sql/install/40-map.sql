@@ -385,23 +385,169 @@ RETURNS TABLE(region_id integer, postcodes text[], n_parts integer, q float8, po
 AS 'MODULE_PATHNAME', 'ppc_geocode' LANGUAGE C STABLE PARALLEL SAFE;
 
 -- ---- coarser maps (paper section 5.2): 5- and 4-position postcodes ----
+--
+-- ppc_coarse_regions(map_name, positions, tolerance): the map dissolved on
+-- the postcodes' first `positions` characters.
+--
+-- tolerance 0 (the default): per coarse code the union of the regions with
+-- a postcode of that code (a region with postcodes of two codes is in
+-- both); nothing simplified.
+--
+-- tolerance > 0: a generalized map (paper Figure 17). Every face takes the
+-- code of its region (the smallest, if its postcodes have several; faces
+-- without postcode the code NULL, a row of their own). The boundary between
+-- two codes is taken from the map's edges, merged into chains from node to
+-- node (nodes: where three or more codes meet, or where a chain closes),
+-- and each chain is simplified once, by Douglas-Peucker within `tolerance`
+-- m, with its ends fixed; both neighbours then share that one simplified
+-- chain, so there is no gap or overlap. A simplification is kept only if
+-- the chain stays simple, meets no other chain but at common ends, and
+-- sweeps no other chain across (no chain lies in the area between the
+-- chain and its simplification); otherwise the chain stays as it was, and
+-- the check is repeated until every chain passes. The map's outline (the
+-- chains along its outside) is never moved, so the coarse map tiles exactly
+-- what the map tiles. Each code's area is built from its chains
+-- (ST_BuildArea). n_parts counts its polygons (parts beyond the first are
+-- exclaves), n_enclaves its holes (areas of other codes inside it).
 
-CREATE FUNCTION _ppc_coarse_regions(map_name text, positions integer)
-RETURNS TABLE(postcode text, n_regions integer, geom geometry)
-LANGUAGE plpgsql STABLE AS $$
+CREATE FUNCTION _ppc_coarse_regions(map_name text, positions integer, tolerance float8)
+RETURNS TABLE(postcode text, n_regions integer, n_parts integer, n_enclaves integer, geom geometry)
+LANGUAGE plpgsql VOLATILE AS $$
+DECLARE
+  m record;
+  t0 timestamptz := pg_catalog.clock_timestamp();
+  n_bad bigint;
+  rounds integer := 0;
+  n_chains bigint;
+  n_tried bigint;
+  n_kept bigint;
+  v_before bigint;
+  v_after bigint;
 BEGIN
   IF positions IS NULL OR positions < 1 OR positions > 6 THEN
     RAISE EXCEPTION 'ppc: positions must be between 1 and 6, got %', positions
       USING HINT = 'Dutch postcodes: 6 = 2628BX, 5 = 2628B, 4 = 2628.', ERRCODE = 'invalid_parameter_value';
   END IF;
+  IF tolerance IS NULL OR NOT (tolerance >= 0) OR tolerance IN ('Infinity'::float8, 'NaN'::float8) THEN
+    RAISE EXCEPTION 'ppc: tolerance must be 0 or a positive number of metres, got %', tolerance
+      USING HINT = 'How far a simplified boundary may move, e.g. 5; 0 simplifies nothing.', ERRCODE = 'invalid_parameter_value';
+  END IF;
+  IF tolerance = 0 THEN
+    RETURN QUERY
+      SELECT u.code, u.n, ST_NumGeometries(u.g),
+             (SELECT coalesce(pg_catalog.sum(ST_NumInteriorRings(d.geom)), 0)::integer FROM ST_Dump(u.g) d), u.g
+      FROM (SELECT left(pc, positions) AS code, pg_catalog.count(DISTINCT g.region_id)::integer AS n, ST_Multi(ST_Union(g.geom)) AS g
+              FROM _ppc_map_regions(_ppc_map_id(map_name)) g, pg_catalog.unnest(g.postcodes) pc
+             GROUP BY left(pc, positions)) u
+      ORDER BY 1;
+    RETURN;
+  END IF;
+
+  SELECT mp.id, mp.face_table, mp.edge_table, mp.region_table INTO m
+    FROM ppc.map mp WHERE mp.id = _ppc_map_id(map_name);
+  IF m.face_table IS NULL OR m.edge_table IS NULL OR m.region_table IS NULL THEN
+    RAISE EXCEPTION 'ppc: map % has no tables', pg_catalog.quote_literal(map_name)
+      USING HINT = 'Rebuild it with ppc_build_map.', ERRCODE = 'undefined_object';
+  END IF;
+  IF to_regclass('pg_temp._ppc_cc_face') IS NOT NULL THEN DROP TABLE pg_temp._ppc_cc_face; END IF;
+  IF to_regclass('pg_temp._ppc_cc_edge') IS NOT NULL THEN DROP TABLE pg_temp._ppc_cc_edge; END IF;
+  IF to_regclass('pg_temp._ppc_cc_chain') IS NOT NULL THEN DROP TABLE pg_temp._ppc_cc_chain; END IF;
+
+  -- each face's code: its region's smallest, '' without postcode (shown as NULL)
+  EXECUTE pg_catalog.format($q$
+    CREATE TEMP TABLE _ppc_cc_face AS
+      SELECT f.face_id, f.region_id,
+             coalesce((SELECT pg_catalog.min(left(pc, %s)) FROM pg_catalog.unnest(r.postcodes) pc), '') AS code
+        FROM %s f LEFT JOIN %s r ON r.region_id = f.region_id$q$, positions, m.face_table, m.region_table);
+  CREATE UNIQUE INDEX ON pg_temp._ppc_cc_face (face_id);
+  ANALYZE pg_temp._ppc_cc_face;
+  -- the edges between two codes (the outside, face 0, has the code NULL)
+  EXECUTE pg_catalog.format($q$
+    CREATE TEMP TABLE _ppc_cc_edge AS
+      SELECT e.edge_id, e.geom, l.code AS lcode, r.code AS rcode
+        FROM %s e LEFT JOIN pg_temp._ppc_cc_face l ON l.face_id = e.left_face
+                  LEFT JOIN pg_temp._ppc_cc_face r ON r.face_id = e.right_face
+       WHERE l.code IS DISTINCT FROM r.code$q$, m.edge_table);
+  IF EXISTS (SELECT 1 FROM pg_temp._ppc_cc_edge x
+              WHERE x.geom IS NULL OR ST_GeometryType(x.geom) <> 'ST_LineString' OR ST_NPoints(x.geom) < 2) THEN
+    RAISE EXCEPTION 'ppc: map % has an edge that is NULL or not a LINESTRING', pg_catalog.quote_literal(map_name)
+      USING HINT = 'Its tables were changed after the build; rebuild it with ppc_build_map.', ERRCODE = 'data_corrupted';
+  END IF;
+  -- chains from node to node (ST_LineMerge joins two lines only where no
+  -- third meets them: at such a point the same two codes are on both sides)
+  CREATE TEMP TABLE _ppc_cc_chain AS
+    SELECT (row_number() OVER (ORDER BY ST_X(ST_StartPoint(d.geom)), ST_Y(ST_StartPoint(d.geom)),
+                                        ST_X(ST_EndPoint(d.geom)), ST_Y(ST_EndPoint(d.geom)), ST_AsBinary(d.geom)))::integer AS chain_id,
+           d.geom AS orig, d.geom AS simp, NULL::text AS code_a, NULL::text AS code_b, false AS outline, false AS simplified
+      FROM ST_Dump(ST_LineMerge((SELECT ST_Collect(x.geom ORDER BY x.edge_id) FROM pg_temp._ppc_cc_edge x))) d;
+  CREATE INDEX ON pg_temp._ppc_cc_chain USING gist (orig);
+  ANALYZE pg_temp._ppc_cc_chain;
+  -- a chain's two codes: those of an edge in it (probed inside its first segment)
+  UPDATE pg_temp._ppc_cc_chain c SET code_a = p.lcode, code_b = p.rcode, outline = (p.lcode IS NULL OR p.rcode IS NULL)
+    FROM (SELECT DISTINCT ON (c2.chain_id) c2.chain_id, x.lcode, x.rcode
+            FROM pg_temp._ppc_cc_edge x
+            CROSS JOIN LATERAL ST_LineInterpolatePoint(ST_MakeLine(ST_PointN(x.geom, 1), ST_PointN(x.geom, 2)), 0.5) AS probe
+            JOIN pg_temp._ppc_cc_chain c2 ON c2.orig && ST_Expand(probe, 1e-6) AND ST_DWithin(c2.orig, probe, 1e-6)
+           ORDER BY c2.chain_id, x.edge_id) p
+   WHERE p.chain_id = c.chain_id;
+  SELECT pg_catalog.count(*), coalesce(pg_catalog.sum(ST_NPoints(c.orig)), 0) INTO n_chains, v_before FROM pg_temp._ppc_cc_chain c;
+  IF EXISTS (SELECT 1 FROM pg_temp._ppc_cc_chain c WHERE c.code_a IS NULL AND c.code_b IS NULL) THEN
+    RAISE EXCEPTION 'ppc: map % could not be dissolved: a boundary chain has no face on either side', pg_catalog.quote_literal(map_name)
+      USING HINT = 'Its edges do not fit its faces; ppc_validate lists what is wrong.', ERRCODE = 'data_corrupted';
+  END IF;
+
+  -- simplify every inner chain once, ends fixed; a closed chain keeps at least a triangle
+  UPDATE pg_temp._ppc_cc_chain c SET simp = s.g, simplified = true
+    FROM (SELECT c2.chain_id, ST_Simplify(c2.orig, tolerance) AS g FROM pg_temp._ppc_cc_chain c2 WHERE NOT c2.outline) s
+   WHERE s.chain_id = c.chain_id AND s.g IS NOT NULL AND ST_NPoints(s.g) < ST_NPoints(c.orig)
+     AND (NOT ST_IsClosed(c.orig) OR ST_NPoints(s.g) >= 4);
+  SELECT pg_catalog.count(*) INTO n_tried FROM pg_temp._ppc_cc_chain c WHERE c.simplified;
+  CREATE INDEX ON pg_temp._ppc_cc_chain USING gist (simp);
+  ANALYZE pg_temp._ppc_cc_chain;
+  -- keep a simplification only where it changes no topology
+  LOOP
+    rounds := rounds + 1;
+    -- (three joins rather than one condition with OR: each becomes a join
+    -- on the GiST index; as subplans under OR they took 10 times as long)
+    UPDATE pg_temp._ppc_cc_chain c SET simp = c.orig, simplified = false
+     WHERE c.chain_id IN (
+           SELECT c1.chain_id FROM pg_temp._ppc_cc_chain c1 WHERE c1.simplified AND NOT ST_IsSimple(c1.simp)
+           UNION
+           SELECT c1.chain_id FROM pg_temp._ppc_cc_chain c1
+             JOIN pg_temp._ppc_cc_chain o ON o.chain_id <> c1.chain_id AND o.simp && c1.simp
+            WHERE c1.simplified AND ST_Intersects(o.simp, c1.simp)
+              AND NOT ST_IsEmpty(ST_Difference(ST_Intersection(o.simp, c1.simp),
+                                               ST_Collect(ARRAY[ST_StartPoint(c1.simp), ST_EndPoint(c1.simp),
+                                                                ST_StartPoint(o.simp), ST_EndPoint(o.simp)])))
+           UNION
+           SELECT c1.chain_id FROM pg_temp._ppc_cc_chain c1
+            CROSS JOIN LATERAL ST_Dump(ST_Polygonize(ARRAY[ST_Node(ST_Collect(c1.orig, c1.simp))])) sw
+             JOIN pg_temp._ppc_cc_chain o ON o.chain_id <> c1.chain_id AND o.orig && sw.geom
+            WHERE c1.simplified AND (ST_Contains(sw.geom, ST_StartPoint(o.orig)) OR ST_Contains(sw.geom, ST_PointN(o.orig, 2))));
+    GET DIAGNOSTICS n_bad = ROW_COUNT;
+    EXIT WHEN n_bad = 0;
+  END LOOP;
+  SELECT pg_catalog.count(*) FILTER (WHERE c.simplified), coalesce(pg_catalog.sum(ST_NPoints(c.simp)), 0) INTO n_kept, v_after
+    FROM pg_temp._ppc_cc_chain c;
+  RAISE NOTICE 'ppc: coarse map of % at % positions within % m: % boundary chains, % simplified (% others kept as they were to keep the topology, in % rounds), % -> % vertices%',
+               map_name, positions, tolerance, n_chains, n_kept, n_tried - n_kept, rounds, v_before, v_after,
+               CASE WHEN current_setting('ppc.report_timings', true) IS DISTINCT FROM 'off'
+                    THEN ' in ' || round(date_part('epoch', clock_timestamp() - t0)::numeric, 2) || ' s' ELSE '' END;
+
   RETURN QUERY
-    SELECT left(pc, positions), pg_catalog.count(DISTINCT g.region_id)::integer, ST_Multi(ST_Union(g.geom))
-    FROM _ppc_map_regions(_ppc_map_id(map_name)) g, pg_catalog.unnest(g.postcodes) pc
-    GROUP BY left(pc, positions)
-    ORDER BY 1;
+    SELECT NULLIF(k.code, ''), k.n,
+           ST_NumGeometries(a.g),
+           (SELECT coalesce(pg_catalog.sum(ST_NumInteriorRings(d.geom)), 0)::integer FROM ST_Dump(a.g) d),
+           a.g
+      FROM (SELECT f.code, pg_catalog.count(DISTINCT f.region_id)::integer AS n FROM pg_temp._ppc_cc_face f GROUP BY f.code) k
+      CROSS JOIN LATERAL (
+        SELECT ST_Multi(ST_BuildArea(ST_Collect(c.simp ORDER BY c.chain_id))) AS g
+          FROM pg_temp._ppc_cc_chain c WHERE c.code_a = k.code OR c.code_b = k.code) a
+     ORDER BY k.code = '', k.code;
+  DROP TABLE pg_temp._ppc_cc_face, pg_temp._ppc_cc_edge, pg_temp._ppc_cc_chain;
 END
 $$;
-CREATE FUNCTION ppc_coarse_regions(map_name text DEFAULT 'default', positions integer DEFAULT 4)
-RETURNS TABLE(postcode text, n_regions integer, geom geometry)
-LANGUAGE sql STABLE AS
-$$ SELECT * FROM @extschema@._ppc_coarse_regions(@extschema@._ppc_qualify_map($1), $2) $$;
+CREATE FUNCTION ppc_coarse_regions(map_name text DEFAULT 'default', positions integer DEFAULT 4, tolerance float8 DEFAULT 0)
+RETURNS TABLE(postcode text, n_regions integer, n_parts integer, n_enclaves integer, geom geometry)
+LANGUAGE sql VOLATILE AS
+$$ SELECT * FROM @extschema@._ppc_coarse_regions(@extschema@._ppc_qualify_map($1), $2, $3) $$;

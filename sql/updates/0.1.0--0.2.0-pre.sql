@@ -41,6 +41,8 @@ DROP VIEW ppc.maps;
 -- Functions 0.2.0 does not have (or has with other argument types):
 DROP FUNCTION _ppc_check_new_map_name(text, text);
 DROP FUNCTION _ppc_map_point(geometry, text);
+-- (0.2.0's has a tolerance and returns parts and enclaves too)
+DROP FUNCTION ppc_coarse_regions(text, integer);
 DROP FUNCTION _ppc_store_map(text, integer, text, text, jsonb, jsonb, float8, ppc.map_face[], ppc.map_edge[],
                              ppc.map_region[], ppc.map_anomaly[]);
 -- Functions whose privileges 0.2.0 no longer revokes from PUBLIC (CREATE

@@ -60,6 +60,7 @@ INSERT INTO fn VALUES
   ('ppc_locate_many', 2, 'map_name', 'map', '''args'''),
   ('ppc_geocode', 1, 'postcode', 'postcode', '''1000AA'''), ('ppc_geocode', 2, 'map_name', 'map', '''args'''),
   ('ppc_coarse_regions', 1, 'map_name', 'map', '''args'''), ('ppc_coarse_regions', 2, 'positions', 'count', '4'),
+  ('ppc_coarse_regions', 3, 'tolerance', 'metres', '5'),
   ('ppc_edges_from_polygons', 1, 'polygons', 'polygons', '''polygons'''),
   ('ppc_edges_from_polygons', 2, 'geom_column', 'column', '''geom'''),
   ('ppc_edges_from_polygons', 3, 'snap', 'metres', '0.001'), ('ppc_edges_from_polygons', 4, 'report', 'flag', 'false'),
