@@ -210,6 +210,8 @@ run_all() {
   run "$ds" 10 "ppc, no skeleton (roads assigned whole)" noskel "ppc_build_map('$e', '$p', \$1, $x, skeletonize => false)"
   run "$ds" 11 "Voronoi of the address points (clipped to the extent)" voronoi \
     "ppc_voronoi_map('$p', (SELECT extent FROM eval.dataset WHERE ds = '$ds'), \$1)"
+  run "$ds" 12 "ppc, connected regions (connect_parts, with extent)" connect \
+    "ppc_build_map('$e', '$p', \$1, $x, connect_parts => true)"
 }
 
 # ---------------------------------------------------------------- town

@@ -43,6 +43,9 @@ DROP FUNCTION _ppc_check_new_map_name(text, text);
 DROP FUNCTION _ppc_map_point(geometry, text);
 -- (0.2.0's has a tolerance and returns parts and enclaves too)
 DROP FUNCTION ppc_coarse_regions(text, integer);
+-- (0.2.0's has connect_parts)
+DROP FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
+                            float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text, text);
 DROP FUNCTION _ppc_store_map(text, integer, text, text, jsonb, jsonb, float8, ppc.map_face[], ppc.map_edge[],
                              ppc.map_region[], ppc.map_anomaly[]);
 -- Functions whose privileges 0.2.0 no longer revokes from PUBLIC (CREATE

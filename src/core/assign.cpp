@@ -382,3 +382,381 @@ AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructur
 }
 
 }  // namespace ppc
+
+namespace ppc {
+
+namespace {
+
+struct UnionFind {
+  std::vector<int32_t> up;
+  explicit UnionFind(size_t n) : up(n) {
+    for (size_t i = 0; i < n; ++i) up[i] = static_cast<int32_t>(i);
+  }
+  int32_t find(int32_t x) {
+    while (up[x] != x) x = up[x] = up[up[x]];
+    return x;
+  }
+  void join(int32_t a, int32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) up[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+}  // namespace
+
+ConnectStats connect_parts(Model& m) { return connect_parts(m, ArrangementTopology(m)); }
+
+ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
+  Stopwatch sw;
+  ConnectStats st;
+  const size_t n = m.faces.size();
+  // adjacency with shared length in whole nanometres, as M3's
+  std::vector<std::vector<std::pair<int32_t, int64_t>>> adj(n);
+  // and each face's area (the shoelace sum over its edges, the face of an
+  // edge's first side on its left), for the corridors' weight
+  std::vector<double> area(n, 0);
+  {
+    std::vector<std::unordered_map<int32_t, int64_t>> a(n);
+    size_t seen = 0;
+    topo.edges([&](int32_t x, int32_t y, const XY& p, const XY& q) {
+      if ((++seen & 4095) == 0) m.poll();
+      const double cross = (p.x * q.y - q.x * p.y) / 2;
+      if (x >= 0) area[x] += cross;
+      if (y >= 0) area[y] -= cross;
+      if (x < 0 || y < 0 || x == y) return;
+      const int64_t len = std::llround(std::hypot(p.x - q.x, p.y - q.y) * 1e9);
+      a[x][y] += len;
+      a[y][x] += len;
+    });
+    for (size_t f = 0; f < n; ++f) {
+      adj[f].assign(a[f].begin(), a[f].end());
+      std::sort(adj[f].begin(), adj[f].end());
+      area[f] = std::fabs(area[f]);
+    }
+  }
+  std::vector<int32_t> rank(m.codes.size());
+  {
+    std::vector<int32_t> order(m.codes.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
+    std::sort(order.begin(), order.end(), [&](int32_t x, int32_t y) { return m.codes[x] < m.codes[y]; });
+    for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  }
+  auto addressed = [&](size_t f) { return m.faces[f].origin == FaceOrigin::Addressed; };
+  // the faces that may move, in public id order (the order moves are tried in)
+  std::vector<int32_t> movable;
+  for (size_t f = 0; f < n; ++f)
+    if (m.faces[f].code >= 0 && !addressed(f)) movable.push_back(static_cast<int32_t>(f));
+  std::sort(movable.begin(), movable.end(), [&](int32_t a, int32_t b) { return topo.before(a, b); });
+  // each face's place in that order (the faces with a code; others last)
+  std::vector<int64_t> pos(n, std::numeric_limits<int64_t>::max());
+  {
+    std::vector<int32_t> coded;
+    for (size_t f = 0; f < n; ++f)
+      if (m.faces[f].code >= 0) coded.push_back(static_cast<int32_t>(f));
+    std::sort(coded.begin(), coded.end(), [&](int32_t a, int32_t b) { return topo.before(a, b); });
+    for (size_t i = 0; i < coded.size(); ++i) pos[coded[i]] = static_cast<int64_t>(i);
+  }
+  // parts of one code among the given faces (their count)
+  auto count_parts = [&](int32_t code, const std::vector<int32_t>& faces, std::vector<int32_t>& mark, int32_t& mark_no) {
+    ++mark_no;
+    size_t parts = 0;
+    std::vector<int32_t> stack;
+    for (int32_t f : faces) {
+      if (m.faces[f].code != code || mark[f] == mark_no) continue;
+      bool with_address = false;
+      mark[f] = mark_no;
+      stack.push_back(f);
+      while (!stack.empty()) {
+        const int32_t g = stack.back();
+        stack.pop_back();
+        if (addressed(g)) with_address = true;
+        for (auto& [h, len] : adj[g])
+          if (m.faces[h].code == code && mark[h] != mark_no) mark[h] = mark_no, stack.push_back(h);
+      }
+      if (with_address) ++parts;  // a part without address goes whole to a neighbour (rule 1)
+    }
+    return parts;
+  };
+
+  struct Choice {
+    int32_t code = -1;
+    size_t joined = 0;  // parts of `code` it touches
+    int64_t len = 0;
+  };
+  auto better = [&](const Choice& a, const Choice& b) {  // a better than b
+    if (b.code < 0) return true;
+    if (a.joined != b.joined) return a.joined > b.joined;
+    if (a.len != b.len) return a.len > b.len;
+    return rank[a.code] < rank[b.code];
+  };
+  std::vector<int32_t> comp(n), comp_size, comp_rep;
+  std::vector<uint8_t> comp_addr, comp_busy;
+  std::vector<int32_t> parts_of(m.codes.size());
+  std::vector<int32_t> stamp(n, -1);
+  int32_t stamp_no = 0;
+  for (;;) {
+    m.poll();
+    // the parts: faces of one code joined across their shared edges
+    UnionFind uf(n);
+    for (size_t f = 0; f < n; ++f) {
+      if (m.faces[f].code < 0) continue;
+      for (auto& [g, len] : adj[f])
+        if (m.faces[g].code == m.faces[f].code) uf.join(static_cast<int32_t>(f), g);
+    }
+    comp_size.assign(n, 0), comp_addr.assign(n, 0), comp_busy.assign(n, 0);
+    std::fill(parts_of.begin(), parts_of.end(), 0);
+    size_t parts = 0;
+    for (size_t f = 0; f < n; ++f) {
+      if (m.faces[f].code < 0) {
+        comp[f] = -1;
+        continue;
+      }
+      comp[f] = uf.find(static_cast<int32_t>(f));
+      if (comp_size[comp[f]]++ == 0) ++parts, ++parts_of[m.faces[f].code];
+      if (addressed(f)) comp_addr[comp[f]] = 1;
+    }
+    if (st.rounds == 0) st.parts_before = parts;
+    st.parts_after = parts;
+    size_t moved = 0;
+    // 1. a part without address of a code that has another part: whole to a neighbour
+    std::unordered_map<int32_t, std::vector<int32_t>> members_of;  // parts without address, in id order
+    std::vector<int32_t> order;
+    for (int32_t f : movable) {
+      const int32_t k = comp[f];
+      if (k < 0 || comp_addr[k] || parts_of[m.faces[f].code] < 2) continue;
+      std::vector<int32_t>& v = members_of[k];
+      if (v.empty()) order.push_back(k);
+      v.push_back(f);
+    }
+    for (int32_t k : order) {
+      const std::vector<int32_t>& members = members_of[k];
+      std::unordered_map<int32_t, Choice> by_code;
+      std::unordered_map<int32_t, std::vector<int32_t>> touched;
+      bool busy = comp_busy[k];
+      for (int32_t g : members)
+        for (auto& [h, len] : adj[g]) {
+          const int32_t c = m.faces[h].code;
+          if (c < 0 || comp[h] == k) continue;
+          Choice& ch = by_code[c];
+          ch.code = c, ch.len += len;
+          touched[c].push_back(comp[h]);
+          if (comp_busy[comp[h]]) busy = true;
+        }
+      if (busy || by_code.empty()) continue;
+      Choice best;
+      for (auto& [c, ch] : by_code) {
+        std::vector<int32_t>& t = touched[c];
+        std::sort(t.begin(), t.end());
+        ch.joined = static_cast<size_t>(std::unique(t.begin(), t.end()) - t.begin());
+        if (better(ch, best)) best = ch;
+      }
+      for (int32_t g : members) m.faces[g].code = best.code;
+      comp_busy[k] = 1;
+      for (int32_t t : touched[best.code]) comp_busy[t] = 1;
+      ++st.parts_moved, ++moved;
+    }
+    // 2. a face without address between parts of another code: joins them
+    for (int32_t f : movable) {
+      const int32_t k = comp[f];
+      if (k < 0 || comp_busy[k]) continue;
+      std::unordered_map<int32_t, Choice> by_code;
+      std::unordered_map<int32_t, std::vector<int32_t>> touched;
+      bool busy = false;
+      for (auto& [h, len] : adj[f]) {
+        const int32_t c = m.faces[h].code;
+        if (c < 0 || c == m.faces[f].code) continue;
+        Choice& ch = by_code[c];
+        ch.code = c, ch.len += len;
+        touched[c].push_back(comp[h]);
+        if (comp_busy[comp[h]]) busy = true;
+      }
+      if (busy) continue;
+      Choice best;
+      for (auto& [c, ch] : by_code) {
+        std::vector<int32_t>& t = touched[c];
+        std::sort(t.begin(), t.end());
+        ch.joined = static_cast<size_t>(std::unique(t.begin(), t.end()) - t.begin());
+        if (ch.joined >= 2 && better(ch, best)) best = ch;
+      }
+      if (best.code < 0 || (comp_size[k] == 1 && parts_of[m.faces[f].code] == 1)) continue;
+      // its own part must stay connected without it (or be the face alone)
+      std::vector<int32_t> own;
+      for (auto& [h, len] : adj[f])
+        if (comp[h] == k) own.push_back(h);
+      if (!own.empty()) {
+        ++stamp_no;
+        stamp[f] = stamp_no;
+        std::vector<int32_t> stack{own[0]};
+        stamp[own[0]] = stamp_no;
+        size_t reached = 1;
+        while (!stack.empty()) {
+          const int32_t g = stack.back();
+          stack.pop_back();
+          if ((reached & 4095) == 0) m.poll();
+          for (auto& [h, len] : adj[g])
+            if (comp[h] == k && stamp[h] != stamp_no) stamp[h] = stamp_no, ++reached, stack.push_back(h);
+        }
+        if (reached != static_cast<size_t>(comp_size[k]) - 1) continue;
+      }
+      m.faces[f].code = best.code;
+      comp_busy[k] = 1;
+      for (int32_t t : touched[best.code]) comp_busy[t] = 1;
+      ++st.faces_moved, ++moved;
+    }
+    // 3. a corridor: the faces without address of least area that lead
+    //    from one part of a code to another take that code, when the parts
+    //    with an address of the codes it touches fall in number
+    if (moved == 0) {
+      std::vector<std::vector<int32_t>> faces_of(m.codes.size());
+      for (size_t f = 0; f < n; ++f)
+        if (m.faces[f].code >= 0) faces_of[m.faces[f].code].push_back(static_cast<int32_t>(f));
+      std::vector<int32_t> codes;
+      for (size_t c = 0; c < m.codes.size(); ++c)
+        if (parts_of[c] >= 2) codes.push_back(static_cast<int32_t>(c));
+      std::sort(codes.begin(), codes.end(), [&](int32_t a, int32_t b) { return rank[a] < rank[b]; });
+      std::vector<int64_t> dist(n, -1);
+      std::vector<int32_t> from(n), mark(n, -1);
+      int32_t mark_no = 0;
+      // faces whose loss would split their part (articulation points of
+      // the graph of faces of one code): never in a corridor
+      std::vector<uint8_t> cut(n, 0);
+      {
+        std::vector<int32_t> disc(n, -1), low(n, 0), parent(n, -1);
+        std::vector<size_t> next_i(n, 0);
+        int32_t timer = 0;
+        for (size_t r = 0; r < n; ++r) {
+          if (m.faces[r].code < 0 || disc[r] >= 0) continue;
+          const int32_t code_r = m.faces[r].code;
+          std::vector<int32_t> stack{static_cast<int32_t>(r)};
+          disc[r] = low[r] = timer++;
+          int32_t root_children = 0;
+          while (!stack.empty()) {
+            const int32_t u = stack.back();
+            if (next_i[u] < adj[u].size()) {
+              const int32_t v = adj[u][next_i[u]++].first;
+              if (m.faces[v].code != code_r) continue;
+              if (disc[v] < 0) {
+                parent[v] = u;
+                disc[v] = low[v] = timer++;
+                if (u == static_cast<int32_t>(r)) ++root_children;
+                stack.push_back(v);
+              } else if (v != parent[u]) {
+                low[u] = std::min(low[u], disc[v]);
+              }
+            } else {
+              stack.pop_back();
+              const int32_t p = parent[u];
+              if (p >= 0) {
+                low[p] = std::min(low[p], low[u]);
+                if (p != static_cast<int32_t>(r) && low[u] >= disc[p]) cut[p] = 1;
+              }
+            }
+          }
+          if (root_children >= 2) cut[r] = 1;
+        }
+      }
+      std::vector<int32_t> reached;  // faces whose dist is set
+      // first without the faces whose loss splits their part, then with them
+      for (int32_t code : codes)
+      for (int attempt = 0; attempt < 2; ++attempt) {
+        const bool use_cut = attempt == 0;
+        m.poll();
+        // the part of the first face (in id order) and the faces next to it
+        int32_t start = -1;
+        for (int32_t f : faces_of[code])
+          if (start < 0 || pos[f] < pos[start]) start = f;
+        const int32_t a = comp[start];
+        if (comp_busy[a]) continue;
+        // Dijkstra over faces without address of other codes, by area (mm²),
+        // ties by id order
+        using Item = std::tuple<int64_t, int64_t, int32_t>;
+        std::vector<Item> heap;
+        for (int32_t h : reached) dist[h] = -1;
+        reached.clear();
+        auto push = [&](int32_t h, int64_t d, int32_t prev) {
+          if (dist[h] >= 0 && dist[h] <= d) return;
+          if (dist[h] < 0) reached.push_back(h);
+          dist[h] = d, from[h] = prev;
+          heap.emplace_back(d, pos[h], h);
+          std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+        };
+        for (int32_t f : faces_of[code]) {
+          if (comp[f] != a) continue;
+          for (auto& [h, len] : adj[f]) {
+            const int32_t c = m.faces[h].code;
+            if (c < 0 || c == code || addressed(h) || (use_cut && cut[h]) || comp_busy[comp[h]]) continue;
+            push(h, std::llround(area[h] * 1e6), -1);
+          }
+        }
+        int32_t end = -1, target = -1;
+        while (!heap.empty()) {
+          std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
+          auto [d, ps, g] = heap.back();
+          heap.pop_back();
+          if (d != dist[g]) continue;
+          bool done = false;
+          for (auto& [h, len] : adj[g])
+            if (m.faces[h].code == code && comp[h] != a) {
+              if (target < 0 || pos[h] < pos[target]) target = h;
+              done = true;
+            }
+          if (done) {
+            end = g;
+            break;
+          }
+          for (auto& [h, len] : adj[g]) {
+            const int32_t c = m.faces[h].code;
+            if (c < 0 || c == code || addressed(h) || (use_cut && cut[h]) || comp_busy[comp[h]]) continue;
+            push(h, d + std::llround(area[h] * 1e6), g);
+          }
+        }
+        if (end < 0) continue;
+        const int32_t b = comp[target];
+        if (comp_busy[b]) continue;
+        // try it: the corridor takes the code; keep it if the parts fall
+        std::vector<std::pair<int32_t, int32_t>> path;  // face, old code
+        for (int32_t g = end; g >= 0; g = from[g]) path.emplace_back(g, m.faces[g].code);
+        std::vector<int32_t> touched_codes{code};
+        for (auto& [g, c] : path) touched_codes.push_back(c);
+        std::sort(touched_codes.begin(), touched_codes.end());
+        touched_codes.erase(std::unique(touched_codes.begin(), touched_codes.end()), touched_codes.end());
+        size_t before = 0, after = 0;
+        for (int32_t c : touched_codes) before += count_parts(c, faces_of[c], mark, mark_no);
+        for (auto& [g, c] : path) m.faces[g].code = code;
+        std::vector<int32_t> corridor_faces;
+        for (auto& [g, c] : path) corridor_faces.push_back(g);
+        for (int32_t c : touched_codes) {
+          std::vector<int32_t> fs = faces_of[c];
+          if (c == code) fs.insert(fs.end(), corridor_faces.begin(), corridor_faces.end());
+          after += count_parts(c, fs, mark, mark_no);
+        }
+        if (after >= before) {
+          for (auto& [g, c] : path) m.faces[g].code = c;
+          continue;
+        }
+        comp_busy[a] = comp_busy[b] = 1;
+        for (auto& [g, c] : path) comp_busy[comp[g]] = 1;
+        st.faces_moved += path.size();
+        ++st.corridors, ++moved;
+        break;
+      }
+    }
+    ++st.rounds;
+    if (moved == 0) break;
+  }
+  const double t = sw.seconds();
+  m.stat("connect_parts_before", double(st.parts_before));
+  m.stat("connect_parts_after", double(st.parts_after));
+  m.stat("connect_parts_moved", double(st.parts_moved));
+  m.stat("connect_faces_moved", double(st.faces_moved));
+  m.stat("connect_corridors", double(st.corridors));
+  m.stat("seconds_connect_parts", t);
+  m.note("connect parts: " + count_of(st.parts_moved, "part", "parts") + " without address moved whole, " +
+         count_of(st.faces_moved, "face", "faces") + " joined parts of another postcode (" +
+         count_of(st.corridors, "corridor", "corridors") + "); region parts " +
+         std::to_string(st.parts_before) + " -> " + std::to_string(st.parts_after) + " in " +
+         count_of(static_cast<size_t>(st.rounds), "round", "rounds") + m.secs(t));
+  return st;
+}
+
+}  // namespace ppc

@@ -54,4 +54,40 @@ AssignStats assign(Model& m, bool skip_infrastructure = false, bool nearest = tr
 // The same on another topology (the stitch of a partitioned build).
 AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructure, bool nearest);
 
+struct ConnectStats {
+  size_t parts_before = 0;   // region parts (connected faces of one postcode set) after M3
+  size_t parts_after = 0;
+  size_t parts_moved = 0;    // unaddressed parts given to a neighbouring postcode set
+  size_t faces_moved = 0;    // unaddressed faces that joined parts of another set
+  size_t corridors = 0;      // corridors of such faces (rule 3)
+  int rounds = 0;
+};
+
+// Connected regions (paper section 5.2, recommendation 2), after M3: faces
+// without an address may change their postcode set when that lowers the
+// number of region parts. Three moves, repeated until none applies:
+//  1. a part without an addressed face, of a set that has another part,
+//     goes whole to the neighbouring set whose parts it touches most (it
+//     joins them), then with the longest shared boundary, then by rank;
+//  2. a face without address that touches two or more parts of another
+//     set joins them, when its own part stays connected without it (or is
+//     the face alone): the set whose parts it joins most, then the longest
+//     shared boundary, then by rank;
+//  3. (when 1 and 2 move nothing) for each set with several parts, in rank
+//     order: the corridor of faces without address (of other sets) of
+//     least area from the part of its first face to another of its parts
+//     takes the set, if the number of parts with an address falls over all
+//     sets it touches (a piece without address it cuts off another set
+//     goes whole to a neighbour by rule 1). The corridor is sought first
+//     among faces whose loss splits no part, then among all.
+// The weight is the parts joined against nothing lost: a move is made only
+// if the map's part count (with an address, for corridors) falls; area and
+// boundary length decide among such moves.
+// Addressed faces never move. Moves of one round touch disjoint parts, in
+// the order of the public face ids, so the result does not depend on the
+// order faces or edges are visited in. Every move lowers the parts with an
+// address, or keeps them and lowers all parts, so it ends.
+ConnectStats connect_parts(Model& m);
+ConnectStats connect_parts(Model& m, const AssignTopology& topo);
+
 }  // namespace ppc

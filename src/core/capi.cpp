@@ -509,6 +509,10 @@ int ppc_run_assign(ppc_ctx* ctx, int nearest) {
   return guarded(ctx, [&] { ppc::assign(ctx->model, false, nearest != 0); });
 }
 
+int ppc_run_connect_parts(ppc_ctx* ctx) {
+  return guarded(ctx, [&] { ppc::connect_parts(ctx->model); });
+}
+
 int ppc_run_assign_phase1(ppc_ctx* ctx) {
   return guarded(ctx, [&] { ppc::assign(ctx->model, true); });
 }

@@ -41,6 +41,9 @@ const Step kSteps[] = {
     {"partition faces", PPC_UNTIL_SKELETON, [](const ppc_pipeline& p) { return p.partition != 0; },
      [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_partition(c); }},
     {"M3 assign", PPC_UNTIL_ASSIGN, always, [](ppc_ctx* c, const ppc_pipeline& p) { return ppc_run_assign(c, !p.unreachable_null); }},
+    // connected regions (paper section 5.2, recommendation 2), an option
+    {"connect parts", PPC_UNTIL_ASSIGN, [](const ppc_pipeline& p) { return p.connect_parts != 0; },
+     [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_connect_parts(c); }},
     {"face rows", PPC_UNTIL_FACES, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_prepare_faces(c); }},
     {"edge rows", PPC_UNTIL_MAP, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_prepare_edges(c); }},
     {"M4 merge", PPC_UNTIL_MAP, always, [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_merge(c); }},

@@ -177,6 +177,8 @@ void ppc_skeleton_get(const ppc_ctx *ctx, size_t i, ppc_skeleton_row *out);
 /* nearest: groups of faces region growing cannot reach take the postcode
  * of the nearest face with one (0: they keep none). */
 int ppc_run_assign(ppc_ctx *ctx, int nearest);
+/* After ppc_run_assign: connected regions (ppc::connect_parts, assign.h). */
+int ppc_run_connect_parts(ppc_ctx *ctx);
 /* Phase 1 of the two-phase merge: assign among non-infrastructure faces only. */
 int ppc_run_assign_phase1(ppc_ctx *ctx);
 int ppc_prepare_edges(ppc_ctx *ctx);
@@ -292,6 +294,7 @@ typedef struct ppc_pipeline {
   int two_phase;   /* recommendation 1 (from PPC_UNTIL_ASSIGN) */
   int split_multi; /* recommendation 3 (from PPC_UNTIL_ASSIGN) */
   int unreachable_null; /* 1: faces region growing cannot reach keep no postcode (default 0: the nearest face's) */
+  int connect_parts;    /* 1: after M3, faces without address move where that joins region parts (assign.h) */
   int voronoi;          /* 1: the input is Voronoi cells and their sites (ppc_run_voronoi_cells after M1) */
   int partition;        /* 1: a partition's build (ppc_run_partition after M2; until PPC_UNTIL_SKELETON) */
   ppc_skeleton_options skeleton;

@@ -272,7 +272,8 @@ static void json_float(StringInfo b, double v) {
     appendStringInfoString(b, float8out_internal(v));
 }
 
-/* The map row's parameters as JSON text: arguments 3 .. 22 of the call;
+/* The map row's parameters as JSON text: arguments 3 .. 22 of the call
+ * (and connect_parts, argument 23 of ppc_build_map);
  * the extent as the summary read with it (srid, type, points, area, md5 of
  * its EWKB). */
 static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary) {
@@ -320,6 +321,8 @@ static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary
     } else
       elog(ERROR, "ppc: argument %d of ppc_build_map has an unexpected type %u", arg + 1, t);
   }
+  if (PG_NARGS() == 24)
+    appendStringInfo(&b, ", \"connect_parts\": %s", PG_GETARG_BOOL(23) ? "true" : "false");
   appendStringInfoChar(&b, '}');
   return b.data;
 }
@@ -634,6 +637,12 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   ppc_read_build_options(fcinfo, 11, &p);
   ppc_read_territory_args(fcinfo, &a, 19);
   ppc_read_unreachable(fcinfo, 22, &p);
+  if (!voronoi) {
+    if (PG_NARGS() != 24 || PG_ARGISNULL(23))
+      ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: connect_parts must not be NULL"),
+                      errhint("connect_parts => true joins region parts through faces without address; false (the default) keeps M3's map.")));
+    p.connect_parts = PG_GETARG_BOOL(23);
+  }
   if (voronoi) {
     if (PG_NARGS() != 26 || PG_ARGISNULL(23) || PG_ARGISNULL(24) || PG_ARGISNULL(25))
       ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),

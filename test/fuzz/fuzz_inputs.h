@@ -274,7 +274,8 @@ inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolyg
 //   b3  with cancel: the poll that cancels; else bit 0: fine coordinates,
 //       bit 1: split_multi (ppc_build_map modes: split faces with several postcodes)
 //       bit 2: probe dangling (below), bit 3: an extent, the triangle of
-//       the next three points (then the faces must cover it exactly)
+//       the next three points (then the faces must cover it exactly),
+//       bit 4: connect_parts (ppc_build_map modes: join region parts after M3)
 // Then records until the bytes run out; op = first byte, op & 7:
 //   0, 1  polyline of 2 + (op>>3 & 3) points (2 bytes each)
 //   2     closed ring of 3 + (op>>3 & 3) points
@@ -323,6 +324,7 @@ struct ParcelIn {
 struct Case {
   int mode = 0;
   bool two_phase = false, skeletonize = true, faces_only = false, check_order = false, split_multi = false;
+  bool connect_parts = false;
   ppc_skeleton_options opt{};
   double snap = 0.001;
   bool cancel = false;
@@ -368,6 +370,7 @@ inline Case decode(const uint8_t* data, size_t size) {
   c.cancel_at = b3;
   const bool fine = !c.cancel && (b3 & 1);
   c.split_multi = !c.cancel && (b3 & 2) && c.mode != 2 && !c.faces_only;
+  c.connect_parts = !c.cancel && (b3 & 16) && c.mode != 2 && !c.faces_only;
   // (not with an extent: a line dangling among the edges can cut the
   // extent's corner off)
   c.probe_dangling = !c.cancel && (b3 & 4) && !(b3 & 8);
@@ -646,6 +649,7 @@ inline Run run_case(const Case& c, bool reversed) {
   pl.skeletonize = c.skeletonize;
   pl.two_phase = c.two_phase;
   pl.split_multi = c.split_multi;
+  pl.connect_parts = c.connect_parts;
   pl.skeleton = c.opt;
   const int32_t srid = ppc_ctx_srid(ctx);
   double m1_faces = -1;

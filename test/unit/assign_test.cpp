@@ -136,3 +136,114 @@ TEST(Assign, UnreachableIslandsTakeTheNearestPostcode) {
   for (const Anomaly& a : m.anomalies) reported += a.kind == "face_unreachable";
   EXPECT_EQ(reported, 1u);
 }
+
+namespace {
+
+// the postcode set of the face holding parcel `id`
+std::vector<std::string> code_at(const Model& m, const std::string& id) {
+  for (const FaceInfo& f : m.faces)
+    if (f.parcel >= 0 && m.parcels[f.parcel].id == id) return f.code >= 0 ? m.codes[f.code] : std::vector<std::string>{};
+  ADD_FAILURE() << "no face holds parcel " << id;
+  return {};
+}
+
+// Two rows of cells 10 m wide: the top row's parcels with the given codes
+// ("" none), the bottom row without address (u1, u2, ...); cells are
+// added left to right, or right to left.
+void two_rows(Loader& l, const std::vector<std::string>& top, bool reversed) {
+  const int k = static_cast<int>(top.size());
+  for (int j = 0; j < k; ++j) {
+    const int i = reversed ? k - 1 - j : j;
+    add_rect(l, 10 * i, 10, 10 * i + 10, 20);
+    add_rect(l, 10 * i, 0, 10 * i + 10, 10);
+    if (top[i].empty())
+      add_parcel(l, "t" + std::to_string(i + 1), 10 * i + 5, 15);
+    else
+      add_parcel(l, "t" + std::to_string(i + 1), 10 * i + 5, 15, {top[i]});
+    add_parcel(l, "u" + std::to_string(i + 1), 10 * i + 5, 5);
+  }
+}
+
+size_t regions_parts(Model& m) {
+  assign_face_ids(m);
+  MergeResult mr = merge(m);
+  size_t parts = 0;
+  for (const auto& r : mr.regions) parts += static_cast<size_t>(r.parts);
+  return parts;
+}
+
+}  // namespace
+
+TEST(ConnectParts, AFaceBetweenTwoPartsJoinsThem) {
+  // P Q P over three faces without address: u2 takes Q in M3 (from the Q
+  // above it) and cuts P in two; connect_parts gives it P (rule 2)
+  Model m;
+  Loader l(m);
+  two_rows(l, {"1000AA", "1000BB", "1000AA"}, false);
+  l.build();
+  assign(m);
+  EXPECT_EQ(code_at(m, "u2"), std::vector<std::string>{"1000BB"});
+  ConnectStats st = connect_parts(m);
+  EXPECT_EQ(st.parts_before, 3u);
+  EXPECT_EQ(st.parts_after, 2u);
+  EXPECT_EQ(st.faces_moved, 1u);
+  EXPECT_EQ(code_at(m, "u2"), std::vector<std::string>{"1000AA"});
+  EXPECT_EQ(code_at(m, "t2"), std::vector<std::string>{"1000BB"});  // addressed: never moves
+  EXPECT_EQ(regions_parts(m), 2u);
+}
+
+TEST(ConnectParts, ACorridorOfSeveralFaces) {
+  // P Q Q P: u2 and u3 take Q; no single face joins P's parts, the corridor
+  // u2-u3 does (rule 3), and Q stays whole through t2-t3
+  for (bool reversed : {false, true}) {
+    Model m;
+    Loader l(m);
+    two_rows(l, {"1000AA", "1000BB", "1000BB", "1000AA"}, reversed);
+    l.build();
+    assign(m);
+    ConnectStats st = connect_parts(m);
+    EXPECT_EQ(st.corridors, 1u) << reversed;
+    EXPECT_EQ(st.parts_after, 2u) << reversed;
+    for (const char* u : {"u1", "u2", "u3", "u4"}) EXPECT_EQ(code_at(m, u), std::vector<std::string>{"1000AA"}) << u;
+    for (const char* t : {"t2", "t3"}) EXPECT_EQ(code_at(m, t), std::vector<std::string>{"1000BB"}) << t;
+  }
+}
+
+TEST(ConnectParts, APartWithoutAddressGoesWhole) {
+  // u2 is given R by hand (as an unreachable group seeded far away could
+  // be): a part without address of a set that has another part; it goes
+  // to P, which it joins (rule 1)
+  Model m;
+  Loader l(m);
+  two_rows(l, {"1000AA", "", "1000AA"}, false);
+  add_rect(l, 100, 0, 110, 10);
+  add_parcel(l, "r", 105, 5, {"1000RR"});
+  l.build();
+  assign(m);
+  int32_t r_code = -1;
+  for (const FaceInfo& f : m.faces)
+    if (f.parcel >= 0 && m.parcels[f.parcel].id == "r") r_code = f.code;
+  ASSERT_GE(r_code, 0);
+  for (FaceInfo& f : m.faces)
+    if (f.parcel >= 0 && (m.parcels[f.parcel].id == "u2" || m.parcels[f.parcel].id == "t2")) f.code = r_code;
+  ConnectStats st = connect_parts(m);
+  EXPECT_EQ(st.parts_moved, 1u);
+  EXPECT_EQ(code_at(m, "u2"), std::vector<std::string>{"1000AA"});
+  EXPECT_EQ(code_at(m, "t2"), std::vector<std::string>{"1000AA"});
+  EXPECT_EQ(code_at(m, "r"), std::vector<std::string>{"1000RR"});
+  EXPECT_EQ(regions_parts(m), 2u);
+}
+
+TEST(ConnectParts, NothingToJoinChangesNothing) {
+  Model m;
+  Loader l(m);
+  two_rows(l, {"1000AA", "1000BB", "1000CC"}, false);
+  l.build();
+  assign(m);
+  std::vector<int32_t> before;
+  for (const FaceInfo& f : m.faces) before.push_back(f.code);
+  ConnectStats st = connect_parts(m);
+  EXPECT_EQ(st.parts_before, st.parts_after);
+  EXPECT_EQ(st.parts_moved + st.faces_moved + st.corridors, 0u);
+  for (size_t i = 0; i < m.faces.size(); ++i) EXPECT_EQ(m.faces[i].code, before[i]);
+}
