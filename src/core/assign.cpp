@@ -237,6 +237,15 @@ class ArrangementTopology : public AssignTopology {
     if (rank_.empty()) rank_ = parcel_ranks(m_);
     return face_key(m_, handle(a), rank_) < face_key(m_, handle(b), rank_);
   }
+  // (each face's key once)
+  void sort_by_id(std::vector<int32_t>& faces) const override {
+    if (rank_.empty()) rank_ = parcel_ranks(m_);
+    std::vector<std::pair<FaceKey, int32_t>> keyed;
+    keyed.reserve(faces.size());
+    for (int32_t f : faces) keyed.emplace_back(face_key(m_, handle(f), rank_), f);
+    std::sort(keyed.begin(), keyed.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (size_t i = 0; i < keyed.size(); ++i) faces[i] = keyed[i].second;
+  }
 
  private:
   Arrangement::Face_const_handle handle(int32_t f) const {
@@ -442,19 +451,19 @@ ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
     for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
   }
   auto addressed = [&](size_t f) { return m.faces[f].origin == FaceOrigin::Addressed; };
-  // the faces that may move, in public id order (the order moves are tried in)
-  std::vector<int32_t> movable;
-  for (size_t f = 0; f < n; ++f)
-    if (m.faces[f].code >= 0 && !addressed(f)) movable.push_back(static_cast<int32_t>(f));
-  std::sort(movable.begin(), movable.end(), [&](int32_t a, int32_t b) { return topo.before(a, b); });
-  // each face's place in that order (the faces with a code; others last)
+  // the faces with a code in public id order, each one's place in it
+  // (others last), and those that may move (the order moves are tried in)
   std::vector<int64_t> pos(n, std::numeric_limits<int64_t>::max());
+  std::vector<int32_t> movable;
   {
     std::vector<int32_t> coded;
     for (size_t f = 0; f < n; ++f)
       if (m.faces[f].code >= 0) coded.push_back(static_cast<int32_t>(f));
-    std::sort(coded.begin(), coded.end(), [&](int32_t a, int32_t b) { return topo.before(a, b); });
-    for (size_t i = 0; i < coded.size(); ++i) pos[coded[i]] = static_cast<int64_t>(i);
+    topo.sort_by_id(coded);
+    for (size_t i = 0; i < coded.size(); ++i) {
+      pos[coded[i]] = static_cast<int64_t>(i);
+      if (!addressed(static_cast<size_t>(coded[i]))) movable.push_back(coded[i]);
+    }
   }
   // parts of one code among the given faces (their count)
   auto count_parts = [&](int32_t code, const std::vector<int32_t>& faces, std::vector<int32_t>& mark, int32_t& mark_no) {

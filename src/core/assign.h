@@ -3,7 +3,9 @@
 // takes the postcode (set) with the largest summed shared boundary length.
 #pragma once
 
+#include <algorithm>
 #include <functional>
+#include <vector>
 
 #include "model.h"
 
@@ -23,6 +25,10 @@ class AssignTopology {
   virtual void boundary(int32_t f, const std::function<void(const XY&, int32_t)>& fn) const = 0;
   // Whether face a comes before face b in the public face ids (ties).
   virtual bool before(int32_t a, int32_t b) const = 0;
+  // The faces sorted into that order (by default with before()).
+  virtual void sort_by_id(std::vector<int32_t>& faces) const {
+    std::sort(faces.begin(), faces.end(), [&](int32_t a, int32_t b) { return before(a, b); });
+  }
 };
 
 struct AssignStats {
