@@ -390,6 +390,51 @@ $$;
 SQL
 log "culture check on every dataset in $(secs "$t") s"
 
+# ---------------------------------------------------------------- topology and coarse maps
+# the recommended map of every dataset as a PostGIS topology (made, then
+# checked by topology.ValidateTopology, then dropped), and its generalized
+# 5- and 4-position maps
+t=$(date +%s.%N)
+"${PSQL[@]}" >/dev/null <<'SQL'
+CREATE EXTENSION IF NOT EXISTS postgis_topology;
+CREATE TABLE eval.topo(ord int, ds text, nodes bigint, edges bigint, faces bigint, regions bigint,
+                       seconds float8, validate_seconds float8, findings bigint);
+CREATE TABLE eval.coarse(ord int, ds text, positions int, tolerance float8, codes bigint, parts bigint, enclaves bigint,
+                         vertices_exact bigint, vertices bigint, overlap_m2 float8, area_error_m2 float8, seconds float8);
+DO $$
+DECLARE d record; t0 timestamptz; t1 timestamptz; nm text; c record;
+BEGIN
+  FOR d IN SELECT * FROM eval.dataset ORDER BY ord LOOP
+    nm := d.ds || '_ppc';
+    t0 := clock_timestamp();
+    PERFORM ppc_to_topology(nm, 'eval_topo_' || d.ds, validate => false);
+    t1 := clock_timestamp();
+    EXECUTE format($q$INSERT INTO eval.topo SELECT %s, %L, (SELECT count(*) FROM %I.node), (SELECT count(*) FROM %I.edge_data),
+                      (SELECT count(*) FROM %I.face WHERE face_id > 0), (SELECT count(*) FROM %I.regions), %s,
+                      NULL, (SELECT count(*) FROM topology.ValidateTopology(%L))$q$,
+                   d.ord, d.ds, 'eval_topo_' || d.ds, 'eval_topo_' || d.ds, 'eval_topo_' || d.ds, 'eval_topo_' || d.ds,
+                   extract(epoch FROM t1 - t0), 'eval_topo_' || d.ds);
+    UPDATE eval.topo SET validate_seconds = extract(epoch FROM clock_timestamp() - t1) WHERE ds = d.ds;
+    PERFORM topology.DropTopology('eval_topo_' || d.ds);
+    FOR c IN SELECT * FROM (VALUES (5, 10.0), (4, 25.0)) v(pos, tol) LOOP
+      t0 := clock_timestamp();
+      CREATE TEMP TABLE g AS SELECT * FROM ppc_coarse_regions(nm, c.pos, c.tol);
+      INSERT INTO eval.coarse
+      SELECT d.ord, d.ds, c.pos, c.tol, count(*), sum(n_parts), sum(n_enclaves),
+             (SELECT sum(ST_NPoints(geom)) FROM ppc_coarse_regions(nm, c.pos)), sum(ST_NPoints(geom)),
+             (SELECT coalesce(sum(ST_Area(ST_Intersection(a.geom, b.geom))), 0) FROM g a JOIN g b
+                ON a.postcode < b.postcode AND a.geom && b.geom AND ST_Intersects(a.geom, b.geom)),
+             abs(sum(ST_Area(geom)) - (SELECT sum(area) FROM ppc_map_faces(nm))),
+             extract(epoch FROM clock_timestamp() - t0)
+      FROM g;
+      DROP TABLE g;
+    END LOOP;
+  END LOOP;
+END
+$$;
+SQL
+log "topology and coarse maps of every dataset in $(secs "$t") s"
+
 # ---------------------------------------------------------------- the table
 total=$(secs "$T0")
 load1=$(cut -d' ' -f1-3 /proc/loadavg)
@@ -444,6 +489,27 @@ load1=$(cut -d' ' -f1-3 /proc/loadavg)
                               coalesce(to_char(c.a_both / nullif(c.a_coded, 0), 'FM0.000'), 'n/a'),
                               c.looks_like, c.addressed, to_char(c.seconds, 'FM990.0')), E'\n' ORDER BY c.ord)
      FROM eval.culture c"
+  echo
+  echo "## The map as a PostGIS topology"
+  echo
+  echo "\`ppc_to_topology(map, name, validate => false)\` on the recommended map (with extent), then \`topology.ValidateTopology(name)\` (its findings must be 0), then \`topology.DropTopology\`."
+  echo
+  echo "| dataset | nodes | edges | faces | regions | made in s | ValidateTopology s | findings |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+  q "SELECT string_agg(format('| %s | %s | %s | %s | %s | %s | %s | %s |', ds, nodes, edges, faces, regions,
+                              to_char(seconds, 'FM990.00'), to_char(validate_seconds, 'FM990.00'), findings), E'\n' ORDER BY ord)
+     FROM eval.topo"
+  echo
+  echo "## Generalized coarse maps"
+  echo
+  echo "\`ppc_coarse_regions(map, positions, tolerance)\` on the recommended map: codes, their parts and holes, vertices of the exact dissolve (tolerance 0, each shared boundary stored twice) and of the generalized map, the area where two codes overlap and the difference between the codes' summed area and the map's (both must be 0 up to rounding)."
+  echo
+  echo "| dataset | positions | tolerance m | codes | parts | enclaves | vertices exact | vertices generalized | overlap m² | area error m² | s |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+  q "SELECT string_agg(format('| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |', ds, positions, tolerance, codes, parts, enclaves,
+                              vertices_exact, vertices, to_char(overlap_m2, 'FM0.000000'), to_char(area_error_m2, 'FM0.000000'),
+                              to_char(seconds, 'FM990.00')), E'\n' ORDER BY ord, positions DESC)
+     FROM eval.coarse"
   echo
   echo "## Where the maps disagree with the truth"
   echo

@@ -402,14 +402,15 @@ AS 'MODULE_PATHNAME', 'ppc_geocode' LANGUAGE C STABLE PARALLEL SAFE;
 -- and each chain is simplified once, by Douglas-Peucker within `tolerance`
 -- m, with its ends fixed; both neighbours then share that one simplified
 -- chain, so there is no gap or overlap. A simplification is kept only if
--- the chain stays simple, meets no other chain but at common ends, and
+-- the chain stays simple, meets no other chain but at ends both share, and
 -- sweeps no other chain across (no chain lies in the area between the
 -- chain and its simplification); otherwise the chain stays as it was, and
 -- the check is repeated until every chain passes. The map's outline (the
 -- chains along its outside) is never moved, so the coarse map tiles exactly
--- what the map tiles. Each code's area is built from its chains
--- (ST_BuildArea). n_parts counts its polygons (parts beyond the first are
--- exclaves), n_enclaves its holes (areas of other codes inside it).
+-- what the map tiles. The chains are polygonized together and each area
+-- takes the code on its side of its chains (docs/coarse.md). n_parts counts
+-- a code's polygons (parts beyond the first are exclaves), n_enclaves its
+-- holes (areas of other codes inside it).
 
 CREATE FUNCTION _ppc_coarse_regions(map_name text, positions integer, tolerance float8)
 RETURNS TABLE(postcode text, n_regions integer, n_parts integer, n_enclaves integer, geom geometry)
@@ -483,11 +484,19 @@ BEGIN
       FROM ST_Dump(ST_LineMerge((SELECT ST_Collect(x.geom ORDER BY x.edge_id) FROM pg_temp._ppc_cc_edge x))) d;
   CREATE INDEX ON pg_temp._ppc_cc_chain USING gist (orig);
   ANALYZE pg_temp._ppc_cc_chain;
-  -- a chain's two codes: those of an edge in it (probed inside its first segment)
-  UPDATE pg_temp._ppc_cc_chain c SET code_a = p.lcode, code_b = p.rcode, outline = (p.lcode IS NULL OR p.rcode IS NULL)
-    FROM (SELECT DISTINCT ON (c2.chain_id) c2.chain_id, x.lcode, x.rcode
+  -- a chain's codes on its left (code_a) and right (code_b) as it runs: the
+  -- sides of an edge in it (probed inside the edge's first segment; the
+  -- map's left_face is on an edge's left), swapped where the edge runs the
+  -- other way
+  UPDATE pg_temp._ppc_cc_chain c
+     SET code_a = CASE WHEN p.forward THEN p.lcode ELSE p.rcode END,
+         code_b = CASE WHEN p.forward THEN p.rcode ELSE p.lcode END, outline = (p.lcode IS NULL OR p.rcode IS NULL)
+    FROM (SELECT DISTINCT ON (c2.chain_id) c2.chain_id, x.lcode, x.rcode,
+                 ST_LineLocatePoint(c2.orig, ST_LineInterpolatePoint(seg, 0.25))
+                   < ST_LineLocatePoint(c2.orig, ST_LineInterpolatePoint(seg, 0.75)) AS forward
             FROM pg_temp._ppc_cc_edge x
-            CROSS JOIN LATERAL ST_LineInterpolatePoint(ST_MakeLine(ST_PointN(x.geom, 1), ST_PointN(x.geom, 2)), 0.5) AS probe
+            CROSS JOIN LATERAL ST_MakeLine(ST_PointN(x.geom, 1), ST_PointN(x.geom, 2)) AS seg
+            CROSS JOIN LATERAL ST_LineInterpolatePoint(seg, 0.5) AS probe
             JOIN pg_temp._ppc_cc_chain c2 ON c2.orig && ST_Expand(probe, 1e-6) AND ST_DWithin(c2.orig, probe, 1e-6)
            ORDER BY c2.chain_id, x.edge_id) p
    WHERE p.chain_id = c.chain_id;
@@ -517,14 +526,24 @@ BEGIN
            SELECT c1.chain_id FROM pg_temp._ppc_cc_chain c1
              JOIN pg_temp._ppc_cc_chain o ON o.chain_id <> c1.chain_id AND o.simp && c1.simp
             WHERE c1.simplified AND ST_Intersects(o.simp, c1.simp)
+              -- (they may meet only at an end of both: passing through
+              -- another chain's end is a change of topology too)
               AND NOT ST_IsEmpty(ST_Difference(ST_Intersection(o.simp, c1.simp),
-                                               ST_Collect(ARRAY[ST_StartPoint(c1.simp), ST_EndPoint(c1.simp),
-                                                                ST_StartPoint(o.simp), ST_EndPoint(o.simp)])))
+                                               ST_Intersection(ST_Collect(ST_StartPoint(c1.simp), ST_EndPoint(c1.simp)),
+                                                               ST_Collect(ST_StartPoint(o.simp), ST_EndPoint(o.simp)))))
            UNION
+           -- (no other chain, as it was or as it is now, inside the area
+           -- the chain swept: a chain of the same two nodes the other way
+           -- round, an island, a whole group of chains)
            SELECT c1.chain_id FROM pg_temp._ppc_cc_chain c1
             CROSS JOIN LATERAL ST_Dump(ST_Polygonize(ARRAY[ST_Node(ST_Collect(c1.orig, c1.simp))])) sw
              JOIN pg_temp._ppc_cc_chain o ON o.chain_id <> c1.chain_id AND o.orig && sw.geom
-            WHERE c1.simplified AND (ST_Contains(sw.geom, ST_StartPoint(o.orig)) OR ST_Contains(sw.geom, ST_PointN(o.orig, 2))));
+            WHERE c1.simplified AND ST_Relate(sw.geom, o.orig, 'T********')
+           UNION
+           SELECT c1.chain_id FROM pg_temp._ppc_cc_chain c1
+            CROSS JOIN LATERAL ST_Dump(ST_Polygonize(ARRAY[ST_Node(ST_Collect(c1.orig, c1.simp))])) sw
+             JOIN pg_temp._ppc_cc_chain o ON o.chain_id <> c1.chain_id AND o.simp && sw.geom
+            WHERE c1.simplified AND ST_Relate(sw.geom, o.simp, 'T********'));
     GET DIAGNOSTICS n_bad = ROW_COUNT;
     EXIT WHEN n_bad = 0;
   END LOOP;
@@ -535,6 +554,39 @@ BEGIN
                CASE WHEN current_setting('ppc.report_timings', true) IS DISTINCT FROM 'off'
                     THEN ' in ' || round(date_part('epoch', clock_timestamp() - t0)::numeric, 2) || ' s' ELSE '' END;
 
+  -- the areas the chains enclose, each labelled by the codes on the sides
+  -- of its chains (a micrometre left and right of the middle of each
+  -- chain's longest segment); every area must get one code
+  IF to_regclass('pg_temp._ppc_cc_area') IS NOT NULL THEN DROP TABLE pg_temp._ppc_cc_area; END IF;
+  CREATE TEMP TABLE _ppc_cc_area AS
+    SELECT (pg_catalog.row_number() OVER ())::integer AS area_id, d.geom, NULL::text AS code
+      FROM ST_Dump(ST_Polygonize(ARRAY(SELECT c.simp FROM pg_temp._ppc_cc_chain c ORDER BY c.chain_id))) d;
+  CREATE INDEX ON pg_temp._ppc_cc_area USING gist (geom);
+  ANALYZE pg_temp._ppc_cc_area;
+  WITH seg AS (
+    SELECT c.chain_id, c.code_a, c.code_b, ls.g
+      FROM pg_temp._ppc_cc_chain c
+      CROSS JOIN LATERAL (SELECT d.geom AS g FROM ST_DumpSegments(c.simp) d
+                           ORDER BY ST_Length(d.geom) DESC, d.path LIMIT 1) ls),
+  side AS (
+    SELECT s.code, ST_SetSRID(ST_MakePoint((q.x1 + q.x2) / 2 + s.k * -(q.y2 - q.y1) / q.len * 1e-6,
+                                           (q.y1 + q.y2) / 2 + s.k * (q.x2 - q.x1) / q.len * 1e-6), q.srid) AS pt
+      FROM (SELECT seg.*, ST_X(ST_StartPoint(seg.g)) AS x1, ST_Y(ST_StartPoint(seg.g)) AS y1,
+                   ST_X(ST_EndPoint(seg.g)) AS x2, ST_Y(ST_EndPoint(seg.g)) AS y2, ST_Length(seg.g) AS len,
+                   ST_SRID(seg.g) AS srid FROM seg) q
+      CROSS JOIN LATERAL (VALUES (1, q.code_a), (-1, q.code_b)) s(k, code)
+     WHERE q.len > 0),
+  labelled AS (
+    SELECT a.area_id, pg_catalog.min(sd.code) AS code, pg_catalog.count(DISTINCT coalesce(sd.code, '~')) AS n_codes
+      FROM pg_temp._ppc_cc_area a JOIN side sd ON a.geom && sd.pt AND ST_Contains(a.geom, sd.pt)
+     GROUP BY a.area_id)
+  UPDATE pg_temp._ppc_cc_area a SET code = CASE WHEN l.n_codes = 1 THEN coalesce(l.code, '~') ELSE '!' END
+    FROM labelled l WHERE l.area_id = a.area_id;
+  IF EXISTS (SELECT 1 FROM pg_temp._ppc_cc_area a WHERE a.code IS NULL OR a.code = '!') THEN
+    RAISE EXCEPTION 'ppc: the generalized boundaries of map % do not enclose areas of one code each', quote_literal(map_name)
+      USING HINT = 'A smaller tolerance, or tolerance 0 (the exact dissolve); please report this map.', ERRCODE = 'internal_error';
+  END IF;
+
   RETURN QUERY
     SELECT NULLIF(k.code, ''), k.n,
            ST_NumGeometries(a.g),
@@ -542,10 +594,10 @@ BEGIN
            a.g
       FROM (SELECT f.code, pg_catalog.count(DISTINCT f.region_id)::integer AS n FROM pg_temp._ppc_cc_face f GROUP BY f.code) k
       CROSS JOIN LATERAL (
-        SELECT ST_Multi(ST_BuildArea(ST_Collect(c.simp ORDER BY c.chain_id))) AS g
-          FROM pg_temp._ppc_cc_chain c WHERE c.code_a = k.code OR c.code_b = k.code) a
+        SELECT ST_Multi(ST_Union(x.geom ORDER BY x.area_id)) AS g
+          FROM pg_temp._ppc_cc_area x WHERE x.code = k.code) a
      ORDER BY k.code = '', k.code;
-  DROP TABLE pg_temp._ppc_cc_face, pg_temp._ppc_cc_edge, pg_temp._ppc_cc_chain;
+  DROP TABLE pg_temp._ppc_cc_face, pg_temp._ppc_cc_edge, pg_temp._ppc_cc_chain, pg_temp._ppc_cc_area;
 END
 $$;
 CREATE FUNCTION ppc_coarse_regions(map_name text DEFAULT 'default', positions integer DEFAULT 4, tolerance float8 DEFAULT 0)

@@ -103,10 +103,9 @@ BEGIN
             OR x.az_out IS NULL OR x.az_in IS NULL LIMIT 1),
       (SELECT 'edge id ' || x.edge_id || ' is repeated' FROM pg_temp._ppc_topo_edge x
          GROUP BY x.edge_id HAVING pg_catalog.count(*) OPERATOR(pg_catalog.>) 1 LIMIT 1),
-      (SELECT 'face id ' || coalesce(f.face_id::text, 'NULL') || ' is NULL, not positive, repeated, or not a POLYGON of SRID %3$s'
+      (SELECT 'face id ' || coalesce(f.face_id::text, 'NULL') || ' is NULL, not positive or repeated'
          FROM %2$s f
-         WHERE f.face_id IS NULL OR f.face_id OPERATOR(pg_catalog.<=) 0 OR f.geom IS NULL
-            OR ST_GeometryType(f.geom) OPERATOR(pg_catalog.<>) 'ST_Polygon' OR ST_SRID(f.geom) OPERATOR(pg_catalog.<>) %3$s
+         WHERE f.face_id IS NULL OR f.face_id OPERATOR(pg_catalog.<=) 0
             OR (SELECT pg_catalog.count(*) FROM %2$s g WHERE g.face_id OPERATOR(pg_catalog.=) f.face_id) OPERATOR(pg_catalog.>) 1
          LIMIT 1),
       (SELECT 'edge ' || x.edge_id || ' names a face that is not in the map' FROM pg_temp._ppc_topo_edge x
@@ -154,8 +153,16 @@ BEGIN
 
   topo_id := topology.CreateTopology(topology_name::varchar, m.srid, 0::float8);
 
-  EXECUTE pg_catalog.format('INSERT INTO %I.face (face_id, mbr) SELECT f.face_id, ST_Envelope(f.geom) FROM %s f ORDER BY f.face_id',
-                            topology_name, m.face_table);
+  -- a face's box: that of the edges around it (its shell's), not of its
+  -- stored polygon (the topology is the edges')
+  EXECUTE pg_catalog.format($q$
+    INSERT INTO %I.face (face_id, mbr)
+    SELECT f.face_id, b.mbr FROM %s f
+      LEFT JOIN (SELECT x.fid, ST_Envelope(ST_Collect(x.geom)) AS mbr
+                   FROM (SELECT e.left_face AS fid, e.geom FROM pg_temp._ppc_topo_edge e
+                         UNION ALL SELECT e.right_face, e.geom FROM pg_temp._ppc_topo_edge e) x
+                  GROUP BY x.fid) b ON b.fid OPERATOR(pg_catalog.=) f.face_id
+     ORDER BY f.face_id$q$, topology_name, m.face_table);
   GET DIAGNOSTICS n_faces = ROW_COUNT;
   EXECUTE pg_catalog.format('INSERT INTO %I.node (node_id, containing_face, geom) '
                             'SELECT n.node_id, NULL, ST_SetSRID(ST_MakePoint(n.x, n.y), %s) FROM pg_temp._ppc_topo_node n ORDER BY n.node_id',

@@ -21,9 +21,14 @@ namespace {
 
 using Ccb = Arrangement::Ccb_halfedge_const_circulator;
 
+// (relative to the ring's first vertex: in global coordinates the rounding
+// of the products drowned a sliver's area, and a 0.3 mm skeleton triangle
+// on the Otterlo BGT came out as a hole, its face as MULTIPOLYGON EMPTY)
 double signed_area(const Ring& r) {
   double a = 0;
-  for (size_t i = 0; i + 1 < r.size(); ++i) a += r[i].x * r[i + 1].y - r[i + 1].x * r[i].y;
+  const double x0 = r[0].x, y0 = r[0].y;
+  for (size_t i = 0; i + 1 < r.size(); ++i)
+    a += (r[i].x - x0) * (r[i + 1].y - y0) - (r[i + 1].x - x0) * (r[i].y - y0);
   return a / 2;
 }
 

@@ -4,7 +4,7 @@
 -- polygons), stays within the tolerance of the exact dissolve, and keeps
 -- the topology where a simplification would change it.
 BEGIN;
-SELECT plan(23);
+SELECT plan(26);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -88,6 +88,26 @@ SELECT is_empty($$SELECT 1 FROM isle a JOIN isle b ON a.postcode < b.postcode WH
 SELECT ok((SELECT ST_Covers(geom, 'SRID=28992;POINT(62 50)'::geometry) FROM isle WHERE postcode = '1000BB')
           AND (SELECT ST_Covers(geom, 'SRID=28992;POINT(65 41)'::geometry) FROM isle WHERE postcode = '1000AA'),
           'the bulge is A''s');
+
+-- two parts of one code that touch at two nodes around a part of another:
+-- C (1000CA west, 1000CB east) meets itself only at the diamond E's top and
+-- bottom corners, T and B between; E is not C's, though C's boundary
+-- encloses it (found on a 5,000-parcel town: an area built from a code's
+-- boundary lines alone took such a diamond)
+CREATE TEMP TABLE dia_e(geom geometry);
+INSERT INTO dia_e VALUES ('SRID=28992;LINESTRING(0 0,40 0,40 40,0 40,0 0)'),
+  ('SRID=28992;LINESTRING(20 30,25 20,20 10,15 20,20 30)'),
+  ('SRID=28992;LINESTRING(10 40,20 30,30 40)'), ('SRID=28992;LINESTRING(10 0,20 10,30 0)');
+CREATE TEMP TABLE dia_p(parcel_id text, geom geometry, culture_code text, postcode text);
+INSERT INTO dia_p VALUES ('x', 'SRID=28992;POINT(5 20)', '11', '1000CA'), ('y', 'SRID=28992;POINT(35 20)', '11', '1000CB'),
+  ('e', 'SRID=28992;POINT(20 20)', '11', '1000EA'), ('t', 'SRID=28992;POINT(20 37)', '11', '1000TA'),
+  ('b', 'SRID=28992;POINT(20 3)', '11', '1000BA');
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('dia_e', 'dia_p', 'coarse_dia')$$, 'the diamond');
+CREATE TEMP TABLE dia AS SELECT * FROM ppc_coarse_regions('coarse_dia', 5, 1);
+SELECT is((SELECT string_agg(postcode || ' ' || n_parts || ' ' || round(ST_Area(geom)), ', ' ORDER BY postcode) FROM dia),
+          '1000B 1 100, 1000C 2 1300, 1000E 1 100, 1000T 1 100', 'C in two parts, the diamond E''s');
+SELECT is_empty($$SELECT 1 FROM dia a JOIN dia b ON a.postcode < b.postcode WHERE ST_Area(ST_Intersection(a.geom, b.geom)) > 1e-9$$,
+                'and nothing overlaps');
 
 -- bad input
 SELECT throws_ok($$SELECT * FROM ppc_coarse_regions('coarse_town', 5, -1)$$, '22023', NULL, 'a negative tolerance');

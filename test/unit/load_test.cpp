@@ -382,3 +382,27 @@ TEST(Pool, RecordsAreCarvedReusedAndKeptApartBySize) {
   alloc.deallocate(p, 1);
   plain.deallocate(q, 1);
 }
+
+TEST(Load, ASliverFarFromTheOriginKeepsItsPolygon) {
+  // a triangle with 0.4 mm legs at RD-like coordinates: in global
+  // coordinates the shoelace products are ~1e11 and their rounding is
+  // larger than its area (8e-8 m²); its ring must still be a shell
+  Model m;
+  m.snap = 1e-5;
+  Loader l(m);
+  // (at these coordinates the global shoelace sum comes out negative)
+  add_edge(l, {{187654.32, 456789.12}, {187654.3204, 456789.12}, {187654.32, 456789.1204}, {187654.32, 456789.12}});
+  add_parcel(l, "sliver", 187654.3201, 456789.1201, {"1000AA"});
+  l.build();
+  size_t faces = 0;
+  for (auto f = m.arr.faces_begin(); f != m.arr.faces_end(); ++f) {
+    if (f->is_unbounded()) continue;
+    ++faces;
+    MultiPolygon mp = m.face_polygons(f);
+    ASSERT_EQ(mp.size(), 1u);
+    EXPECT_EQ(mp[0].shell.size(), 4u);
+    EXPECT_TRUE(mp[0].holes.empty());
+    EXPECT_NEAR(m.face_area(f), 8e-8, 1e-12);
+  }
+  EXPECT_EQ(faces, 1u);
+}
