@@ -478,7 +478,7 @@ BEGIN
   -- chains from node to node (ST_LineMerge joins two lines only where no
   -- third meets them: at such a point the same two codes are on both sides)
   CREATE TEMP TABLE _ppc_cc_chain AS
-    SELECT (row_number() OVER (ORDER BY ST_X(ST_StartPoint(d.geom)), ST_Y(ST_StartPoint(d.geom)),
+    SELECT (pg_catalog.row_number() OVER (ORDER BY ST_X(ST_StartPoint(d.geom)), ST_Y(ST_StartPoint(d.geom)),
                                         ST_X(ST_EndPoint(d.geom)), ST_Y(ST_EndPoint(d.geom)), ST_AsBinary(d.geom)))::integer AS chain_id,
            d.geom AS orig, d.geom AS simp, NULL::text AS code_a, NULL::text AS code_b, false AS outline, false AS simplified
       FROM ST_Dump(ST_LineMerge((SELECT ST_Collect(x.geom ORDER BY x.edge_id) FROM pg_temp._ppc_cc_edge x))) d;
@@ -583,7 +583,7 @@ BEGIN
   UPDATE pg_temp._ppc_cc_area a SET code = CASE WHEN l.n_codes = 1 THEN coalesce(l.code, '~') ELSE '!' END
     FROM labelled l WHERE l.area_id = a.area_id;
   IF EXISTS (SELECT 1 FROM pg_temp._ppc_cc_area a WHERE a.code IS NULL OR a.code = '!') THEN
-    RAISE EXCEPTION 'ppc: the generalized boundaries of map % do not enclose areas of one code each', quote_literal(map_name)
+    RAISE EXCEPTION 'ppc: the generalized boundaries of map % do not enclose areas of one code each', pg_catalog.quote_literal(map_name)
       USING HINT = 'A smaller tolerance, or tolerance 0 (the exact dissolve); please report this map.', ERRCODE = 'internal_error';
   END IF;
 
