@@ -22,6 +22,33 @@ double point_segment(const XY& p, const XY& a, const XY& b) {
   return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
 }
 
+// Code order for ties: by the postcode set itself.
+std::vector<int32_t> code_ranks(const Model& m) {
+  std::vector<int32_t> rank(m.codes.size()), order(m.codes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
+  std::sort(order.begin(), order.end(), [&](int32_t x, int32_t y) { return m.codes[x] < m.codes[y]; });
+  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  return rank;
+}
+
+// Adjacency with shared boundary length, summed over edges in whole
+// nanometres: integer sums do not depend on the order of the edges (a sum
+// of doubles does in its last bits, and so could a tie), so the same faces
+// and edges give the same assignment however the arrangement was built.
+std::vector<std::unordered_map<int32_t, int64_t>> shared_lengths(Model& m, const AssignTopology& topo) {
+  std::vector<std::unordered_map<int32_t, int64_t>> adj(m.faces.size());
+  size_t seen = 0;
+  topo.edges([&](int32_t a, int32_t b, const XY& p, const XY& q) {
+    if ((++seen & 4095) == 0) m.poll();
+    if (a < 0 || b < 0 || a == b) return;
+    const int64_t len = std::llround(std::hypot(p.x - q.x, p.y - q.y) * 1e9);
+    adj[a][b] += len;
+    adj[b][a] += len;
+  });
+  m.poll();
+  return adj;
+}
+
 // The boundary edges of the faces that have a postcode, with samples along
 // them in a uniform grid (counting sort by cell): a segment within d of a
 // point has a sample within d + cell/2 of it.
@@ -271,29 +298,8 @@ AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructur
   Stopwatch sw;
   AssignStats st;
   const size_t n = m.faces.size();
-  // Adjacency with shared boundary length, summed over edges in whole
-  // nanometres: integer sums do not depend on the order of the edges (a
-  // sum of doubles does in its last bits, and so could a tie), so the
-  // same faces and edges give the same assignment however the arrangement
-  // was built.
-  std::vector<std::unordered_map<int32_t, int64_t>> adj(n);
-  size_t seen = 0;
-  topo.edges([&](int32_t a, int32_t b, const XY& p, const XY& q) {
-    if ((++seen & 4095) == 0) m.poll();
-    if (a < 0 || b < 0 || a == b) return;
-    const int64_t len = std::llround(std::hypot(p.x - q.x, p.y - q.y) * 1e9);
-    adj[a][b] += len;
-    adj[b][a] += len;
-  });
-  m.poll();
-  // Code order for ties: by the postcode set itself.
-  std::vector<int32_t> rank(m.codes.size());
-  {
-    std::vector<int32_t> order(m.codes.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
-    std::sort(order.begin(), order.end(), [&](int32_t x, int32_t y) { return m.codes[x] < m.codes[y]; });
-    for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
-  }
+  std::vector<std::unordered_map<int32_t, int64_t>> adj = shared_lengths(m, topo);
+  const std::vector<int32_t> rank = code_ranks(m);
   std::vector<int32_t> todo;
   int32_t offset = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -421,35 +427,23 @@ ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
   const size_t n = m.faces.size();
   // adjacency with shared length in whole nanometres, as M3's
   std::vector<std::vector<std::pair<int32_t, int64_t>>> adj(n);
-  // and each face's area (the shoelace sum over its edges, the face of an
-  // edge's first side on its left), for the corridors' weight
-  std::vector<double> area(n, 0);
   {
-    std::vector<std::unordered_map<int32_t, int64_t>> a(n);
-    size_t seen = 0;
-    topo.edges([&](int32_t x, int32_t y, const XY& p, const XY& q) {
-      if ((++seen & 4095) == 0) m.poll();
-      const double cross = (p.x * q.y - q.x * p.y) / 2;
-      if (x >= 0) area[x] += cross;
-      if (y >= 0) area[y] -= cross;
-      if (x < 0 || y < 0 || x == y) return;
-      const int64_t len = std::llround(std::hypot(p.x - q.x, p.y - q.y) * 1e9);
-      a[x][y] += len;
-      a[y][x] += len;
-    });
+    std::vector<std::unordered_map<int32_t, int64_t>> a = shared_lengths(m, topo);
     for (size_t f = 0; f < n; ++f) {
       adj[f].assign(a[f].begin(), a[f].end());
       std::sort(adj[f].begin(), adj[f].end());
-      area[f] = std::fabs(area[f]);
     }
   }
-  std::vector<int32_t> rank(m.codes.size());
-  {
-    std::vector<int32_t> order(m.codes.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
-    std::sort(order.begin(), order.end(), [&](int32_t x, int32_t y) { return m.codes[x] < m.codes[y]; });
-    for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
-  }
+  // and each face's area (the shoelace sum over its edges, the face of an
+  // edge's first side on its left), for the corridors' weight
+  std::vector<double> area(n, 0);
+  topo.edges([&](int32_t x, int32_t y, const XY& p, const XY& q) {
+    const double cross = (p.x * q.y - q.x * p.y) / 2;
+    if (x >= 0) area[x] += cross;
+    if (y >= 0) area[y] -= cross;
+  });
+  for (double& x : area) x = std::fabs(x);
+  const std::vector<int32_t> rank = code_ranks(m);
   auto addressed = [&](size_t f) { return m.faces[f].origin == FaceOrigin::Addressed; };
   // the faces with a code in public id order, each one's place in it
   // (others last), and those that may move (the order moves are tried in)
