@@ -497,6 +497,36 @@ ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
   std::vector<int32_t> parts_of(m.codes.size());
   std::vector<int32_t> stamp(n, -1);
   int32_t stamp_no = 0;
+  // The neighbouring code that faces (of one code) would best go to: the
+  // one whose parts they touch most (at least min_joined), then the longest
+  // shared boundary, then by rank; `joined` gets the parts of it they touch.
+  // False if there is none, or a part next to them moved in this round.
+  auto choose = [&](const std::vector<int32_t>& faces, size_t min_joined, Choice& best,
+                    std::vector<int32_t>& joined) {
+    const int32_t own = m.faces[faces[0]].code;
+    std::unordered_map<int32_t, Choice> by_code;
+    std::unordered_map<int32_t, std::vector<int32_t>> touched;
+    for (int32_t g : faces)
+      for (auto& [h, len] : adj[g]) {
+        const int32_t c = m.faces[h].code;
+        if (c < 0 || c == own) continue;
+        if (comp_busy[comp[h]]) return false;
+        Choice& ch = by_code[c];
+        ch.code = c, ch.len += len;
+        touched[c].push_back(comp[h]);
+      }
+    best = Choice{};
+    for (auto& [c, ch] : by_code) {
+      std::vector<int32_t>& t = touched[c];
+      std::sort(t.begin(), t.end());
+      t.erase(std::unique(t.begin(), t.end()), t.end());
+      ch.joined = t.size();
+      if (ch.joined >= min_joined && better(ch, best)) best = ch;
+    }
+    if (best.code < 0) return false;
+    joined = std::move(touched[best.code]);
+    return true;
+  };
   for (;;) {
     m.poll();
     // the parts: faces of one code joined across their shared edges
@@ -533,55 +563,21 @@ ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
     }
     for (int32_t k : order) {
       const std::vector<int32_t>& members = members_of[k];
-      std::unordered_map<int32_t, Choice> by_code;
-      std::unordered_map<int32_t, std::vector<int32_t>> touched;
-      bool busy = comp_busy[k];
-      for (int32_t g : members)
-        for (auto& [h, len] : adj[g]) {
-          const int32_t c = m.faces[h].code;
-          if (c < 0 || comp[h] == k) continue;
-          Choice& ch = by_code[c];
-          ch.code = c, ch.len += len;
-          touched[c].push_back(comp[h]);
-          if (comp_busy[comp[h]]) busy = true;
-        }
-      if (busy || by_code.empty()) continue;
       Choice best;
-      for (auto& [c, ch] : by_code) {
-        std::vector<int32_t>& t = touched[c];
-        std::sort(t.begin(), t.end());
-        ch.joined = static_cast<size_t>(std::unique(t.begin(), t.end()) - t.begin());
-        if (better(ch, best)) best = ch;
-      }
+      std::vector<int32_t> joined;
+      if (comp_busy[k] || !choose(members, 1, best, joined)) continue;
       for (int32_t g : members) m.faces[g].code = best.code;
       comp_busy[k] = 1;
-      for (int32_t t : touched[best.code]) comp_busy[t] = 1;
+      for (int32_t t : joined) comp_busy[t] = 1;
       ++st.parts_moved, ++moved;
     }
     // 2. a face without address between parts of another code: joins them
     for (int32_t f : movable) {
       const int32_t k = comp[f];
       if (k < 0 || comp_busy[k]) continue;
-      std::unordered_map<int32_t, Choice> by_code;
-      std::unordered_map<int32_t, std::vector<int32_t>> touched;
-      bool busy = false;
-      for (auto& [h, len] : adj[f]) {
-        const int32_t c = m.faces[h].code;
-        if (c < 0 || c == m.faces[f].code) continue;
-        Choice& ch = by_code[c];
-        ch.code = c, ch.len += len;
-        touched[c].push_back(comp[h]);
-        if (comp_busy[comp[h]]) busy = true;
-      }
-      if (busy) continue;
       Choice best;
-      for (auto& [c, ch] : by_code) {
-        std::vector<int32_t>& t = touched[c];
-        std::sort(t.begin(), t.end());
-        ch.joined = static_cast<size_t>(std::unique(t.begin(), t.end()) - t.begin());
-        if (ch.joined >= 2 && better(ch, best)) best = ch;
-      }
-      if (best.code < 0 || (comp_size[k] == 1 && parts_of[m.faces[f].code] == 1)) continue;
+      std::vector<int32_t> joined;
+      if (!choose({f}, 2, best, joined) || (comp_size[k] == 1 && parts_of[m.faces[f].code] == 1)) continue;
       // its own part must stay connected without it (or be the face alone)
       std::vector<int32_t> own;
       for (auto& [h, len] : adj[f])
@@ -603,7 +599,7 @@ ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
       }
       m.faces[f].code = best.code;
       comp_busy[k] = 1;
-      for (int32_t t : touched[best.code]) comp_busy[t] = 1;
+      for (int32_t t : joined) comp_busy[t] = 1;
       ++st.faces_moved, ++moved;
     }
     // 3. a corridor: the faces without address of least area that lead
