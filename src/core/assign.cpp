@@ -300,26 +300,53 @@ AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructur
   const size_t n = m.faces.size();
   std::vector<std::unordered_map<int32_t, int64_t>> adj = shared_lengths(m, topo);
   const std::vector<int32_t> rank = code_ranks(m);
+  // Building groups (buildings.h): the faces of a group are one unit,
+  // listed once, by the face that stands for it.
+  const bool units = m.unit.size() == n;
+  std::unordered_map<int32_t, std::vector<int32_t>> unit_faces;
+  if (units)
+    for (size_t i = 0; i < n; ++i)
+      if (m.unit[i] >= 0) unit_faces[m.unit[i]].push_back(static_cast<int32_t>(i));
+  auto each_face = [&](int32_t f, auto&& fn) {
+    auto u = units && m.unit[f] == f ? unit_faces.find(f) : unit_faces.end();
+    if (u == unit_faces.end())
+      fn(f);
+    else
+      for (int32_t g : u->second) fn(g);
+  };
   std::vector<int32_t> todo;
   int32_t offset = 0;
   for (size_t i = 0; i < n; ++i) {
     offset = std::max(offset, m.faces[i].iteration);
-    if (m.faces[i].code < 0 && !(skip_infrastructure && m.faces[i].infrastructure))
-      todo.push_back(static_cast<int32_t>(i));
+    if (units && m.unit[i] >= 0 && m.unit[i] != static_cast<int32_t>(i)) continue;
+    bool infra = false;
+    each_face(static_cast<int32_t>(i), [&](int32_t g) { infra = infra || m.faces[g].infrastructure; });
+    if (m.faces[i].code < 0 && !(skip_infrastructure && infra)) todo.push_back(static_cast<int32_t>(i));
   }
   std::vector<std::pair<int32_t, int32_t>> decided;
   std::unordered_map<int32_t, int64_t> sum;
   int32_t seeded_round = 0;
+  bool first_round = true;
   while (!todo.empty()) {
     m.poll();
     decided.clear();
     std::vector<int32_t> rest;
     for (int32_t f : todo) {
-      sum.clear();
-      for (auto& [g, len] : adj[f]) {
-        int32_t c = m.faces[g].code;
-        if (c >= 0) sum[c] += len;
+      // a group held by an address takes its postcode set in the first round
+      if (units && m.unit[f] == f && m.unit_code[f] >= 0) {
+        if (first_round)
+          decided.emplace_back(f, m.unit_code[f]);
+        else
+          rest.push_back(f);
+        continue;
       }
+      sum.clear();
+      each_face(f, [&](int32_t h) {
+        for (auto& [g, len] : adj[h]) {
+          int32_t c = m.faces[g].code;
+          if (c >= 0) sum[c] += len;
+        }
+      });
       if (sum.empty()) {
         rest.push_back(f);
         continue;
@@ -338,27 +365,49 @@ AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructur
       if (tie) ++st.ties;
       decided.emplace_back(f, best);
     }
+    first_round = false;
     if (decided.empty()) {
       // stuck: seed the unreachable groups (once) and grow on from them
       if (!nearest || skip_infrastructure || seeded_round > 0 || todo.empty()) break;
       seeded_round = offset + st.rounds + 1;
-      st.nearest = seed_unreachable(m, topo, todo, adj, rank, seeded_round);
+      std::vector<int32_t> todo_faces;
+      for (int32_t f : todo) each_face(f, [&](int32_t g) { todo_faces.push_back(g); });
+      st.nearest = seed_unreachable(m, topo, todo_faces, adj, rank, seeded_round);
       if (st.nearest == 0) break;
       ++st.rounds;
-      st.assigned += st.nearest;
       std::vector<int32_t> rest2;
-      for (int32_t f : todo)
-        if (m.faces[f].code < 0) rest2.push_back(f);
+      for (int32_t f : todo) {
+        // a building group seeded at one face: all of it
+        int32_t c = -1;
+        each_face(f, [&](int32_t g) { c = c >= 0 ? c : m.faces[g].code; });
+        if (c < 0) {
+          rest2.push_back(f);
+          continue;
+        }
+        each_face(f, [&](int32_t g) {
+          if (m.faces[g].code >= 0) return;
+          m.faces[g].code = c;
+          m.faces[g].iteration = seeded_round;
+          ++st.assigned;
+        });
+      }
+      st.assigned += st.nearest;
       todo.swap(rest2);
       continue;
     }
     ++st.rounds;
-    for (auto [f, c] : decided) {
-      m.faces[f].code = c;
-      m.faces[f].iteration = offset + st.rounds;
-    }
-    st.assigned += decided.size();
+    for (auto [f, c] : decided)
+      each_face(f, [&](int32_t g) {
+        m.faces[g].code = c;
+        m.faces[g].iteration = offset + st.rounds;
+        ++st.assigned;
+      });
     todo.swap(rest);
+  }
+  {
+    std::vector<int32_t> left;
+    for (int32_t f : todo) each_face(f, [&](int32_t g) { left.push_back(g); });
+    todo.swap(left);
   }
   st.unassigned = todo.size();
   if (skip_infrastructure) {
@@ -456,7 +505,9 @@ ConnectStats connect_parts(Model& m, const AssignTopology& topo) {
     topo.sort_by_id(coded);
     for (size_t i = 0; i < coded.size(); ++i) {
       pos[coded[i]] = static_cast<int64_t>(i);
-      if (!addressed(static_cast<size_t>(coded[i]))) movable.push_back(coded[i]);
+      // (nor does a face a building holds to others: buildings.h)
+      if (!addressed(static_cast<size_t>(coded[i])) && !(m.unit.size() == n && m.unit[coded[i]] >= 0))
+        movable.push_back(coded[i]);
     }
   }
   // parts of one code among the given faces (their count)

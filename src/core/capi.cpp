@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "assign.h"
+#include "buildings.h"
 #include "load.h"
 #include "locate.h"
 #include "merge.h"
@@ -507,6 +508,16 @@ int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
 
 int ppc_run_assign(ppc_ctx* ctx, int nearest) {
   return guarded(ctx, [&] { ppc::assign(ctx->model, false, nearest != 0); });
+}
+
+int ppc_add_building(ppc_ctx* ctx, const char* building_id, const uint8_t* wkb, size_t len, const char* rowref) {
+  return guarded(ctx, [&] {
+    ppc::add_footprint(ctx->model, building_id ? building_id : "", wkb, len, rowref ? rowref : "a row");
+  });
+}
+
+int ppc_run_buildings(ppc_ctx* ctx) {
+  return guarded(ctx, [&] { ppc::glue_buildings(ctx->model); });
 }
 
 int ppc_run_connect_parts(ppc_ctx* ctx) {

@@ -226,6 +226,17 @@ class Model {
   std::map<std::vector<std::string>, int32_t> code_index;
   std::vector<Anomaly> anomalies;
   std::vector<std::pair<std::string, double>> stats;  // counts and seconds, in order
+  // Building footprints (buildings.h), shrunk by the tolerance: boundary
+  // cycles in global grid units.
+  struct Footprint {
+    std::string id, rowref;
+    std::vector<std::vector<std::pair<int64_t, int64_t>>> rings;
+  };
+  std::vector<Footprint> footprints;
+  // Set by glue_buildings (empty otherwise): per face, the face that
+  // stands for its building group in M3 (-1: none), and at those faces the
+  // postcode set the group takes in M3's first round (-1: it grows).
+  std::vector<int32_t> unit, unit_code;
 
   // ---- callbacks ----
   std::function<bool()> interrupted;                 // true: stop now

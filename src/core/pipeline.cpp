@@ -40,6 +40,9 @@ const Step kSteps[] = {
     // a partition of a partitioned build: its faces instead of M3 and M4
     {"partition faces", PPC_UNTIL_SKELETON, [](const ppc_pipeline& p) { return p.partition != 0; },
      [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_partition(c); }},
+    // recommendation 5: faces a building footprint reaches into, held together
+    {"buildings", PPC_UNTIL_ASSIGN, [](const ppc_pipeline& p) { return p.buildings != 0; },
+     [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_buildings(c); }},
     {"M3 assign", PPC_UNTIL_ASSIGN, always, [](ppc_ctx* c, const ppc_pipeline& p) { return ppc_run_assign(c, !p.unreachable_null); }},
     // connected regions (paper section 5.2, recommendation 2), an option
     {"connect parts", PPC_UNTIL_ASSIGN, [](const ppc_pipeline& p) { return p.connect_parts != 0; },

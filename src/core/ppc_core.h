@@ -179,6 +179,13 @@ void ppc_skeleton_get(const ppc_ctx *ctx, size_t i, ppc_skeleton_row *out);
 int ppc_run_assign(ppc_ctx *ctx, int nearest);
 /* After ppc_run_assign: connected regions (ppc::connect_parts, assign.h). */
 int ppc_run_connect_parts(ppc_ctx *ctx);
+/* Building footprints (buildings.h; the paper's recommendation 5): an
+ * (E)WKB POLYGON or MULTIPOLYGON in the SRID of the edges, already shrunk
+ * by the tolerance (empty: ignored), added after the edges, before M1.
+ * building_id names it in the anomalies. ppc_run_buildings, after M2 and
+ * before M3, holds together the faces each footprint reaches into. */
+int ppc_add_building(ppc_ctx *ctx, const char *building_id, const uint8_t *wkb, size_t len, const char *rowref);
+int ppc_run_buildings(ppc_ctx *ctx);
 /* Phase 1 of the two-phase merge: assign among non-infrastructure faces only. */
 int ppc_run_assign_phase1(ppc_ctx *ctx);
 int ppc_prepare_edges(ppc_ctx *ctx);
@@ -297,6 +304,7 @@ typedef struct ppc_pipeline {
   int connect_parts;    /* 1: after M3, faces without address move where that joins region parts (assign.h) */
   int voronoi;          /* 1: the input is Voronoi cells and their sites (ppc_run_voronoi_cells after M1) */
   int partition;        /* 1: a partition's build (ppc_run_partition after M2; until PPC_UNTIL_SKELETON) */
+  int buildings;        /* 1: building footprints were added (ppc_add_building): ppc_run_buildings before M3 */
   ppc_skeleton_options skeleton;
   int next; /* the next step: set by ppc_pipeline_init, advanced by ppc_pipeline_step */
 } ppc_pipeline;

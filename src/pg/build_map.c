@@ -273,7 +273,8 @@ static void json_float(StringInfo b, double v) {
 }
 
 /* The map row's parameters as JSON text: arguments 3 .. 22 of the call
- * (and connect_parts, argument 23 of ppc_build_map);
+ * (and connect_parts, buildings and building_tolerance, arguments 23 to
+ * 25 of ppc_build_map);
  * the extent as the summary read with it (srid, type, points, area, md5 of
  * its EWKB). */
 static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary) {
@@ -321,8 +322,18 @@ static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary
     } else
       elog(ERROR, "ppc: argument %d of ppc_build_map has an unexpected type %u", arg + 1, t);
   }
-  if (PG_NARGS() == 24)
-    appendStringInfo(&b, ", \"connect_parts\": %s", PG_GETARG_BOOL(23) ? "true" : "false");
+  if (PG_NARGS() == 26) {
+    appendStringInfo(&b, ", \"connect_parts\": %s, \"buildings\": ", PG_GETARG_BOOL(23) ? "true" : "false");
+    if (PG_ARGISNULL(24))
+      appendStringInfoString(&b, "null");
+    else {
+      Oid rel = PG_GETARG_OID(24);
+      char *relname = get_rel_name(rel);
+      escape_json(&b, relname ? quote_qualified_identifier(get_namespace_name(get_rel_namespace(rel)), relname) : "?");
+    }
+    appendStringInfoString(&b, ", \"building_tolerance\": ");
+    json_float(&b, PG_GETARG_FLOAT8(25));
+  }
   appendStringInfoChar(&b, '}');
   return b.data;
 }
@@ -638,10 +649,16 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   ppc_read_territory_args(fcinfo, &a, 19);
   ppc_read_unreachable(fcinfo, 22, &p);
   if (!voronoi) {
-    if (PG_NARGS() != 24 || PG_ARGISNULL(23))
+    if (PG_NARGS() != 26 || PG_ARGISNULL(23))
       ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: connect_parts must not be NULL"),
                       errhint("connect_parts => true joins region parts through faces without address; false (the default) keeps M3's map.")));
     p.connect_parts = PG_GETARG_BOOL(23);
+    ppc_read_building_args(fcinfo, &a, 24);
+    p.buildings = a.has_buildings;
+    if (p.buildings && p.two_phase)
+      ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: buildings cannot be combined with two_phase"),
+                      errhint("Phase 1 of the two-phase merge assigns faces before M2 has made the faces the "
+                              "footprints hold together; leave out one of the two.")));
   }
   if (voronoi) {
     if (PG_NARGS() != 26 || PG_ARGISNULL(23) || PG_ARGISNULL(24) || PG_ARGISNULL(25))

@@ -10,7 +10,9 @@
 #include <math.h>
 
 #include "access/htup_details.h"
+#include "access/relation.h"
 #include "catalog/pg_class.h"
+#include "catalog/pg_index.h"
 #include "catalog/pg_type.h"
 #include "executor/spi.h"
 #include "miscadmin.h"
@@ -19,6 +21,8 @@
 #include "utils/builtins.h"
 #include "utils/lsyscache.h"
 #include "utils/memutils.h"
+#include "utils/rel.h"
+#include "utils/relcache.h"
 #include "utils/syscache.h"
 
 #define PPC_BATCH 10000
@@ -145,6 +149,27 @@ void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest) {
   a->gap_area = 1000;
   a->keep_stray_points = false;
   a->extent_summary = NULL;
+  a->buildings = InvalidOid;
+  a->has_buildings = false;
+  a->building_tolerance = 0.05;
+}
+
+void ppc_read_building_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int first) {
+  a->has_buildings = !PG_ARGISNULL(first);
+  a->buildings = a->has_buildings ? PG_GETARG_OID(first) : InvalidOid;
+  if (PG_ARGISNULL(first + 1))
+    ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: building_tolerance must not be NULL"),
+                    errhint("Leave it out for the default 0.05 m.")));
+  a->building_tolerance = PG_GETARG_FLOAT8(first + 1);
+  /* footprints are snapped to the grid: a shrinking finer than it changes
+   * nothing, and a footprint drawn along a parcel boundary would then only
+   * touch the faces beside it */
+  if (!(a->building_tolerance >= a->snap) || isinf(a->building_tolerance))
+    ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                    errmsg("ppc: building_tolerance must be a finite number of metres of at least snap (%g), got %g",
+                           a->snap, a->building_tolerance),
+                    errhint("A face counts as reached by a footprint where the footprint shrunk by building_tolerance "
+                            "still overlaps it; the default is 0.05 m.")));
 }
 
 void ppc_read_territory_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int first) {
@@ -440,6 +465,111 @@ static void read_parcels(PpcHandle *h, const PpcInputArgs *a, const PpcRel *r, O
   }
 }
 
+/* The footprints: the geometry column "geom", else the table's only
+ * geometry column; ids from the single-column primary key, else the row.
+ * Each footprint goes to the core shrunk by building_tolerance (GEOS's
+ * ST_Buffer), in the edges' SRID (transformed where both have one),
+ * repaired with ST_MakeValid where invalid, arcs linearized. */
+static void read_buildings(PpcHandle *h, const PpcInputArgs *a, MemoryContext batch) {
+  PpcRel r = open_rel(a->buildings, "buildings");
+  const char *geom = NULL, *id = NULL;
+  char *context, *sql;
+  Oid types[3] = {FLOAT8OID, INT4OID, FLOAT8OID};
+  Datum values[3];
+  Portal portal;
+  uint64 n = 0;
+  char refbuf[64];
+  AttrNumber att = get_attnum(r.relid, "geom");
+  if (att != InvalidAttrNumber && att > 0 && strcmp(type_name_of(get_atttype(r.relid, att)), "geometry") == 0)
+    geom = "geom";
+  else {
+    Relation rel = relation_open(r.relid, AccessShareLock);
+    TupleDesc td = RelationGetDescr(rel);
+    int i, found = 0;
+    for (i = 0; i < td->natts; ++i) {
+      Form_pg_attribute at = TupleDescAttr(td, i);
+      if (at->attisdropped || strcmp(type_name_of(at->atttypid), "geometry") != 0) continue;
+      ++found;
+      geom = pstrdup(NameStr(at->attname));
+    }
+    relation_close(rel, AccessShareLock);
+    if (found != 1) {
+      ppc_handle_free(h);
+      ereport(ERROR, (errcode(ERRCODE_UNDEFINED_COLUMN),
+                      errmsg("ppc: table %s (buildings) has %s geometry column and none named \"geom\"", r.display,
+                             found == 0 ? "no" : "more than one"),
+                      errhint("Pass a view with the footprints in a column named geom.")));
+    }
+  }
+  {
+    /* the single-column primary key, if any */
+    Relation rel = relation_open(r.relid, AccessShareLock);
+    Oid pk = RelationGetPrimaryKeyIndex(rel);
+    if (OidIsValid(pk)) {
+      HeapTuple t = SearchSysCache1(INDEXRELID, ObjectIdGetDatum(pk));
+      if (HeapTupleIsValid(t)) {
+        Form_pg_index ix = (Form_pg_index)GETSTRUCT(t);
+        if (ix->indnatts == 1 && ix->indkey.values[0] > 0)
+          id = pstrdup(NameStr(TupleDescAttr(RelationGetDescr(rel), ix->indkey.values[0] - 1)->attname));
+        ReleaseSysCache(t);
+      }
+    }
+    relation_close(rel, AccessShareLock);
+  }
+  context = psprintf("table %s, column %s (buildings)", r.display, quote_identifier(geom));
+  values[0] = Float8GetDatum(a->building_tolerance);
+  values[1] = Int32GetDatum(ppc_ctx_srid(h->ctx));
+  values[2] = Float8GetDatum(a->arc_tolerance);
+  sql = psprintf(
+      "SELECT c, i, ST_Dimension(g), GeometryType(g), "
+      "ST_AsEWKB(ST_Buffer(CASE WHEN ST_IsValid(g) THEN g ELSE ST_CollectionExtract(ST_MakeValid(g), 3) END, "
+      "OPERATOR(pg_catalog.-) $1)) "
+      "FROM (SELECT c, i, ST_Force2D(CASE WHEN ST_SRID(g) OPERATOR(pg_catalog.=) 0 OR $2 OPERATOR(pg_catalog.=) 0 "
+      "OR ST_SRID(g) OPERATOR(pg_catalog.=) $2 THEN g ELSE ST_Transform(g, $2) END) AS g "
+      "FROM (SELECT %s AS c, %s AS i, CASE WHEN ST_HasArc(t.%s) THEN ST_CurveToLine(t.%s, $3, 1, 1) ELSE t.%s END AS g "
+      "FROM %s t WHERE t.%s IS NOT NULL AND NOT ST_IsEmpty(t.%s)) s) s",
+      r.has_ctid ? "t.ctid" : "NULL::tid", id ? psprintf("t.%s::text", quote_identifier(id)) : "NULL::text",
+      quote_identifier(geom), quote_identifier(geom), quote_identifier(geom), r.qualname, quote_identifier(geom),
+      quote_identifier(geom));
+  portal = open_cursor(sql, 3, types, values, NULL);
+  for (;;) {
+    uint64 i;
+    SPI_cursor_fetch(portal, true, PPC_BATCH);
+    if (SPI_processed == 0) break;
+    for (i = 0; i < SPI_processed; ++i) {
+      HeapTuple tup = SPI_tuptable->vals[i];
+      TupleDesc td = SPI_tuptable->tupdesc;
+      bool isnull;
+      Datum d;
+      const char *ref, *bid;
+      MemoryContext old = MemoryContextSwitchTo(batch);
+      ++n;
+      ref = rowref(refbuf, sizeof refbuf, tup, td, n);
+      bid = SPI_getvalue(tup, td, 2);
+      if (bid == NULL) bid = ref;
+      d = SPI_getbinval(tup, td, 3, &isnull);
+      if (isnull || DatumGetInt32(d) != 2) {
+        char *type = SPI_getvalue(tup, td, 4);
+        ppc_handle_free(h);
+        ereport(ERROR, (errcode(ERRCODE_INVALID_PARAMETER_VALUE),
+                        errmsg("ppc: %s: building %s is a %s, not a POLYGON or MULTIPOLYGON", context, bid,
+                               type ? type : "NULL"),
+                        errhint("Pass a view of the footprints only: WHERE ST_Dimension(%s) = 2.", quote_identifier(geom))));
+      }
+      d = SPI_getbinval(tup, td, 5, &isnull);
+      if (!isnull) {
+        bytea *b = DatumGetByteaPP(d);
+        PPC_CALL(h, ppc_add_building(h->ctx, bid, (const uint8_t *)VARDATA_ANY(b), VARSIZE_ANY_EXHDR(b), ref), context);
+      }
+      MemoryContextSwitchTo(old);
+    }
+    SPI_freetuptable(SPI_tuptable);
+    MemoryContextReset(batch);
+    CHECK_FOR_INTERRUPTS();
+  }
+  SPI_cursor_close(portal);
+}
+
 void ppc_read_input(PpcHandle *h, PpcInputArgs *a) {
   PpcRel edges = open_rel(a->edges, "edges");
   PpcRel parcels = open_rel(a->parcels, "parcels");
@@ -459,6 +589,7 @@ void ppc_read_input(PpcHandle *h, PpcInputArgs *a) {
   read_parcels(h, a, &parcels, pctype, batch);
   if (a->has_extent) read_extent(h, a);
   check_srid_projected(h);
+  if (a->has_buildings) read_buildings(h, a, batch);
   MemoryContextDelete(batch);
   SPI_finish();
 }

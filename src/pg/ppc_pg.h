@@ -73,6 +73,10 @@ typedef struct PpcInputArgs {
   double gap_area;
   bool keep_stray_points;
   char *extent_summary; /* JSON of the extent read (srid, points, area, md5), or NULL; set by ppc_read_input */
+  /* building footprints (ppc_build_map's buildings), read by ppc_read_building_args */
+  Oid buildings;
+  bool has_buildings;
+  double building_tolerance;
 } PpcInputArgs;
 
 /* Reads the input arguments in the order of the SQL functions (edges,
@@ -86,6 +90,11 @@ void ppc_read_input_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int rest);
  * ('ignore' or 'keep') from arguments first .. first + 2. Without this
  * call: no extent, gap_area 1000, stray points ignored. */
 void ppc_read_territory_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int first);
+
+/* Reads buildings (regclass, may be NULL) and building_tolerance (metres,
+ * at least snap) from arguments first, first + 1. Without this call: no
+ * buildings. */
+void ppc_read_building_args(FunctionCallInfo fcinfo, PpcInputArgs *a, int first);
 
 /* Reads the edges and parcels tables through SPI into the core.
  * Connects and finishes SPI itself. */
