@@ -212,6 +212,12 @@ run_all() {
     "ppc_voronoi_map('$p', (SELECT extent FROM eval.dataset WHERE ds = '$ds'), \$1)"
   run "$ds" 12 "ppc, connected regions (connect_parts, with extent)" connect \
     "ppc_build_map('$e', '$p', \$1, $x, connect_parts => true)"
+  local b
+  b=$(q "SELECT buildings FROM eval.dataset WHERE ds = '$ds'")
+  if [ -n "$b" ]; then
+    run "$ds" 13 "ppc, buildings held together (buildings => the footprints, with extent)" buildings \
+      "ppc_build_map('$e', '$p', \$1, $x, buildings => '$b')"
+  fi
 }
 
 # ---------------------------------------------------------------- town
