@@ -396,12 +396,14 @@ AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructur
       continue;
     }
     ++st.rounds;
-    for (auto [f, c] : decided)
-      each_face(f, [&](int32_t g) {
+    for (const auto& d : decided) {
+      const int32_t c = d.second;  // (C++17: a lambda cannot capture a structured binding)
+      each_face(d.first, [&](int32_t g) {
         m.faces[g].code = c;
         m.faces[g].iteration = offset + st.rounds;
         ++st.assigned;
       });
+    }
     todo.swap(rest);
   }
   {
