@@ -212,6 +212,8 @@ run_all() {
     "ppc_voronoi_map('$p', (SELECT extent FROM eval.dataset WHERE ds = '$ds'), \$1)"
   run "$ds" 12 "ppc, connected regions (connect_parts, with extent)" connect \
     "ppc_build_map('$e', '$p', \$1, $x, connect_parts => true)"
+  run "$ds" 14 "ppc, infrastructure by shape (culture codes ignored, with extent)" shape \
+    "ppc_build_map('$e', '$p', \$1, $x, infrastructure => 'shape')"
   local b
   b=$(q "SELECT buildings FROM eval.dataset WHERE ds = '$ds'")
   if [ -n "$b" ]; then
@@ -226,9 +228,18 @@ pre=evtown
 build/ppc_gentown --parcels "$n_parcels" --seed "$seed" --messy --prefix $pre 2>"$work/gentown.log" \
   | "${PSQL[@]}" >/dev/null
 "${PSQL[@]}" >/dev/null <<SQL
+-- the footprints: the generator's houses (each inside its parcel) and a
+-- round building over the middle of every tenth street centreline (a
+-- passage over the street, radius 0.35 x its width), which the skeleton
+-- of the road cuts
+CREATE TABLE eval.town_buildings AS
+  SELECT building_id, geom FROM ${pre}_buildings
+  UNION ALL SELECT 1000000 + street_id, ST_Buffer(ST_LineInterpolatePoint(geom, 0.5), 0.35 * width)
+  FROM ${pre}_centrelines WHERE street_id % 10 = 0;
+ALTER TABLE eval.town_buildings ADD PRIMARY KEY (building_id);
 INSERT INTO eval.dataset(ord, ds, label, edges, parcels, buildings, truth, note, extent, extent_note) VALUES (1, 'town',
-  'generated messy town (ppc_gentown --parcels $n_parcels --seed $seed --messy)', '${pre}_edges', '${pre}_parcels', '${pre}_buildings',
-  'eval.truth_town', 'Truth: the generator''s postcode polygons (${pre}_truth): each street-side run of parcels with one postcode plus the road in front of it up to the true centreline; none for gardens behind houses, parks, fields, apartment blocks, junction squares, the river and the margin',
+  'generated messy town (ppc_gentown --parcels $n_parcels --seed $seed --messy)', '${pre}_edges', '${pre}_parcels', 'eval.town_buildings',
+  'eval.truth_town', 'Buildings: the generator''s houses (each inside its parcel) and a round one over the middle of every tenth street centreline (a passage over the street, radius 0.35 × its width). Truth: the generator''s postcode polygons (${pre}_truth): each street-side run of parcels with one postcode plus the road in front of it up to the true centreline; none for gardens behind houses, parks, fields, apartment blocks, junction squares, the river and the margin',
   (SELECT geom FROM ${pre}_extent),
   'the generator''s territory (${pre}_extent): 15–75 m around the parcels; inside it a river without parcels (' ||
   (SELECT value FROM ${pre}_meta WHERE key = 'river_width_m') || ' m wide), an island of unaddressed parcels, ' ||

@@ -254,13 +254,14 @@ CREATE FUNCTION ppc_build_map(
   branches text DEFAULT 'closest', branches_at_postcode_boundaries_only boolean DEFAULT false,
   skeletonize boolean DEFAULT true, two_phase boolean DEFAULT false, split_multi boolean DEFAULT false,
   extent geometry DEFAULT NULL, gap_area float8 DEFAULT 1000, stray_points text DEFAULT 'ignore', unreachable text DEFAULT 'nearest',
-  connect_parts boolean DEFAULT false, buildings regclass DEFAULT NULL, building_tolerance float8 DEFAULT 0.05)
+  connect_parts boolean DEFAULT false, buildings regclass DEFAULT NULL, building_tolerance float8 DEFAULT 0.05,
+  infrastructure text DEFAULT 'codes')
 RETURNS TABLE(region_id integer, postcode text, postcodes text[], n_faces integer, n_addressed integer,
               n_assigned integer, n_parts integer, q float8, area float8, geom geometry)
 AS 'MODULE_PATHNAME', 'ppc_build_map' LANGUAGE C VOLATILE PARALLEL UNSAFE;
 COMMENT ON FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
                                   float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
-                                  text, boolean, regclass, float8) IS
+                                  text, boolean, regclass, float8, text) IS
 'M1-M4: builds the planar partition postal code map, stores it as map_name in the ppc schema and returns its regions';
 
 -- ppc_voronoi_map's build (70-evaluate.sql): ppc_build_map's arguments on

@@ -41,7 +41,7 @@ $ppc$;
 -- a few expressions per row.
 ALTER FUNCTION ppc_build_map(regclass, regclass, text, name, name, name, name, name, float8, float8, text[],
                              float8, float8, text, text, boolean, boolean, boolean, boolean, geometry, float8, text,
-                             text, boolean, regclass, float8) SET jit = off;
+                             text, boolean, regclass, float8, text) SET jit = off;
 ALTER FUNCTION _ppc_voronoi_map(regclass, geometry, text, name, name, name, float8) SET jit = off;
 ALTER FUNCTION _ppc_store_stitched(text, regclass, regclass, integer, float8, float8, float8, text, text, text, jsonb,
                                    jsonb, geometry) SET jit = off;

@@ -13,6 +13,7 @@
 
 #include "assign.h"
 #include "buildings.h"
+#include "infrastructure_shape.h"
 #include "load.h"
 #include "locate.h"
 #include "merge.h"
@@ -249,7 +250,8 @@ int ppc_add_parcel(ppc_ctx* ctx, const char* parcel_id, const uint8_t* wkb, size
     ppc::Parcel p;
     p.id = parcel_id;
     if (culture) p.culture = culture;
-    p.infrastructure = infrastructure != 0;
+    p.coded_infrastructure = infrastructure != 0;
+    p.infrastructure = p.coded_infrastructure && ctx->model.infrastructure_mode != 1;
     for (int i = 0; i < n_postcodes; ++i)
       if (postcodes[i] && postcodes[i][0]) p.postcodes.emplace_back(postcodes[i]);
     p.rowref = rowref ? rowref : "?";
@@ -508,6 +510,19 @@ int ppc_run_skeletonize(ppc_ctx* ctx, const ppc_skeleton_options* o) {
 
 int ppc_run_assign(ppc_ctx* ctx, int nearest) {
   return guarded(ctx, [&] { ppc::assign(ctx->model, false, nearest != 0); });
+}
+
+int ppc_set_infrastructure_mode(ppc_ctx* ctx, int mode) {
+  return guarded(ctx, [&] {
+    if (mode < 0 || mode > 2 || !ctx->model.parcels.empty())
+      throw ppc::InputError("the infrastructure mode must be 0, 1 or 2, set before the parcels",
+                            "This is an internal call; infrastructure => 'codes', 'shape' or 'both'.");
+    ctx->model.infrastructure_mode = mode;
+  });
+}
+
+int ppc_run_infrastructure_by_shape(ppc_ctx* ctx) {
+  return guarded(ctx, [&] { ppc::infrastructure_by_shape(ctx->model); });
 }
 
 int ppc_add_building(ppc_ctx* ctx, const char* building_id, const uint8_t* wkb, size_t len, const char* rowref) {

@@ -146,7 +146,8 @@ const char* face_origin_name(FaceOrigin o);
 struct Parcel {
   std::string id;
   std::string culture;  // empty when NULL
-  bool infrastructure = false;
+  bool infrastructure = false;         // what M1 and M2 use
+  bool coded_infrastructure = false;   // what its culture code says (infrastructure_shape.h)
   std::vector<std::string> postcodes;  // sorted, unique
   double gx = 0, gy = 0;               // location in grid units (global)
   std::string rowref;                  // where the row came from, for messages
@@ -193,6 +194,9 @@ class Model {
   // skeletonized and split like infrastructure (M2); smaller ones go to a
   // neighbour in M3. 0: none.
   double gap_area = 1000;
+  // which faces are infrastructure (infrastructure_shape.h): 0 by culture
+  // code, 1 by shape (codes ignored), 2 both
+  int infrastructure_mode = 0;
   // A location point of a non-infrastructure parcel inside a face that an
   // infrastructure parcel's point also lies in: kept (its postcodes count
   // for the face) or, by default, ignored for that face (reported).

@@ -22,6 +22,9 @@ const Step kSteps[] = {
     // the Voronoi baseline: every piece of a cell takes its site's postcodes
     {"Voronoi cells", PPC_UNTIL_FACES, [](const ppc_pipeline& p) { return p.voronoi != 0; },
      [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_voronoi_cells(c); }},
+    // faces without address that are long and narrow, as roads (issue 20)
+    {"infrastructure by shape", PPC_UNTIL_FACES, [](const ppc_pipeline& p) { return p.infrastructure_by_shape != 0; },
+     [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_infrastructure_by_shape(c); }},
     // recommendation 3: a face with k postcodes becomes k faces, before M2
     {"split multi-postcode faces", PPC_UNTIL_ASSIGN, [](const ppc_pipeline& p) { return p.split_multi != 0; },
      [](ppc_ctx* c, const ppc_pipeline&) { return ppc_run_split_multi(c); }},

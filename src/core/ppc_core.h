@@ -179,6 +179,12 @@ void ppc_skeleton_get(const ppc_ctx *ctx, size_t i, ppc_skeleton_row *out);
 int ppc_run_assign(ppc_ctx *ctx, int nearest);
 /* After ppc_run_assign: connected regions (ppc::connect_parts, assign.h). */
 int ppc_run_connect_parts(ppc_ctx *ctx);
+/* Which faces are infrastructure (infrastructure_shape.h), before the
+ * parcels are added: 0 by culture code (the default), 1 by shape (the
+ * codes are kept only to measure against), 2 both.
+ * ppc_run_infrastructure_by_shape, after M1, classifies. */
+int ppc_set_infrastructure_mode(ppc_ctx *ctx, int mode);
+int ppc_run_infrastructure_by_shape(ppc_ctx *ctx);
 /* Building footprints (buildings.h; the paper's recommendation 5): an
  * (E)WKB POLYGON or MULTIPOLYGON in the SRID of the edges, already shrunk
  * by the tolerance (empty: ignored), added after the edges, before M1.
@@ -305,6 +311,7 @@ typedef struct ppc_pipeline {
   int voronoi;          /* 1: the input is Voronoi cells and their sites (ppc_run_voronoi_cells after M1) */
   int partition;        /* 1: a partition's build (ppc_run_partition after M2; until PPC_UNTIL_SKELETON) */
   int buildings;        /* 1: building footprints were added (ppc_add_building): ppc_run_buildings before M3 */
+  int infrastructure_by_shape; /* 1: ppc_run_infrastructure_by_shape after M1 (ppc_set_infrastructure_mode 1 or 2) */
   ppc_skeleton_options skeleton;
   int next; /* the next step: set by ppc_pipeline_init, advanced by ppc_pipeline_step */
 } ppc_pipeline;

@@ -273,8 +273,8 @@ static void json_float(StringInfo b, double v) {
 }
 
 /* The map row's parameters as JSON text: arguments 3 .. 22 of the call
- * (and connect_parts, buildings and building_tolerance, arguments 23 to
- * 25 of ppc_build_map);
+ * (and connect_parts, buildings, building_tolerance and infrastructure,
+ * arguments 23 to 26 of ppc_build_map);
  * the extent as the summary read with it (srid, type, points, area, md5 of
  * its EWKB). */
 static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary) {
@@ -322,7 +322,7 @@ static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary
     } else
       elog(ERROR, "ppc: argument %d of ppc_build_map has an unexpected type %u", arg + 1, t);
   }
-  if (PG_NARGS() == 26) {
+  if (PG_NARGS() == 27) {
     appendStringInfo(&b, ", \"connect_parts\": %s, \"buildings\": ", PG_GETARG_BOOL(23) ? "true" : "false");
     if (PG_ARGISNULL(24))
       appendStringInfoString(&b, "null");
@@ -333,6 +333,8 @@ static char *parameters_json(FunctionCallInfo fcinfo, const char *extent_summary
     }
     appendStringInfoString(&b, ", \"building_tolerance\": ");
     json_float(&b, PG_GETARG_FLOAT8(25));
+    appendStringInfoString(&b, ", \"infrastructure\": ");
+    escape_json(&b, text_to_cstring(PG_GETARG_TEXT_PP(26)));
   }
   appendStringInfoChar(&b, '}');
   return b.data;
@@ -626,6 +628,7 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   int path_level;
   PpcMap old, stored;
   bool exists;
+  int infrastructure_mode = 0;
 
   InitMaterializedSRF(fcinfo, 0);
   INSTR_TIME_SET_CURRENT(t0);
@@ -649,7 +652,7 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   ppc_read_territory_args(fcinfo, &a, 19);
   ppc_read_unreachable(fcinfo, 22, &p);
   if (!voronoi) {
-    if (PG_NARGS() != 26 || PG_ARGISNULL(23))
+    if (PG_NARGS() != 27 || PG_ARGISNULL(23))
       ereport(ERROR, (errcode(ERRCODE_NULL_VALUE_NOT_ALLOWED), errmsg("ppc: connect_parts must not be NULL"),
                       errhint("connect_parts => true joins region parts through faces without address; false (the default) keeps M3's map.")));
     p.connect_parts = PG_GETARG_BOOL(23);
@@ -659,6 +662,24 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
       ereport(ERROR, (errcode(ERRCODE_FEATURE_NOT_SUPPORTED), errmsg("ppc: buildings cannot be combined with two_phase"),
                       errhint("Phase 1 of the two-phase merge assigns faces before M2 has made the faces the "
                               "footprints hold together; leave out one of the two.")));
+    {
+      const char *mode = PG_ARGISNULL(26) ? NULL : text_to_cstring(PG_GETARG_TEXT_PP(26));
+      if (mode && strcmp(mode, "codes") == 0)
+        infrastructure_mode = 0;
+      else if (mode && strcmp(mode, "shape") == 0)
+        infrastructure_mode = 1;
+      else if (mode && strcmp(mode, "both") == 0)
+        infrastructure_mode = 2;
+      else
+        ereport(ERROR, (errcode(mode ? ERRCODE_INVALID_PARAMETER_VALUE : ERRCODE_NULL_VALUE_NOT_ALLOWED),
+                        errmsg("ppc: infrastructure must be 'codes', 'shape' or 'both', got %s",
+                               mode ? quote_literal_cstr(strlen(mode) > 40 ? psprintf("%.40s...", mode) : mode)
+                                    : "NULL"),
+                        errhint("'codes' (the default): road, rail and water faces by culture code; 'shape': by "
+                                "shape, long and narrow faces without address in a network (for cadastres without "
+                                "codes); 'both': either.")));
+      p.infrastructure_by_shape = infrastructure_mode != 0;
+    }
   }
   if (voronoi) {
     if (PG_NARGS() != 26 || PG_ARGISNULL(23) || PG_ARGISNULL(24) || PG_ARGISNULL(25))
@@ -677,6 +698,7 @@ static Datum build_map(FunctionCallInfo fcinfo, bool voronoi) {
   exists = claim_for_build(nsp, name, map_name, &old);
 
   h = ppc_handle_new(a.snap);
+  PPC_CALL(h, ppc_set_infrastructure_mode(h->ctx, infrastructure_mode), NULL);
   {
     instr_time t_read;
     INSTR_TIME_SET_CURRENT(t_read);

@@ -4,7 +4,7 @@
 -- itself makes a cut of (over two addresses of different postcodes), which
 -- are reported.
 BEGIN;
-SELECT plan(24);
+SELECT plan(28);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -58,7 +58,7 @@ SELECT is((SELECT ARRAY[(stats->>'buildings')::int, (stats->>'building_groups'):
 SELECT is((SELECT parameters->>'buildings' || ' ' || (parameters->>'building_tolerance') FROM ppc.map WHERE name = 'bd_held'),
           'pg_temp_' || (SELECT substring(nspname FROM 'pg_temp_(.*)') FROM pg_namespace WHERE oid = pg_my_temp_schema())
           || '.bd_b 0.05', '... and the arguments');
-SELECT is_empty($$SELECT * FROM ppc_validate('bd_held') WHERE kind IN ('gaps', 'overlaps', 'invalid_regions', 'addressed_cut') AND n > 0$$,
+SELECT is_empty($$SELECT * FROM ppc_validate('bd_held') WHERE kind IN ('gap', 'overlap', 'invalid_region', 'addressed_cut') AND n > 0$$,
                 'a valid map: no gaps, overlaps, invalid regions or addressed parcels cut');
 
 -- the same footprints in another SRID, in another order: the same map
@@ -71,6 +71,25 @@ SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels
                 || $$ UNION ALL SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'bd_town0')$$, 'the town, with and without');
 SELECT is((SELECT array_agg(ST_AsEWKB(geom) ORDER BY region_id) FROM ppc_map_regions('bd_town')),
           (SELECT array_agg(ST_AsEWKB(geom) ORDER BY region_id) FROM ppc_map_regions('bd_town0')), 'the town: the same map');
+
+-- the messy town (SRID 3035, a river, gaps and slivers, an extent) with
+-- its houses and a round footprint over the middle of every tenth street
+-- centreline (a passage over the street): the skeleton cuts those, and the
+-- option holds each one's pieces together
+CREATE TEMP TABLE bd_messy AS
+  SELECT building_id, geom FROM messy_buildings
+  UNION ALL SELECT 1000000 + street_id, ST_Buffer(ST_LineInterpolatePoint(geom, 0.5), 0.35 * width)
+  FROM messy_centrelines WHERE street_id % 10 = 0;
+SELECT lives_ok($$SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_parcels', 'bd_messy0', extent => (SELECT geom FROM messy_extent))$$
+                || $$ UNION ALL SELECT count(*) FROM ppc_build_map('messy_edges', 'messy_parcels', 'bd_messy',
+                                                               extent => (SELECT geom FROM messy_extent), buildings => 'bd_messy')$$,
+                'the messy town, without and with its footprints');
+SELECT cmp_ok((SELECT n_cut FROM ppc_buildings_cut('bd_messy0', 'bd_messy')), '>=', 10::bigint,
+              'without: the passages over the streets are cut');
+SELECT is((SELECT n_cut FROM ppc_buildings_cut('bd_messy', 'bd_messy')), 0::bigint, 'with: none');
+SELECT is_empty($$SELECT * FROM ppc_validate('bd_messy', extent => (SELECT geom FROM messy_extent))
+                  WHERE kind IN ('gap', 'overlap', 'invalid_region', 'addressed_cut', 'outside_extent') AND n > 0$$,
+                'and the map still tiles the extent: no gaps, overlaps or addressed parcels cut');
 
 -- bad input: clear errors, nothing stored
 CREATE TEMP TABLE bd_points(geom geometry);

@@ -91,7 +91,7 @@ INSERT INTO fn VALUES
 INSERT INTO fn VALUES
   ('ppc_assign', 22, 'unreachable', 'word', '''nearest'''), ('ppc_build_map', 23, 'unreachable', 'word', '''nearest'''),
   ('ppc_build_map', 24, 'connect_parts', 'flag', 'false'), ('ppc_build_map', 25, 'buildings', 'polygons', '''buildings'''),
-  ('ppc_build_map', 26, 'building_tolerance', 'metres', '0.05'),
+  ('ppc_build_map', 26, 'building_tolerance', 'metres', '0.05'), ('ppc_build_map', 27, 'infrastructure', 'word', '''codes'''),
   ('ppc_validate', 3, 'extent', 'extent', 'NULL::geometry'), ('ppc_validate_findings', 3, 'extent', 'extent', 'NULL::geometry');
 
 -- The extreme values of each kind of argument.
