@@ -276,6 +276,10 @@ inline int32_t brute_region(const std::vector<std::pair<int32_t, ppc::MultiPolyg
 //       bit 2: probe dangling (below), bit 3: an extent, the triangle of
 //       the next three points (then the faces must cover it exactly),
 //       bit 4: connect_parts (ppc_build_map modes: join region parts after M3)
+//       bit 5: infrastructure by shape (bit 6 clear: 'shape', codes ignored;
+//              set: 'both'); without bit 5, bit 6: buildings (a 2 x 2 m
+//              footprint around each parcel's point; ppc_build_map modes
+//              without two_phase)
 // Then records until the bytes run out; op = first byte, op & 7:
 //   0, 1  polyline of 2 + (op>>3 & 3) points (2 bytes each)
 //   2     closed ring of 3 + (op>>3 & 3) points
@@ -325,6 +329,8 @@ struct Case {
   int mode = 0;
   bool two_phase = false, skeletonize = true, faces_only = false, check_order = false, split_multi = false;
   bool connect_parts = false;
+  int infrastructure_mode = 0;  // ppc_set_infrastructure_mode
+  bool buildings = false;
   ppc_skeleton_options opt{};
   double snap = 0.001;
   bool cancel = false;
@@ -371,6 +377,8 @@ inline Case decode(const uint8_t* data, size_t size) {
   const bool fine = !c.cancel && (b3 & 1);
   c.split_multi = !c.cancel && (b3 & 2) && c.mode != 2 && !c.faces_only;
   c.connect_parts = !c.cancel && (b3 & 16) && c.mode != 2 && !c.faces_only;
+  if (!c.cancel && (b3 & 32)) c.infrastructure_mode = (b3 & 64) ? 2 : 1;
+  c.buildings = !c.cancel && !(b3 & 32) && (b3 & 64) && (c.mode == 0 || c.mode == 3) && !c.faces_only;
   // (not with an extent: a line dangling among the edges can cut the
   // extent's corner off)
   c.probe_dangling = !c.cancel && (b3 & 4) && !(b3 & 8);
@@ -619,6 +627,7 @@ inline Run run_case(const Case& c, bool reversed) {
   }
   static const char* const cultures[4] = {"11", "41", "89", nullptr};
   static const int infra[4] = {0, 1, 1, 0};
+  if (!ok(ppc_set_infrastructure_mode(ctx, c.infrastructure_mode), "ppc_set_infrastructure_mode")) return finish();
   for (size_t i = 0; i < edges.size(); ++i) {
     std::vector<uint8_t> w = edge_wkb(edges[i]);
     std::string ref = "row (0," + std::to_string(i + 1) + ")";
@@ -636,6 +645,17 @@ inline Run run_case(const Case& c, bool reversed) {
       return finish();
   }
 
+  if (c.buildings && ppc_ctx_srid(ctx) == kSrid)
+    for (size_t i = 0; i < parcels.size(); ++i) {
+      const ppc::XY& a = parcels[i].at;
+      ppc::Polygon sq;
+      sq.shell = {{a.x - 1, a.y - 1}, {a.x + 1, a.y - 1}, {a.x + 1, a.y + 1}, {a.x - 1, a.y + 1}, {a.x - 1, a.y - 1}};
+      std::vector<uint8_t> w = ppc::WkbWriter(kSrid).polygon(sq);
+      std::string ref = "row (2," + std::to_string(i + 1) + ")";
+      if (!ok(ppc_add_building(ctx, parcels[i].id.c_str(), w.data(), w.size(), ref.c_str()), "ppc_add_building"))
+        return finish();
+    }
+
   if (!c.extent.empty()) {
     ppc::Polygon tri;
     tri.shell = {c.extent[0], c.extent[1], c.extent[2], c.extent[0]};
@@ -650,6 +670,8 @@ inline Run run_case(const Case& c, bool reversed) {
   pl.two_phase = c.two_phase;
   pl.split_multi = c.split_multi;
   pl.connect_parts = c.connect_parts;
+  pl.infrastructure_by_shape = c.infrastructure_mode != 0;
+  pl.buildings = c.buildings;
   pl.skeleton = c.opt;
   const int32_t srid = ppc_ctx_srid(ctx);
   double m1_faces = -1;

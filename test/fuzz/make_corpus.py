@@ -84,9 +84,9 @@ def parcel(x, y, culture=0, codes=(), dup=False):
     return [5 | ((31 << 3) if dup else 0), c(x), c(y), culture | (len(codes) << 2), code_bits]
 
 
-def header(b0=0, steiner=0, false2=0, snap=0, offset=0, cancel_at=None):
+def header(b0=0, steiner=0, false2=0, snap=0, offset=0, cancel_at=None, b3=0):
     b2 = snap | (offset << 3) | (0xC0 if cancel_at is not None else 0)
-    return [b0, steiner | (false2 << 4), b2, cancel_at or 0]
+    return [b0, steiner | (false2 << 4), b2, cancel_at if cancel_at is not None else b3]
 
 
 road_t = (rect(0, 0, 15, 15) + line((0, 6), (15, 6)) + line((0, 9), (15, 9)) + line((6, 9), (6, 15))
@@ -122,6 +122,13 @@ pipeline = {
     + parcel(6, 2, 0, [0]) + parcel(6, 8, 0, [1]) + parcel(1, 0.0005, 3),
     # no skeleton: road faces are assigned whole
     "no_skeleton": header(b0=0x03) + road_t,
+    # buildings: a 2 x 2 m footprint around each parcel point (the road's
+    # reaches over its skeleton); run in both orders
+    "buildings_road_t": header(b0=0x80, steiner=7, b3=0x40) + road_t,
+    # infrastructure by shape, 'shape' (the road's code ignored) and 'both'
+    # (the road too small for the shape rule: it stays a parcel by shape)
+    "shape_road_t": header(b0=0x80, steiner=7, b3=0x20) + road_t,
+    "shape_both_road_t": header(b0=0x80, steiner=7, b3=0x60) + road_t,
 }
 
 def f(v):
