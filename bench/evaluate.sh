@@ -220,6 +220,8 @@ run_all() {
     run "$ds" 13 "ppc, buildings held together (buildings => the footprints, with extent)" buildings \
       "ppc_build_map('$e', '$p', \$1, $x, buildings => '$b')"
   fi
+  run "$ds" 15 "ppc, beyond the paper (infrastructure 'shape', connect_parts${b:+, buildings}; with extent)" beyond \
+    "ppc_build_map('$e', '$p', \$1, $x, infrastructure => 'shape', connect_parts => true${b:+, buildings => '$b'})"
 }
 
 # ---------------------------------------------------------------- town
