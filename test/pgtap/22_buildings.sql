@@ -4,7 +4,7 @@
 -- itself makes a cut of (over two addresses of different postcodes), which
 -- are reported.
 BEGIN;
-SELECT plan(28);
+SELECT plan(30);
 SET LOCAL ppc.report_timings = off;
 SET LOCAL client_min_messages = warning;
 
@@ -109,7 +109,18 @@ SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('bd_e', 'bd_p', 'bd_bad', 
                  '22004', 'ppc: building_tolerance must not be NULL', 'building_tolerance NULL: refused');
 SELECT throws_ok($$SELECT count(*) FROM ppc_build_map('bd_e', 'bd_p', 'bd_bad', buildings => 'bd_b', two_phase => true)$$,
                  '0A000', 'ppc: buildings cannot be combined with two_phase', 'with two_phase: refused');
+-- another role's footprints it may not read
+CREATE TABLE bd_private AS SELECT * FROM bd_b;
+REVOKE ALL ON bd_private FROM PUBLIC;
+CREATE ROLE regress_ppc_bd_bob;
+CREATE SCHEMA bd_bob AUTHORIZATION regress_ppc_bd_bob;
+GRANT SELECT ON town_edges, town_parcels TO regress_ppc_bd_bob;
+SET LOCAL ROLE regress_ppc_bd_bob;
+SELECT throws_like($$SELECT count(*) FROM ppc_build_map('town_edges', 'town_parcels', 'bd_bob.bd_bad', buildings => 'bd_private')$$,
+                   'ppc: permission denied for table %bd_private', 'another role''s footprints it may not read: refused');
+RESET ROLE;
 SELECT is_empty($$SELECT 1 FROM ppc.map WHERE name = 'bd_bad'$$, 'nothing stored by the refused calls');
+SELECT is_empty($$SELECT 1 FROM pg_tables WHERE schemaname = 'bd_bob'$$, '... and no table left in the other role''s schema');
 
 SELECT * FROM finish();
 ROLLBACK;
