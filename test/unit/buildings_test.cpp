@@ -174,3 +174,33 @@ TEST(Buildings, BadFootprintsAreInputErrors) {
   add_footprint(m, "t", tiny.data(), tiny.size(), "row 4");
   EXPECT_TRUE(m.footprints.empty());
 }
+
+TEST(Buildings, AnUnreachableGroupIsSeededWhole) {
+  // A (1000AA) alone; an island X | Y apart from it (the outside between):
+  // the face of the island nearest to A is seeded with 1000AA; a footprint
+  // over X and Y gives Y the postcode in the same round, not the next one
+  for (bool with : {false, true}) {
+    Model m;
+    Loader l(m);
+    add_rect(l, 0, 0, 10, 10);
+    add_edge(l, {{20, 0}, {40, 0}, {40, 10}, {20, 10}, {20, 0}});
+    add_edge(l, {{30, 0}, {30, 10}});
+    add_parcel(l, "A", 5, 5, {"1000AA"});
+    add_parcel(l, "X", 25, 5);
+    add_parcel(l, "Y", 35, 5);
+    if (with) add_building(m, "xy", {{27, 2}, {33, 2}, {33, 8}, {27, 8}});
+    l.build();
+    glue_buildings(m);
+    AssignStats st = assign(m);
+    EXPECT_EQ(st.unassigned, 0u);
+    EXPECT_EQ(st.nearest, 1u);
+    int32_t ix = -1, iy = -1;
+    for (const FaceInfo& f : m.faces) {
+      if (f.parcel < 0) continue;
+      if (m.parcels[f.parcel].id == "X") ix = f.iteration;
+      if (m.parcels[f.parcel].id == "Y") iy = f.iteration;
+    }
+    EXPECT_EQ(code_of(m, "Y"), "1000AA");
+    EXPECT_EQ(iy, with ? ix : ix + 1);
+  }
+}
