@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "output.h"
+#include "union_find.h"
 #include "wkb.h"
 
 namespace ppc {
@@ -450,25 +451,6 @@ AssignStats assign(Model& m, const AssignTopology& topo, bool skip_infrastructur
 }  // namespace ppc
 
 namespace ppc {
-
-namespace {
-
-struct UnionFind {
-  std::vector<int32_t> up;
-  explicit UnionFind(size_t n) : up(n) {
-    for (size_t i = 0; i < n; ++i) up[i] = static_cast<int32_t>(i);
-  }
-  int32_t find(int32_t x) {
-    while (up[x] != x) x = up[x] = up[up[x]];
-    return x;
-  }
-  void join(int32_t a, int32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) up[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-}  // namespace
 
 ConnectStats connect_parts(Model& m) { return connect_parts(m, ArrangementTopology(m)); }
 

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
-#include <numeric>
 
 #include "load.h"
 #include "output.h"
+#include "union_find.h"
 #include "wkb.h"
 
 namespace ppc {
@@ -221,19 +221,12 @@ BuildingStats glue_buildings(Model& m) {
   }
   // groups: the faces of a footprint together (union-find, the smallest
   // face index at the root: independent of the order of the footprints)
-  std::vector<int32_t> up(n);
-  std::iota(up.begin(), up.end(), 0);
-  auto find = [&](int32_t x) {
-    while (up[x] != x) x = up[x] = up[up[x]];
-    return x;
-  };
+  UnionFind uf(n);
+  auto find = [&](int32_t x) { return uf.find(x); };
   for (const auto& fs : faces_of) {
     if (fs.size() < 2) continue;
     ++st.reaching;
-    for (size_t j = 1; j < fs.size(); ++j) {
-      const int32_t a = find(fs[0]), b = find(fs[j]);
-      if (a != b) up[std::max(a, b)] = std::min(a, b);
-    }
+    for (size_t j = 1; j < fs.size(); ++j) uf.join(fs[0], fs[j]);
   }
   std::vector<int32_t> size(n, 0);
   for (size_t i = 0; i < n; ++i) ++size[find(static_cast<int32_t>(i))];

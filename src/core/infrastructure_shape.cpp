@@ -3,7 +3,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <numeric>
+
+#include "union_find.h"
 
 namespace ppc {
 
@@ -19,8 +20,10 @@ ShapeStats infrastructure_by_shape(Model& m) {
     if (i < 0) continue;
     if ((++seen & 1023) == 0) m.poll();
     const FaceInfo& info = m.faces[i];
-    area[i] = m.face_area(f);
-    if (info.origin != FaceOrigin::Unaddressed || info.infrastructure) continue;
+    const bool eligible = info.origin == FaceOrigin::Unaddressed && !info.infrastructure;
+    // (the area only where it counts: a candidate's, or a coded face's for the measurement)
+    if (eligible || (info.parcel >= 0 && m.parcels[info.parcel].coded_infrastructure)) area[i] = m.face_area(f);
+    if (!eligible) continue;
     if (area[i] < kShapeMinArea) continue;
     // the perimeter in whole nanometres: the same sum in any edge order
     int64_t p_nm = 0;
@@ -42,12 +45,8 @@ ShapeStats infrastructure_by_shape(Model& m) {
   }
   // networks: candidates joined across the edges between them; a network
   // counts when it has two faces or more or touches infrastructure
-  std::vector<int32_t> up(n);
-  std::iota(up.begin(), up.end(), 0);
-  auto find = [&](int32_t x) {
-    while (up[x] != x) x = up[x] = up[up[x]];
-    return x;
-  };
+  UnionFind uf(n);
+  auto find = [&](int32_t x) { return uf.find(x); };
   std::vector<char> touches(n, 0);
   seen = 0;
   for (auto e = m.arr.edges_begin(); e != m.arr.edges_end(); ++e) {
@@ -55,8 +54,7 @@ ShapeStats infrastructure_by_shape(Model& m) {
     const int32_t a = e->face()->data().info, b = e->twin()->face()->data().info;
     if (a < 0 || b < 0 || a == b) continue;
     if (cand[a] && cand[b]) {
-      const int32_t ra = find(a), rb = find(b);
-      if (ra != rb) up[std::max(ra, rb)] = std::min(ra, rb);
+      uf.join(a, b);
     } else if (cand[a] && m.faces[b].infrastructure) {
       touches[a] = 1;
     } else if (cand[b] && m.faces[a].infrastructure) {
